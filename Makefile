@@ -130,6 +130,16 @@ $(B)/bin/$(basename $(notdir $(1))): $(patsubst %.cpp,$(B)/obj/%.o,$(1)) $(HOST_
 	$$(CXX) $$^ $$(LDLIBS_ARM) -o $$@
 endef
 $(foreach s,$(APP_SRC),$(eval $(call app_rule,$(s))))
+# The renderer is the only program that needs OSMesa (never add -lGL: it
+# breaks OSMesa's software context) and libpng.
+$(B)/bin/arm_render: LDLIBS_ARM += $(OSMESA_LIBS) $(PNG_LIBS)
+
+# Scripts (Python tools) are installed next to the binaries.
+SCRIPT_SRC := $(wildcard tools/bin/*)
+SCRIPT_BIN := $(patsubst tools/bin/%,$(B)/bin/%,$(SCRIPT_SRC))
+$(B)/bin/%: tools/bin/%
+	@mkdir -p $(@D)
+	cp $< $@ && chmod +x $@
 
 # ---- benchmarks ----------------------------------------------------------
 BENCH_SRC := $(wildcard tools/bench/*.c tools/bench/*.cpp)
@@ -175,7 +185,7 @@ $(B)/hdr-check/%.hpp.ok: %.hpp $(LCM_STAMP) | $(B)/deps.mk
 hdr-check: $(HDR_OK)
 
 # ---- top-level targets ---------------------------------------------------
-ALL_BIN := $(FW_HOST_BIN) $(APP_BIN) $(if $(FW_SIL_SRC),$(B)/bin/arm_firmware)
+ALL_BIN := $(FW_HOST_BIN) $(APP_BIN) $(SCRIPT_BIN) $(if $(FW_SIL_SRC),$(B)/bin/arm_firmware)
 .PHONY: all test bench run run-all clean lcm lcm-route
 all: $(FW_LIB) $(SIM_LIB) $(LCM_LIB) $(ALL_BIN) $(TEST_BIN) $(BENCH_BIN) fw-purity hdr-check
 lcm: $(LCM_STAMP)
@@ -192,6 +202,9 @@ bench: all
 SCENARIO ?=
 run: all lcm-route
 	@tools/run-main.sh $(B) $(SCENARIO)
+
+run-all: all lcm-route
+	@tools/run-all.sh $(B)
 
 clean:
 	rm -rf $(B)
