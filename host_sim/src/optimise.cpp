@@ -1,0 +1,75 @@
+#include "armsim/optimise.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+namespace armsim {
+
+void Bounds::validate(const std::string& what) const {
+    if (lo.empty() || lo.size() != hi.size())
+        throw std::invalid_argument(what + ": bounds: lo and hi must have the same non-zero size, got " +
+                                    std::to_string(lo.size()) + " and " + std::to_string(hi.size()));
+    for (std::size_t i = 0; i < lo.size(); ++i) {
+        if (!std::isfinite(lo[i]) || !std::isfinite(hi[i]) || !(lo[i] < hi[i]))
+            throw std::invalid_argument(what + ": bounds[" + std::to_string(i) +
+                                        "]: expected finite lo < hi, got lo=" + std::to_string(lo[i]) +
+                                        " hi=" + std::to_string(hi[i]));
+    }
+}
+
+Genome Bounds::clamp(Genome x) const {
+    for (std::size_t i = 0; i < x.size() && i < lo.size(); ++i) x[i] = std::clamp(x[i], lo[i], hi[i]);
+    return x;
+}
+
+const char* opt_stop_name(OptStop s) {
+    switch (s) {
+        case OptStop::kMaxGenerations: return "max_generations";
+        case OptStop::kMaxEvaluations: return "max_evaluations";
+        case OptStop::kTargetReached: return "target_reached";
+        case OptStop::kStalled: return "stalled";
+        case OptStop::kInterrupted: return "interrupted";
+    }
+    return "unknown";
+}
+
+std::vector<double> evaluate_batch(const Objective& f, const std::vector<Genome>& batch, int threads) {
+    std::vector<double> out(batch.size());
+    const std::size_t n = batch.size();
+    const std::size_t nt = std::min<std::size_t>(threads > 1 ? std::size_t(threads) : 1, n);
+    if (nt <= 1) {
+        for (std::size_t i = 0; i < n; ++i) out[i] = f(batch[i]);
+        return out;
+    }
+    // Dynamic hand-out (evaluation times differ a lot: an unstable candidate
+    // can end early); results land by index so the split never matters.
+    std::atomic<std::size_t> next{0};
+    std::exception_ptr err;
+    std::mutex err_mu;
+    auto worker = [&] {
+        for (;;) {
+            const std::size_t i = next.fetch_add(1);
+            if (i >= n) return;
+            try {
+                out[i] = f(batch[i]);
+            } catch (...) {
+                std::lock_guard<std::mutex> lk(err_mu);
+                if (!err) err = std::current_exception();
+                next = n;
+            }
+        }
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t t = 1; t < nt; ++t) pool.emplace_back(worker);
+    worker();
+    for (auto& th : pool) th.join();
+    if (err) std::rethrow_exception(err);
+    return out;
+}
+
+}  // namespace armsim
