@@ -43,6 +43,10 @@ double sanitize(double v) { return std::isnan(v) ? std::numeric_limits<double>::
 }  // namespace
 
 GaResult ga_minimise(const Objective& f, const Bounds& bounds, const Genome& x0, const GaOptions& opt) {
+    return ga_minimise([&f](const Genome& x, double) { return f(x); }, bounds, x0, opt);
+}
+
+GaResult ga_minimise(const CutoffObjective& f, const Bounds& bounds, const Genome& x0, const GaOptions& opt) {
     bounds.validate("ga_minimise");
     const std::size_t n = bounds.size();
     std::vector<int> chrom = opt.chromosomes;
@@ -90,7 +94,7 @@ GaResult ga_minimise(const Objective& f, const Bounds& bounds, const Genome& x0,
     for (std::size_t j = 1; j < popsize; ++j)
         for (std::size_t i = 0; i < n; ++i)
             pop[j][i] = reflect(init[i] + opt.init_spread * range[i] * rng.normal(), bounds.lo[i], bounds.hi[i]);
-    std::vector<double> fit = evaluate_batch(f, pop, opt.threads);
+    std::vector<double> fit = evaluate_batch(f, pop, std::numeric_limits<double>::infinity(), opt.threads);
     for (double& v : fit) v = sanitize(v);
 
     GaResult res;
@@ -156,9 +160,11 @@ GaResult ga_minimise(const Objective& f, const Bounds& bounds, const Genome& x0,
         std::vector<Genome> next;
         std::vector<double> next_fit;
         next.reserve(popsize);
+        double worst_parent = -std::numeric_limits<double>::infinity();
         for (std::size_t i : par) {  // elitism: parents survive as they are
             next.push_back(pop[i]);
             next_fit.push_back(fit[i]);
+            worst_parent = std::max(worst_parent, fit[i]);
         }
         std::vector<Genome> children;
         children.reserve(popsize - nparents);
@@ -192,7 +198,10 @@ GaResult ga_minimise(const Objective& f, const Bounds& bounds, const Genome& x0,
                 children.push_back(std::move(c));
             }
         }
-        std::vector<double> cf = evaluate_batch(f, children, opt.threads);
+        // A child worse than the worst parent ranks below all nparents parents
+        // (ties go to the parents, which come first), so it cannot be selected:
+        // its evaluation may stop there without changing the run.
+        std::vector<double> cf = evaluate_batch(f, children, worst_parent, opt.threads);
         res.evaluations += long(children.size());
         for (std::size_t i = 0; i < children.size(); ++i) {
             next.push_back(std::move(children[i]));

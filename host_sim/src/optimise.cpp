@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -39,11 +40,17 @@ const char* opt_stop_name(OptStop s) {
 }
 
 std::vector<double> evaluate_batch(const Objective& f, const std::vector<Genome>& batch, int threads) {
+    return evaluate_batch([&f](const Genome& x, double) { return f(x); }, batch,
+                          std::numeric_limits<double>::infinity(), threads);
+}
+
+std::vector<double> evaluate_batch(const CutoffObjective& f, const std::vector<Genome>& batch, double cutoff,
+                                   int threads) {
     std::vector<double> out(batch.size());
     const std::size_t n = batch.size();
     const std::size_t nt = std::min<std::size_t>(threads > 1 ? std::size_t(threads) : 1, n);
     if (nt <= 1) {
-        for (std::size_t i = 0; i < n; ++i) out[i] = f(batch[i]);
+        for (std::size_t i = 0; i < n; ++i) out[i] = f(batch[i], cutoff);
         return out;
     }
     // Dynamic hand-out (evaluation times differ a lot: an unstable candidate
@@ -56,7 +63,7 @@ std::vector<double> evaluate_batch(const Objective& f, const std::vector<Genome>
             const std::size_t i = next.fetch_add(1);
             if (i >= n) return;
             try {
-                out[i] = f(batch[i]);
+                out[i] = f(batch[i], cutoff);
             } catch (...) {
                 std::lock_guard<std::mutex> lk(err_mu);
                 if (!err) err = std::current_exception();

@@ -3,6 +3,7 @@
  * sizes, seeding, thread-count independence, bad-input errors. */
 #include "armsil_test.h"
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -115,6 +116,45 @@ void test_ga_same_seed_gives_identical_result_with_one_or_two_threads(void** s) 
     assert_true(r3.history != r1.history);  // the seed really drives the search
 }
 
+/* Early exit above the worst parent's fitness changes nothing but the work:
+ * same best, same history, same evaluation count, fewer terms computed. */
+void test_ga_early_exit_objective_gives_the_identical_run(void** s) {
+    (void)s;
+    // A sum of 200 non-negative terms, like the step-response fitness.
+    auto term = [](const armsim::Genome& x, int k) {
+        const double t = 0.01 * k;
+        const double e = x[0] * std::exp(-x[1] * t) - std::exp(-2.0 * t) * (1.0 + 0.5 * std::sin(3 * t));
+        return e * e;
+    };
+    std::atomic<long> full_terms{0}, cut_terms{0};
+    armsim::Objective plain = [&](const armsim::Genome& x) {
+        double acc = 0;
+        for (int k = 0; k < 200; ++k) acc += term(x, k);
+        full_terms += 200;
+        return acc;
+    };
+    armsim::CutoffObjective early = [&](const armsim::Genome& x, double cutoff) {
+        double acc = 0;
+        for (int k = 0; k < 200; ++k) {
+            acc += term(x, k);
+            ++cut_terms;
+            if (acc > cutoff) break;
+        }
+        return acc;
+    };
+    armsim::Bounds b{{0.0, 0.0}, {5.0, 10.0}};
+    armsim::GaOptions o;
+    o.seed = 3;
+    o.max_generations = 80;
+    o.threads = 2;
+    const auto r1 = armsim::ga_minimise(plain, b, {}, o);
+    const auto r2 = armsim::ga_minimise(early, b, {}, o);
+    assert_true(r1.best == r2.best);
+    assert_true(r1.history == r2.history);
+    assert_int_equal(r1.evaluations, r2.evaluations);
+    assert_true(cut_terms.load() < full_terms.load() * 9 / 10);
+}
+
 void test_ga_stops_when_target_reached_or_stalled(void** s) {
     (void)s;
     const auto& p = problem("booth");
@@ -205,6 +245,7 @@ int main(void) {
         cmocka_unit_test(test_ga_three_chromosome_families_evaluate_forty_children_per_generation),
         cmocka_unit_test(test_ga_warm_start_at_the_optimum_is_kept),
         cmocka_unit_test(test_ga_same_seed_gives_identical_result_with_one_or_two_threads),
+        cmocka_unit_test(test_ga_early_exit_objective_gives_the_identical_run),
         cmocka_unit_test(test_ga_stops_when_target_reached_or_stalled),
         cmocka_unit_test(test_ga_callback_can_interrupt),
         cmocka_unit_test(test_ga_children_stay_inside_the_bounds),

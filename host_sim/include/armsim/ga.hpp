@@ -97,4 +97,14 @@ struct GaResult {
 GaResult ga_minimise(const Objective& f, const Bounds& bounds, const Genome& x0,
                      const GaOptions& opt);
 
+/**
+ * As above, with an objective that may stop early: children are evaluated
+ * with cutoff = the worst surviving parent's fitness.  A child worse than
+ * every parent can never be selected, so this changes no selection and the
+ * result is identical to the plain objective's (only faster); a child's
+ * reported fitness is then only known to exceed the cutoff.
+ */
+GaResult ga_minimise(const CutoffObjective& f, const Bounds& bounds, const Genome& x0,
+                     const GaOptions& opt);
+
 }  // namespace armsim

@@ -24,6 +24,14 @@ using Genome = std::vector<double>;
 /** Objective to minimise.  Must be thread-safe (pure). */
 using Objective = std::function<double(const Genome&)>;
 
+/**
+ * Objective with an early-exit hint: it may stop as soon as it knows its
+ * value will exceed @p cutoff, and then return any value > cutoff (for a sum
+ * of non-negative terms: the partial sum once it passes the cutoff).  Values
+ * <= cutoff must be exact.  Must be thread-safe (pure).
+ */
+using CutoffObjective = std::function<double(const Genome&, double cutoff)>;
+
 /** Box bounds lo[i] <= x[i] <= hi[i]; both vectors have the problem size. */
 struct Bounds {
     Genome lo;  ///< lower bound per variable
@@ -58,5 +66,9 @@ const char* opt_stop_name(OptStop s);
  */
 std::vector<double> evaluate_batch(const Objective& f, const std::vector<Genome>& batch,
                                    int threads);
+
+/** As above, passing the same @p cutoff to every call. */
+std::vector<double> evaluate_batch(const CutoffObjective& f, const std::vector<Genome>& batch,
+                                   double cutoff, int threads);
 
 }  // namespace armsim
