@@ -62,6 +62,11 @@
 /* Control tick. */
 #define ARM_TICK_HZ 1000
 
+/* Thesis reference shaping (ch. 7.3): waypoint steps pass through
+ * F(s) = p/(s + p), a time constant 10 % longer than the 1/(s + 1) response
+ * the joints are tuned for. */
+#define ARM_SHAPING_POLE_PER_S 0.9091
+
 #define ARM_NUM_JOINTS 3
 
 #endif /* ARMFW_ARM_PARAMS_H */

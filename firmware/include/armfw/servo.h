@@ -1,0 +1,173 @@
+/**
+ * @file servo.h
+ * @brief The servo: encoder counts in, motor voltages out, one call per tick.
+ *
+ * servo_step() runs, for the three joints (alpha, sigma, eta):
+ *  1. counts -> Q16.16 rad (fx_counts_to_rad()); alpha wrapped to [-pi, pi);
+ *     sigma/eta more than one turn from zero are implausible: clamped to
+ *     +/-2 pi and ::ARMFW_FAULT_ENCODER is raised;
+ *  2. the tracker (tracker.h): waypoint switching and the shaped reference;
+ *  3. gains from the gain schedule at the measured (sigma, eta);
+ *  4. gravity feed-forward voltage at the measured pose (optional);
+ *  5. one PID per joint on error = reference - measured (alpha wrapped).
+ *
+ * Before any plan arrives the servo holds the first measured pose (mode
+ * idle, with gravity feed-forward).  servo_fault() holds the pose measured
+ * at that moment (mode fault) until servo_clear_fault().
+ *
+ * Encoder convention (sensor_t): count = floor(q / (2 pi) * N + 1/2), signed;
+ * alpha wrapped to [-N/2, N/2), sigma and eta not wrapped.
+ *
+ * No heap, no globals: the caller owns the servo_t (sizeof ~ 3.8 KB, of
+ * which 3 KB is the waypoint queue).  Every function that takes external
+ * data validates it, returns a distinct code from status.h on failure,
+ * leaves the motion untouched and counts the rejection in the status.
+ */
+#ifndef ARMFW_SERVO_H
+#define ARMFW_SERVO_H
+
+#include <stdint.h>
+
+#include "armfw/arm_params.h"
+#include "armfw/fixed.h"
+#include "armfw/gain_schedule.h"
+#include "armfw/pid.h"
+#include "armfw/status.h"
+#include "armfw/tracker.h"
+
+/** Servo configuration (read by servo_init(); the gain table must outlive the servo). */
+typedef struct {
+    uint32_t tick_us;               /**< tick period, [FX_TICK_US_MIN, FX_TICK_US_MAX] us */
+    int32_t counts_per_rev;         /**< encoder resolution, [FX_ENCODER_CPR_MIN, FX_ENCODER_CPR_MAX] */
+    const gain_table_t *gain_table; /**< gain schedule; NULL selects gain_table_default */
+    uint8_t gravity_ff;             /**< 1: add the gravity feed-forward voltage; 0: none */
+    uint32_t d_filter_tau_us;       /**< PID derivative filter time constant, [0, PID_D_TAU_US_MAX] us */
+    q16_t supply_v;                 /**< motor voltage limit, (0, 32767] V */
+    q16_t integrator_limit_v;       /**< PID integrator clamp, [0, supply_v] V */
+} servo_cfg_t;
+
+/** Servo state.  Fields are private: use the functions. */
+typedef struct {
+    fx_encoder_t enc;
+    gain_schedule_t sched;
+    pid_state_t pid[ARM_NUM_JOINTS];
+    tracker_t tracker;
+    uint8_t gravity_ff;
+    uint8_t have_meas;
+    q16_t meas[ARM_NUM_JOINTS];
+    q16_t ref[ARM_NUM_JOINTS];
+    q16_t err[ARM_NUM_JOINTS];
+    q16_t volts[ARM_NUM_JOINTS];
+    pid_gains_t gains[ARM_NUM_JOINTS];
+    uint32_t fault_flags;
+    int32_t last_error;
+    int32_t rejected_plans;
+    int32_t rejected_messages;
+    int32_t rejects[ARMFW_STATUS_COUNT];
+    uint32_t ticks;
+} servo_t;
+
+/**
+ * Status/telemetry.  Fields and types mirror lcm_types/status_t.lcm (all but
+ * utime, tick and missed_ticks, which belong to the transport) so an
+ * adapter can copy them one to one; rejects_by_code and ticks are extra.
+ */
+typedef struct {
+    int8_t mode;                          /**< enum tracker_mode (= status_t.MODE_*) */
+    int32_t plan_id;                      /**< plan being tracked, 0: none */
+    int16_t waypoint_index;               /**< index of the current waypoint (saturated at INT16_MAX) */
+    int16_t waypoint_count;               /**< waypoints received for the plan (saturated at INT16_MAX) */
+    int32_t reference_q16[ARM_NUM_JOINTS]; /**< shaped reference, Q16.16 rad */
+    int32_t measured_q16[ARM_NUM_JOINTS];  /**< measured angle, Q16.16 rad */
+    int32_t error_q16[ARM_NUM_JOINTS];     /**< current waypoint - measured, Q16.16 rad */
+    int32_t voltage_q16[ARM_NUM_JOINTS];   /**< commanded voltage, Q16.16 V */
+    int32_t kp_q16[ARM_NUM_JOINTS];        /**< gains in use, Q16.16 V/rad */
+    int32_t ki_q16[ARM_NUM_JOINTS];        /**< Q16.16 V/(rad s) */
+    int32_t kd_q16[ARM_NUM_JOINTS];        /**< Q16.16 V s/rad */
+    int32_t fault_flags;                   /**< ARMFW_FAULT_* bits */
+    int32_t last_error;                    /**< last rejection code (negative), 0 if none */
+    int32_t rejected_plans;                /**< plans and appends refused */
+    int32_t rejected_messages;             /**< other inputs refused (tolerance, gain table,
+                                                servo_reject_message()) */
+    int32_t rejects_by_code[ARMFW_STATUS_COUNT]; /**< refusals per reason, index = -code */
+    uint32_t ticks;                        /**< servo_step() calls since init/reset */
+} servo_status_t;
+
+/** Fill @p cfg with the defaults: ARM_TICK_HZ, ARM_ENCODER_COUNTS_PER_REV,
+ *  gain_table_default, gravity feed-forward on, 2 ms derivative filter,
+ *  ARM_SUPPLY_V, 20 V integrator clamp. */
+void servo_default_cfg(servo_cfg_t *cfg);
+
+/**
+ * Initialise @p s from @p cfg.  Everything is validated before anything is
+ * written: on failure @p s is unchanged.
+ * @retval ARMFW_OK           done (mode idle, no pose yet)
+ * @retval ARMFW_E_NULL       @p s or @p cfg is NULL
+ * @retval ARMFW_E_CONFIG     tick, encoder resolution or a limit out of range
+ * @retval ARMFW_E_GAIN_TABLE the gain table's dimensions are invalid
+ * @retval ARMFW_E_GAIN_VALUE a gain in the table is out of range
+ */
+int servo_init(servo_t *s, const servo_cfg_t *cfg);
+
+/** Back to the state after servo_init() (configuration kept, counters cleared). */
+void servo_reset(servo_t *s);
+
+/**
+ * One control tick: encoder counts in, motor voltages (Q16.16 V, within
+ * +/-supply_v) out.  Never fails; both arrays hold ARM_NUM_JOINTS values.
+ */
+void servo_step(servo_t *s, const int32_t counts[ARM_NUM_JOINTS], q16_t volts_out[ARM_NUM_JOINTS]);
+
+/**
+ * Replace the current plan (see tracker_load()); the new plan starts from
+ * the present reference.  A refusal is counted in rejected_plans.
+ * @return the codes of tracker_load() (::ARMFW_E_FAULT in fault mode)
+ */
+int servo_load_plan(servo_t *s, const tracker_plan_t *plan);
+
+/**
+ * Append waypoints to the current plan (see tracker_append()).  A refusal is
+ * counted in rejected_plans.
+ * @return the codes of tracker_append()
+ */
+int servo_append(servo_t *s, int32_t plan_id, const q16_t *waypoints, uint32_t count);
+
+/**
+ * Change the switch tolerance (Q16.16 rad).  A refusal is counted in
+ * rejected_messages.
+ * @retval ARMFW_OK          done
+ * @retval ARMFW_E_NULL      @p s is NULL
+ * @retval ARMFW_E_TOLERANCE @p tol <= 0 or > TRACKER_TOL_MAX
+ */
+int servo_set_tolerance(servo_t *s, q16_t tol);
+
+/**
+ * Switch to another gain table (bumpless: the integrators are kept).  A
+ * refusal is counted in rejected_messages and the old table stays.
+ * @return the codes of gain_table_validate()
+ */
+int servo_set_gain_table(servo_t *s, const gain_table_t *table);
+
+/**
+ * Raise fault @p flag (ARMFW_FAULT_*; 0 does nothing): enter fault mode and
+ * hold the pose measured by the last servo_step() (the next one if none yet).
+ * Further flags only add to fault_flags; the held pose stays.
+ */
+void servo_fault(servo_t *s, uint32_t flag);
+
+/** Clear all fault flags; the servo keeps holding the same pose (mode holding)
+ *  and accepts plans again. */
+void servo_clear_fault(servo_t *s);
+
+/**
+ * Record an input refused before it reached the servo (e.g. an undecodable
+ * message in a transport adapter): sets last_error to @p code and counts it
+ * in rejected_messages and in rejects_by_code (codes outside the table are
+ * counted as ::ARMFW_E_MESSAGE).
+ */
+void servo_reject_message(servo_t *s, int code);
+
+/** Copy the status.  Both pointers required. */
+void servo_get_status(const servo_t *s, servo_status_t *out);
+
+#endif /* ARMFW_SERVO_H */
