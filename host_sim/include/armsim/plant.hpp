@@ -1,0 +1,196 @@
+/**
+ * @file plant.hpp
+ * @brief The simulated arm: dynamics + friction + DC servo drives + encoders,
+ *        integrated with fixed-step RK4.  Used by the SIL plant node, the gain
+ *        tuner and arm_plant_sim.
+ *
+ * Physics (ARM_MODEL.md sections 2-3):
+ *  - Equations of motion: DynamicsModel::kRigid (default) or kThesis, see
+ *    dynamics.hpp.
+ *  - Friction per joint: while a joint slides, kinetic b qd plus static
+ *    s exp(-|qd|) against the motion (thesis eq. 4.4).  A joint at rest is
+ *    STUCK: its friction is exactly the torque needed to keep it at rest
+ *    (the net torque of every other term, inertial coupling included), and
+ *    it stays stuck while that torque is at most s in magnitude (thesis
+ *    eqs. 4.40-4.42: friction opposes the net torque and never exceeds it).
+ *    A stuck joint breaks free when its holding torque exceeds s; a sliding
+ *    joint whose rate passes through zero sticks if the holding torque is at
+ *    most s.  Sticking removes the joint's velocity as a perfectly inelastic
+ *    impulse (generalised momentum of the free joints conserved), so the
+ *    friction never adds energy and a resting joint neither creeps nor
+ *    chatters.  Stick/slip transitions are decided between substeps.
+ *  - Servo drive per joint, voltage mode: La di/dt = V - Ra i - kb N qd_i with
+ *    V clamped to +/-supply_v; joint torque N km i.  qd_i is the rate of the
+ *    joint the motor drives (for joint 3 the elbow rate relative to link 2).
+ *  - Torque mode: the joint is driven by an ideal torque source (the motor is
+ *    bypassed, as in the thesis's ch. 4.2.5 scenarios): current and voltage
+ *    read 0.  Drive modes can be mixed per joint.
+ *  - The rigid model includes the reflected rotor inertia N^2 Jm on every
+ *    joint in either mode; the thesis model neglects it (thesis ch. 4.3).
+ *
+ * Integration: classical RK4 on (q, qd, i) with substeps of at most
+ * PlantOptions::substep_s (default 0.1 ms, well under the 2.9 ms electrical
+ * time constant); a step(dt) is split into ceil(dt / substep_s) equal
+ * substeps.  The command is held constant over a step (zero-order hold, as
+ * from a 1 kHz controller).  Everything is deterministic: the same calls in
+ * the same order give bit-identical states.  No heap allocation after
+ * construction; a Plant is not thread-safe but separate Plants are
+ * independent.
+ *
+ * Typical use (SIL, 1 kHz):
+ * @code
+ *   armsim::Plant plant(arm);                         // rigid, friction on
+ *   plant.reset(q0);
+ *   for (;;) {
+ *       auto counts = plant.encoder_counts();         // -> firmware
+ *       plant.step_voltage(volts_from_firmware, 1e-3);
+ *   }
+ * @endcode
+ */
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "armsim/arm_model.hpp"
+#include "armsim/dynamics.hpp"
+#include "armsim/eigen_types.hpp"
+#include "armsim/encoder.hpp"
+
+namespace armsim {
+
+/** How a joint is driven during a step. */
+enum class Drive : std::uint8_t {
+    kVoltage,  ///< command is the motor voltage (V), clamped to +/-supply_v
+    kTorque,   ///< command is the joint torque (N m), motor bypassed
+};
+using DriveModes = std::array<Drive, 3>;
+
+/** Construction options of a Plant. */
+struct PlantOptions {
+    DynamicsModel model = DynamicsModel::kRigid;
+    bool friction = true;     ///< false: no friction at all (energy tests)
+    double substep_s = 1e-4;  ///< largest RK4 step (s), > 0
+    EncoderOptions encoder{}; ///< bias/noise/seed of encoder_counts()
+};
+
+/** The plant's state after the last step (SI units, radians). */
+struct PlantState {
+    double t = 0.0;                        ///< simulated time (s)
+    JointVec q = JointVec::Zero();         ///< (alpha, sigma, eta); alpha is NOT wrapped
+    JointVec qd = JointVec::Zero();        ///< joint rates (rad/s)
+    JointVec current = JointVec::Zero();   ///< armature current (A); 0 in torque mode
+    JointVec voltage = JointVec::Zero();   ///< applied voltage after the clamp (V); 0 in torque mode
+    JointVec torque = JointVec::Zero();    ///< drive torque at the joint (N m): N km i, or the command
+    std::array<bool, 3> stuck{};           ///< joint held at rest by static friction
+};
+
+/** The simulated arm.  See the file comment for the physics. */
+class Plant {
+public:
+    /**
+     * @throws std::runtime_error if the arm fails validate_arm_model() (the
+     *         message names the field) or the thesis model is chosen with a
+     *         link of zero m c^2; std::invalid_argument if substep_s <= 0.
+     */
+    explicit Plant(const ArmModel& arm, const PlantOptions& opt = PlantOptions{});
+
+    /**
+     * Restart at joint angles q0 (rad) and rates qd0 (rad/s), currents 0,
+     * time t0, encoder noise from its seed.  With friction on, joints with
+     * qd0 = 0 start stuck (they break free on the first step if the load
+     * exceeds the static friction).
+     */
+    void reset(const JointVec& q0, const JointVec& qd0 = JointVec::Zero(), double t0 = 0.0);
+
+    /** Advance dt seconds (> 0) with every joint voltage-driven (V). */
+    void step_voltage(const JointVec& volts, double dt);
+
+    /** Advance dt seconds (> 0) with every joint torque-driven (N m). */
+    void step_torque(const JointVec& tau, double dt);
+
+    /**
+     * Advance dt seconds (> 0), joint i driven by command u[i] in mode
+     * modes[i].  A joint switched to torque mode has its current set to 0.
+     * @throws std::invalid_argument if dt <= 0 or u is not finite.
+     */
+    void step(const JointVec& u, const DriveModes& modes, double dt);
+
+    /** State after the last step (or reset). */
+    const PlantState& state() const { return state_; }
+
+    /** Encoder counts of the current angles (BRIEF.md convention, see
+     *  encoder.hpp); draws encoder noise if configured, hence non-const. */
+    std::array<std::int32_t, 3> encoder_counts();
+
+    /** Joint accelerations (rad/s^2) at the current state under the last
+     *  command (friction and stiction included). */
+    JointVec acceleration() const;
+
+    /** Friction torque (N m) each joint feels now, acting against motion
+     *  (for a stuck joint: the holding torque).  For the thesis model the
+     *  third entry acts on the absolute link-3 angle, as in eq. 4.35. */
+    JointVec friction_torque() const;
+
+    /** Kinetic (rotors included) + potential energy of the rigid-body model
+     *  at the current state (J).  Only the rigid model conserves it. */
+    double mechanical_energy() const;
+
+    /** Substeps integrated since reset(). */
+    std::uint64_t substeps() const { return substeps_; }
+
+    const ArmModel& arm() const { return arm_; }
+    const PlantOptions& options() const { return opt_; }
+
+private:
+    // Constants of the equations of motion, precomputed from the ArmModel.
+    struct Coeffs {
+        bool thesis, friction;
+        double sd2;  // sign of the thesis's sigma-rate-squared terms
+        double l1, l2, c2, c3, m2, m2c2, m3, m3l2, m3c3;
+        double i1, a22, b, d23, m33, g2, g3;
+        double fk, fs;
+        double nkm, ra_la, kbn_la, inv_la, vmax;
+    };
+    // sin/cos of sigma and of link 3's absolute elevation sigma + eta.
+    struct Trig {
+        double ss, cs, s3, c3;
+    };
+    // Integrated state in the model's own coordinates: (alpha, sigma, eta)
+    // for the rigid model, (alpha, sigma, sigma + eta) for the thesis model.
+    struct Y {
+        double x[3], xd[3], i[3];
+    };
+    struct Cmd {
+        double tau0[3];  // torque-mode command, 0 for voltage joints
+        double vgain[3]; // 1 for voltage joints, else 0
+        double volt[3];  // clamped voltage, 0 for torque joints
+    };
+    static void eval(const Coeffs& k, const Trig& tr, const double ex[3], const Y& y,
+                     const Cmd& c, unsigned stuck, const double dir[3], double xdd[3],
+                     double di[3], double hold[3]);
+    static Trig advance(const Trig& t, double ds, double d3, double s_abs, double a3_abs);
+    static double advance_exp(double e0, double v0, double v);
+    void substep(double h);
+    void release_stuck_joints();
+    void stick_crossing_joints(const double xd_before[3]);
+    void sync_trig();
+    void publish();
+    void set_command(const JointVec& u, const DriveModes& modes);
+
+    ArmModel arm_;
+    PlantOptions opt_;
+    Coeffs k_{};
+    Encoders enc_;
+    Y y_{};
+    Trig trig_{};            // sin/cos at y_
+    double ex_[3] = {1, 1, 1};  // exp(-|xd_i|) at y_
+    Cmd cmd_{};
+    unsigned stuck_ = 0;     // bit i: coordinate i stuck
+    double dir_[3] = {0, 0, 0};  // break-away direction of a joint at zero rate
+    std::uint64_t substeps_ = 0;
+    double t_ = 0.0;
+    PlantState state_;
+};
+
+}  // namespace armsim
