@@ -91,7 +91,15 @@ GaResult ga_minimise(const CutoffObjective& f, const Bounds& bounds, const Genom
 
     // Mitosis: the initial estimate and popsize-1 slightly mutated copies.
     std::vector<Genome> pop(popsize, init);
-    for (std::size_t j = 1; j < popsize; ++j)
+    std::size_t first_mutant = 1;
+    for (const Genome& e : opt.extra_initial) {
+        if (first_mutant >= popsize) break;
+        if (e.size() != n)
+            throw std::invalid_argument("ga_minimise: extra_initial: expected " + std::to_string(n) +
+                                        " values, got " + std::to_string(e.size()));
+        pop[first_mutant++] = bounds.clamp(e);
+    }
+    for (std::size_t j = first_mutant; j < popsize; ++j)
         for (std::size_t i = 0; i < n; ++i)
             pop[j][i] = reflect(init[i] + opt.init_spread * range[i] * rng.normal(), bounds.lo[i], bounds.hi[i]);
     std::vector<double> fit = evaluate_batch(f, pop, std::numeric_limits<double>::infinity(), opt.threads);

@@ -71,6 +71,10 @@ struct GaOptions {
     double mutation_max = 0.1;       ///< largest Gaussian mutation std, fraction of the gene's range
     double mutation_decades = 5.0;   ///< smallest Gaussian std = mutation_max x 10^-decades
     double pair_mutation = 1.0;      ///< std of the pair-difference step lambda (0 disables)
+    /// Further initial estimates (e.g. other neighbours' results), placed
+    /// unmutated right after x0 in the first population (clamped; at most
+    /// population - 1 of them are used).
+    std::vector<Genome> extra_initial;
     std::uint64_t seed = 1;          ///< seeds the std::mt19937_64
     int threads = 1;                 ///< evaluation threads (result does not depend on it)
     /** Called after every generation; return false to stop (kInterrupted). */

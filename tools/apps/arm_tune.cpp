@@ -1,0 +1,375 @@
+// arm_tune: tune the (sigma, eta) gain schedule with the firmware's servo in
+// the loop (thesis ch. 5), write it as the firmware's gain-table C source and
+// a JSON copy.  Method: armsim/gain_tuner.hpp and docs/tuning.md.
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <sys/stat.h>
+#include <vector>
+
+#include "armsim/gain_tuner.hpp"
+#include "armsim/progress.hpp"
+
+using namespace armsim;
+
+namespace {
+
+volatile std::sig_atomic_t g_interrupted = 0;
+extern "C" void on_sigint(int) {
+    g_interrupted = 1;
+    std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the program at once
+}
+
+const char* kUsage =
+    "usage: arm_tune [options]\n"
+    "Tune the gain schedule cell by cell (GA of thesis Table 5-1, fitness eq. 5.1) with the\n"
+    "firmware's servo_step driving the simulated plant; write the firmware gain-table C source\n"
+    "and a JSON copy.  Ctrl-C stops after saving the checkpoint; --resume continues from it.\n"
+    "\n"
+    "result-defining options (recorded in the output):\n"
+    "  --spacing DEG          cell size in sigma and eta (default 20: 11 x 16 cells)\n"
+    "  --tau S                time constant of the ideal response 1/(tau s + 1) (default 1)\n"
+    "  --horizon S            simulated seconds per evaluation (default 5)\n"
+    "  --alpha-step DEG       alpha's step in each manoeuvre (default 20)\n"
+    "  --seed N               master seed (default 1)\n"
+    "  --optimiser ga|nm      GA (default) or Nelder-Mead\n"
+    "  --initial default|random  first cell's initial estimate (default: gain_table_default)\n"
+    "  --population N         GA population (default 50)\n"
+    "  --generations N        GA generations per warm-started cell (default 60)\n"
+    "  --first-generations N  GA generations per run on the first cell (default 60)\n"
+    "  --first-restarts N     GA runs on the first cell, best kept (default 4)\n"
+    "  --stall N              GA stops after N generations without 0.1 % improvement (default 12)\n"
+    "  --nm-evaluations N     Nelder-Mead budget per cell (default 2000)\n"
+    "  --symbol NAME          C symbol of the table (default gain_table_tuned)\n"
+    "output and run options (do not change the result):\n"
+    "  --out FILE.c           C source (default build/gen/gain_table_tuned.c)\n"
+    "  --json FILE            JSON copy (default: FILE.c with .json)\n"
+    "  --checkpoint FILE      checkpoint (default: FILE.c with .ckpt.json)\n"
+    "  --resume               continue from the checkpoint if it exists\n"
+    "  --max-cells N          stop (checkpoint only) after N cells of this run\n"
+    "  --install              also copy the table to firmware/src/SYMBOL.c and docs/data/SYMBOL.json\n"
+    "  --threads N            evaluation threads (default 2; the result does not depend on it)\n"
+    "  --progress auto|tty|lines|none   progress display on stderr (default auto)\n"
+    "  --stats FILE           write wall time and counts as JSON (not deterministic)\n";
+
+[[noreturn]] void usage_error(const std::string& msg) {
+    std::fprintf(stderr, "arm_tune: %s\n\n%s", msg.c_str(), kUsage);
+    std::exit(2);
+}
+
+double parse_double(const std::string& opt, const std::string& sv) {
+    const char* v = sv.c_str();
+    char* end = nullptr;
+    const double x = std::strtod(v, &end);
+    if (!end || *end || end == v) usage_error(opt + ": expected a number, got \"" + v + "\"");
+    return x;
+}
+long long parse_int(const std::string& opt, const std::string& sv) {
+    const char* v = sv.c_str();
+    char* end = nullptr;
+    const long long x = std::strtoll(v, &end, 10);
+    if (!end || *end || end == v) usage_error(opt + ": expected an integer, got \"" + v + "\"");
+    return x;
+}
+
+std::string with_extension(const std::string& path, const std::string& ext) {
+    const std::size_t slash = path.find_last_of('/');
+    const std::size_t dot = path.find_last_of('.');
+    if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) return path.substr(0, dot) + ext;
+    return path + ext;
+}
+
+void make_parent_dirs(const std::string& path) {
+    for (std::size_t p = path.find('/', 1); p != std::string::npos; p = path.find('/', p + 1)) {
+        const std::string d = path.substr(0, p);
+        ::mkdir(d.c_str(), 0777);
+    }
+}
+
+void write_atomically(const std::string& path, const std::string& text) {
+    make_parent_dirs(path);
+    const std::string tmp = path + ".tmp";
+    {
+        std::ofstream o(tmp, std::ios::trunc | std::ios::binary);
+        if (!o) throw std::runtime_error(tmp + ": cannot open for writing");
+        o << text;
+        if (!o) throw std::runtime_error(tmp + ": write failed");
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error(path + ": cannot write");
+}
+
+bool file_exists(const std::string& p) {
+    struct stat st;
+    return ::stat(p.c_str(), &st) == 0;
+}
+
+std::string fmt(const char* f, double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0;
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string header_text(const std::string& command, const TuneSettings& s, const CellGrid& g,
+                        const std::vector<CellResult>& res, int first) {
+    std::ostringstream h;
+    h << "Gain schedule tuned by arm_tune (tools/apps/arm_tune.cpp; method in docs/tuning.md).\n"
+      << "Command: " << command << "\n"
+      << "Seed: " << s.seed << ".  Optimiser: ";
+    if (s.optimiser == "ga")
+        h << "GA of thesis Table 5-1, population " << s.population
+          << " (families of 2 parents + 8 chromosome combinations, parents kept),\n"
+          << "  genes log10(Kp, Ki, Kd) per joint; first cell " << s.first_restarts << " runs x "
+          << s.first_generations << " generations from the " << s.initial << " estimate,\n"
+          << "  other cells warm-started from a tuned neighbour, <= " << s.max_generations
+          << " generations, stop after " << s.stall_generations << " without "
+          << fmt("%g", 100 * s.stall_rel_tol) << " % gain.\n";
+    else
+        h << "Nelder-Mead, <= " << s.nm_max_evaluations << " evaluations per cell, warm-started from a neighbour.\n";
+    h << "Loop: firmware servo_step (fixed point, 1 kHz, gravity feed-forward on, servo_default_cfg)\n"
+      << "  driving armsim::Plant (rigid model, friction on, RK4 0.1 ms substeps).\n"
+      << "Manoeuvre per cell: raw step (TRACKER_SHAPING_STEP) from (alpha, sigma, eta) =\n"
+      << "  (0, sigma_lo, eta_lo) to (" << fmt("%g", s.alpha_step_deg) << ", sigma_lo + " << fmt("%g", s.spacing_deg)
+      << ", eta_lo + " << fmt("%g", s.spacing_deg) << ") deg across the cell.\n"
+      << "Fitness (eq. 5.1): mean over the joints of sum_ticks (q - q_ideal)^2 * 1 ms over "
+      << fmt("%g", s.horizon_s) << " s,\n"
+      << "  q_ideal = q0 + dq (1 - exp(-t / " << fmt("%g", s.tau_s) << " s)); unit rad^2 s.\n"
+      << "Breakpoints: the cell centres, sigma " << fmt("%g", g.sigma_centre_deg(0)) << ".."
+      << fmt("%g", g.sigma_centre_deg(g.n_sigma - 1)) << " deg (" << g.n_sigma << "), eta "
+      << fmt("%g", g.eta_centre_deg(0)) << ".." << fmt("%g", g.eta_centre_deg(g.n_eta - 1)) << " deg ("
+      << g.n_eta << "), " << fmt("%g", s.spacing_deg) << " deg apart;\n"
+      << "  the firmware interpolates between them and holds the edge values beyond.\n"
+      << "First (cold) cell: sigma " << fmt("%g", g.sigma_centre_deg(first / g.n_eta)) << ", eta "
+      << fmt("%g", g.eta_centre_deg(first % g.n_eta)) << " deg.\n";
+    std::vector<double> f(std::size_t(g.count()), 0.0);
+    long evals = 0;
+    for (const auto& r : res) {
+        f[std::size_t(r.cell)] = r.fitness;
+        evals += r.evaluations;
+    }
+    const double worst = *std::max_element(f.begin(), f.end());
+    h << "Fitness per cell, x 1e-4 rad^2 s (rows: sigma centre; columns: eta centre, deg):\n";
+    h << "  sigma\\eta";
+    for (int j = 0; j < g.n_eta; ++j) h << fmt("%7.0f", g.eta_centre_deg(j));
+    h << "\n";
+    for (int i = 0; i < g.n_sigma; ++i) {
+        h << fmt("  %8.0f ", g.sigma_centre_deg(i));
+        for (int j = 0; j < g.n_eta; ++j) h << fmt("%7.2f", 1e4 * f[std::size_t(g.index(i, j))]);
+        h << "\n";
+    }
+    h << "Median " << fmt("%.3e", median(f)) << ", worst " << fmt("%.3e", worst) << " rad^2 s; "
+      << evals << " evaluations in all.";
+    return h.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    TuneSettings s;
+    std::string out = "build/gen/gain_table_tuned.c", json_path, ckpt_path, symbol = "gain_table_tuned";
+    std::string progress_mode = "auto", stats_path;
+    bool resume = false, install = false;
+    int threads = 2;
+    long max_cells = -1;
+    std::string command = "build/bin/arm_tune";
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto val = [&]() -> const char* {
+            if (i + 1 >= argc) usage_error(a + ": missing value");
+            return argv[++i];
+        };
+        bool recorded = true;  // part of the reproducing command?
+        std::string v;
+        if (a == "-h" || a == "--help") {
+            std::fputs(kUsage, stdout);
+            return 0;
+        } else if (a == "--spacing") s.spacing_deg = parse_double(a, v = val());
+        else if (a == "--tau") s.tau_s = parse_double(a, v = val());
+        else if (a == "--horizon") s.horizon_s = parse_double(a, v = val());
+        else if (a == "--alpha-step") s.alpha_step_deg = parse_double(a, v = val());
+        else if (a == "--seed") {
+            const long long x = parse_int(a, v = val());
+            if (x < 0) usage_error("--seed: expected a non-negative integer");
+            s.seed = std::uint64_t(x);
+        } else if (a == "--optimiser") s.optimiser = v = val();
+        else if (a == "--initial") s.initial = v = val();
+        else if (a == "--population") s.population = int(parse_int(a, v = val()));
+        else if (a == "--generations") s.max_generations = int(parse_int(a, v = val()));
+        else if (a == "--first-generations") s.first_generations = int(parse_int(a, v = val()));
+        else if (a == "--first-restarts") s.first_restarts = int(parse_int(a, v = val()));
+        else if (a == "--stall") s.stall_generations = int(parse_int(a, v = val()));
+        else if (a == "--nm-evaluations") s.nm_max_evaluations = long(parse_int(a, v = val()));
+        else if (a == "--symbol") symbol = v = val();
+        else if (a == "--out") out = v = val();
+        else if (a == "--json") json_path = v = val();
+        else {
+            recorded = false;
+            if (a == "--checkpoint") ckpt_path = val();
+            else if (a == "--resume") resume = true;
+            else if (a == "--install") install = true;
+            else if (a == "--threads") threads = int(parse_int(a, val()));
+            else if (a == "--max-cells") max_cells = long(parse_int(a, val()));
+            else if (a == "--progress") progress_mode = val();
+            else if (a == "--stats") stats_path = val();
+            else usage_error("unknown option " + a);
+        }
+        if (recorded) command += " " + a + (v.empty() ? "" : " " + v);
+    }
+    if (json_path.empty()) json_path = with_extension(out, ".json");
+    if (ckpt_path.empty()) ckpt_path = with_extension(out, ".ckpt.json");
+    if (threads < 1 || threads > 256) usage_error("--threads: expected 1..256");
+    int tty = -1;
+    if (progress_mode == "tty") tty = 1;
+    else if (progress_mode == "lines") tty = 0;
+    else if (progress_mode != "auto" && progress_mode != "none")
+        usage_error("--progress: expected auto, tty, lines or none, got \"" + progress_mode + "\"");
+
+    try {
+        s.validate();
+        const ArmModel arm;
+        const CellGrid g = make_cell_grid(arm, s);
+        const int first = first_cell(g);
+        const auto order = tuning_order(g, first);
+        std::vector<int> pos(std::size_t(g.count()), -1);
+        for (std::size_t k = 0; k < order.size(); ++k) pos[std::size_t(order[k].first)] = int(k);
+
+        TuneCheckpoint ck;
+        ck.settings = s;
+        if (resume && file_exists(ckpt_path)) {
+            TuneCheckpoint old = load_checkpoint(ckpt_path);
+            const nlohmann::json a = old.settings.to_json(), b = s.to_json();
+            for (auto it = b.begin(); it != b.end(); ++it)
+                if (a[it.key()] != it.value())
+                    throw std::runtime_error(ckpt_path + ": settings." + it.key() + ": the checkpoint has " +
+                                             a[it.key()].dump() + ", this command " + it.value().dump() +
+                                             " (use the same options, or delete the checkpoint)");
+            for (std::size_t k = 0; k < old.done.size(); ++k)
+                if (k >= order.size() || old.done[k].cell != order[k].first)
+                    throw std::runtime_error(ckpt_path + ": done[" + std::to_string(k) +
+                                             "].cell: not the tuning order of this grid");
+            ck.done = old.done;
+            std::fprintf(stderr, "arm_tune: resuming from %s: %zu of %d cells done\n", ckpt_path.c_str(),
+                         ck.done.size(), g.count());
+        }
+        make_parent_dirs(ckpt_path);
+
+        std::map<int, CellResult> done;
+        for (const auto& r : ck.done) done[r.cell] = r;
+
+        // Work units for the ETA: a cell's generation budget.
+        const double cold_units = s.optimiser == "ga" ? double(s.first_restarts) * s.first_generations : 1.0;
+        const double warm_units = s.optimiser == "ga" ? double(s.max_generations) : 1.0;
+        auto units_of = [&](int c) { return c == first ? cold_units : warm_units; };
+        double total_units = 0, done_units = 0;
+        for (const auto& o : order) {
+            total_units += units_of(o.first);
+            if (done.count(o.first)) done_units += units_of(o.first);
+        }
+        ProgressMeter meter(progress_mode == "none" ? nullptr : stderr, total_units, tty, 10.0);
+        meter.set_baseline(done_units);
+        std::signal(SIGINT, on_sigint);
+
+        const auto t_start = std::chrono::steady_clock::now();
+        long cells_this_run = 0, evals_this_run = 0;
+        for (std::size_t k = 0; k < order.size(); ++k) {
+            const int c = order[k].first, parent = order[k].second;
+            if (done.count(c)) continue;
+            if (g_interrupted || (max_cells >= 0 && cells_this_run >= max_cells)) break;
+            Genome x0 = parent >= 0 ? done.at(parent).genome : initial_estimate(s, g, c);
+            // Other neighbours tuned before this cell join the first population.
+            std::vector<Genome> extra;
+            const int is = c / g.n_eta, ie = c % g.n_eta;
+            const int nb[4][2] = {{is, ie - 1}, {is, ie + 1}, {is - 1, ie}, {is + 1, ie}};
+            for (const auto& p : nb) {
+                if (p[0] < 0 || p[0] >= g.n_sigma || p[1] < 0 || p[1] >= g.n_eta) continue;
+                const int n = g.index(p[0], p[1]);
+                if (n != parent && pos[std::size_t(n)] < int(k)) extra.push_back(done.at(n).genome);
+            }
+            const double u0 = done_units, cu = units_of(c);
+            char where[96];
+            std::snprintf(where, sizeof where, "cell %zu/%d (sigma %g, eta %g)", k + 1, g.count(),
+                          g.sigma_centre_deg(is), g.eta_centre_deg(ie));
+            CellProgress cb = [&](int gen, long ev, double best) {
+                if (g_interrupted) return false;
+                meter.update(u0 + std::min(cu, double(gen)) * 0.999, std::string(where) + " gen " +
+                                                                         std::to_string(gen) + " evals " +
+                                                                         std::to_string(ev) + " best " +
+                                                                         fmt("%.3e", best));
+                return true;
+            };
+            CellResult r = tune_cell(arm, s, g, c, x0, parent, extra, threads, cb);
+            if (r.stop == OptStop::kInterrupted) break;
+            done[c] = r;
+            ck.done.push_back(r);
+            save_checkpoint(ckpt_path, ck);
+            done_units += cu;
+            ++cells_this_run;
+            evals_this_run += r.evaluations;
+            meter.update(done_units, std::string(where) + " done: fitness " + fmt("%.3e", r.fitness));
+        }
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+        if (!stats_path.empty()) {
+            nlohmann::json st = {{"wall_s", wall}, {"cells_this_run", cells_this_run},
+                                 {"evaluations_this_run", evals_this_run}, {"threads", threads},
+                                 {"cells_done", ck.done.size()}, {"cells_total", g.count()}};
+            write_atomically(stats_path, st.dump(1) + "\n");
+        }
+        if (ck.done.size() < std::size_t(g.count())) {
+            meter.finish("stopped");
+            std::fprintf(stderr,
+                         "arm_tune: %s after %zu of %d cells; checkpoint %s\n"
+                         "  resume with: %s --resume%s\n",
+                         g_interrupted ? "interrupted" : "stopped", ck.done.size(), g.count(), ckpt_path.c_str(),
+                         command.c_str(), ckpt_path != with_extension(out, ".ckpt.json")
+                                              ? (" --checkpoint " + ckpt_path).c_str() : "");
+            return g_interrupted ? 130 : 0;
+        }
+        std::vector<double> fit;
+        long evals = 0;
+        for (const auto& r : ck.done) {
+            fit.push_back(r.fitness);
+            evals += r.evaluations;
+        }
+        nlohmann::json meta = {{"command", command}, {"settings", s.to_json()}, {"symbol", symbol},
+                               {"first_cell", first}, {"fitness_median", median(fit)},
+                               {"fitness_worst", *std::max_element(fit.begin(), fit.end())},
+                               {"evaluations", evals}};
+        const GainSchedule sched = schedule_from_results(g, ck.done, meta);
+        const std::string csrc = gain_schedule_to_c(sched, symbol, header_text(command, s, g, ck.done, first));
+        const std::string jtext = gain_schedule_to_json(sched).dump(1) + "\n";
+        write_atomically(out, csrc);
+        write_atomically(json_path, jtext);
+        if (install) {
+            write_atomically("firmware/src/" + symbol + ".c", csrc);
+            write_atomically("docs/data/" + symbol + ".json", jtext);
+        }
+        meter.finish("done");
+        std::fprintf(stderr,
+                     "arm_tune: %d cells, fitness median %.3e worst %.3e rad^2 s, %ld evaluations; "
+                     "%.1f s wall this run (%d threads)\n  wrote %s and %s%s\n",
+                     g.count(), median(fit), *std::max_element(fit.begin(), fit.end()), evals, wall, threads,
+                     out.c_str(), json_path.c_str(),
+                     install ? (", installed firmware/src/" + symbol + ".c and docs/data/" + symbol + ".json").c_str()
+                             : "");
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "arm_tune: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
