@@ -14,6 +14,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <vector>
 
@@ -117,6 +118,14 @@ std::string fmt(const char* f, double v) {
     char b[64];
     std::snprintf(b, sizeof b, f, v);
     return b;
+}
+
+// CPU seconds of this process (all threads): a load-independent cost figure
+// on a machine shared with other jobs.
+double cpu_seconds() {
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    return double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
 }
 
 double median(std::vector<double> v) {
@@ -325,7 +334,7 @@ int main(int argc, char** argv) {
         }
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
         if (!stats_path.empty()) {
-            nlohmann::json st = {{"wall_s", wall}, {"cells_this_run", cells_this_run},
+            nlohmann::json st = {{"wall_s", wall}, {"cpu_s", cpu_seconds()}, {"cells_this_run", cells_this_run},
                                  {"evaluations_this_run", evals_this_run}, {"threads", threads},
                                  {"cells_done", ck.done.size()}, {"cells_total", g.count()}};
             write_atomically(stats_path, st.dump(1) + "\n");
@@ -362,8 +371,8 @@ int main(int argc, char** argv) {
         meter.finish("done");
         std::fprintf(stderr,
                      "arm_tune: %d cells, fitness median %.3e worst %.3e rad^2 s, %ld evaluations; "
-                     "%.1f s wall this run (%d threads)\n  wrote %s and %s%s\n",
-                     g.count(), median(fit), *std::max_element(fit.begin(), fit.end()), evals, wall, threads,
+                     "%.1f s wall, %.1f s CPU this run (%d threads)\n  wrote %s and %s%s\n",
+                     g.count(), median(fit), *std::max_element(fit.begin(), fit.end()), evals, wall, cpu_seconds(), threads,
                      out.c_str(), json_path.c_str(),
                      install ? (", installed firmware/src/" + symbol + ".c and docs/data/" + symbol + ".json").c_str()
                              : "");
