@@ -21,7 +21,7 @@ std::string num(double x) {
 
 void check(bool ok, const std::string& where, const std::string& field, const std::string& what,
            double got) {
-    if (!ok) throw std::runtime_error(where + "." + field + ": expected " + what + ", got " + num(got));
+    if (!ok) throw std::runtime_error(jsonck::join(where, field) + ": expected " + what + ", got " + num(got));
 }
 }  // namespace
 

@@ -6,6 +6,11 @@
 namespace armsim {
 namespace jsonck {
 
+std::string join(const std::string& where, const std::string& field) {
+    if (!where.empty() && where.back() == ':') return where + " " + field;
+    return where + "." + field;
+}
+
 namespace {
 // Keep messages short when someone passes a huge array by mistake.
 std::string brief(const nlohmann::json& got) {
@@ -18,7 +23,7 @@ const nlohmann::json& member(const nlohmann::json& j, const std::string& where,
                              const char* field, const std::string& what) {
     auto it = j.find(field);
     if (it == j.end())
-        throw std::runtime_error(where + "." + field + ": expected " + what + ", missing");
+        throw std::runtime_error(join(where, field) + ": expected " + what + ", missing");
     return *it;
 }
 
@@ -34,7 +39,7 @@ double checked_number(const nlohmann::json& v, const std::string& where, const s
 
 void fail(const std::string& where, const std::string& field, const std::string& what,
           const nlohmann::json& got) {
-    throw std::runtime_error(where + "." + field + ": expected " + what + ", got " + brief(got));
+    throw std::runtime_error(join(where, field) + ": expected " + what + ", got " + brief(got));
 }
 
 void fail(const std::string& where, const std::string& message) {
@@ -54,7 +59,7 @@ void reject_unknown_keys(const nlohmann::json& j, const std::string& where,
         if (!ok) {
             std::string list;
             for (const char* k : known) list += std::string(list.empty() ? "" : ", ") + k;
-            throw std::runtime_error(where + "." + it.key() + ": unknown field (expected one of " +
+            throw std::runtime_error(join(where, it.key()) + ": unknown field (expected one of " +
                                      list + ")");
         }
     }

@@ -8,8 +8,11 @@
  *
  *     "<where>.<field>: expected <what>, got <value>"
  *
- * where `where` names the file (and the object path inside it), `field` the
- * key, and `what` the expected type/range.  Nothing is defaulted silently:
+ * where `where` names the file and the object path inside it, `field` the
+ * key, and `what` the expected type/range.  A `where` ending in ':' names a
+ * file's top level and is joined with a space instead of a dot:
+ * where "s01.json:" + field "duration_s" -> "s01.json: duration_s: ...";
+ * where "s01.json: arm" + "mass_kg[1]" -> "s01.json: arm.mass_kg[1]: ...".  Nothing is defaulted silently:
  * an absent key is either optional (the caller supplies the default) or an
  * error.
  */
@@ -24,6 +27,9 @@
 
 namespace armsim {
 namespace jsonck {
+
+/** "<where>.<field>", or "<where> <field>" when where ends in ':'. */
+std::string join(const std::string& where, const std::string& field);
 
 /** Throws std::runtime_error("<where>.<field>: expected <what>, got <value>"). */
 [[noreturn]] void fail(const std::string& where, const std::string& field, const std::string& what,
