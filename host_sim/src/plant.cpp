@@ -14,40 +14,32 @@ inline double clampv(double v, double lim) { return v > lim ? lim : v < -lim ? -
 
 // Within a 0.1 ms substep the angles and rates move by tiny amounts, so the
 // stage values of sin/cos and of exp(-|qd|) are obtained from the values at
-// the start of the substep and a short series in the increment, instead of
+// the start of the substep and a short series in the increment d, instead of
 // 16 libm sin/cos and 12 exp calls per substep (which cost several times the
-// rest of the plant).  Two tiers, chosen per increment: up to kTiny the short
-// series is exact to < 3e-17 relative, up to kSmall the longer one is (< 1e-17);
-// beyond that libm is called.  The start-of-substep values are themselves
-// carried forward this way and recomputed exactly every kResync substeps, so
-// rounding cannot accumulate.  Coefficients are multiplications by
-// reciprocals: without -ffast-math d / 3.0 is a real division.
-constexpr double kTiny = 5e-3;
-constexpr double kSmall = 0.05;
+// rest of the plant).  Up to |d| = kSmall the series below are exact to
+// 2.5e-16 (sin: d^7/7!, cos: d^8/8!, exp: d^7/7!), i.e. at the rounding level
+// of the torques they feed; beyond that (a joint faster than 200 rad/s, or
+// accelerating faster than 1e5 rad/s^2) libm is called.  The start-of-
+// substep values are themselves carried forward this way and recomputed
+// exactly every kResync substeps, so rounding cannot accumulate.
+// Coefficients are multiplications by reciprocals: without -ffast-math
+// d / 3.0 is a real division.
+constexpr double kSmall = 0.02;
 constexpr unsigned kResync = 64;
 
-// sin(d), cos(d) for |d| <= kSmall.  Truncation below kTiny: d^7/7! and
-// d^6/6! (< 2.2e-17); below kSmall: d^9/9! and d^10/10! (< 6e-18).
+// Estrin's scheme rather than Horner's: these sit on the RK4 critical path
+// (rate -> increment -> series -> acceleration -> next stage), so a short
+// dependency chain matters more than the operation count.
 inline void small_sincos(double d, double* sn, double* cn) {
-    const double d2 = d * d;
-    if (std::fabs(d) <= kTiny) {
-        *sn = d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0)));
-        *cn = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0));
-    } else {
-        *sn = d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))));
-        *cn = 1.0 - d2 * 0.5 *
-                        (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
-    }
+    const double d2 = d * d, d4 = d2 * d2;
+    *sn = d - (d * d2) * ((1.0 / 6.0) - d2 * (1.0 / 120.0));
+    *cn = (1.0 - 0.5 * d2) + d4 * ((1.0 / 24.0) - d2 * (1.0 / 720.0));
 }
 
-// exp(-d) for |d| <= kSmall (Taylor; truncation d^6/6! < 2.2e-17 below
-// kTiny, d^9/9! < 6e-18 below kSmall).
-inline double small_expm(double d) {
-    if (std::fabs(d) <= kTiny)
-        return 1.0 - d * (1.0 - d * 0.5 * (1.0 - d * (1.0 / 3.0) *
-                                                      (1.0 - d * 0.25 * (1.0 - d * 0.2))));
-    return 1.0 - d * (1.0 - d * 0.5 * (1.0 - d * (1.0 / 3.0) * (1.0 - d * 0.25 * (1.0 - d * 0.2 *
-           (1.0 - d * (1.0 / 6.0) * (1.0 - d * (1.0 / 7.0) * (1.0 - d * 0.125)))))));
+inline double small_expm(double d) {  // exp(-d)
+    const double d2 = d * d, d4 = d2 * d2;
+    return ((1.0 - d) + d2 * (0.5 - d * (1.0 / 6.0))) +
+           d4 * (((1.0 / 24.0) - d * (1.0 / 120.0)) + d2 * (1.0 / 720.0));
 }
 }  // namespace
 
@@ -105,9 +97,11 @@ Plant::Plant(const ArmModel& arm, const PlantOptions& opt)
 // models, so alpha decouples, and the thesis model is the same code with
 // M23 = 0.  Stuck coordinates get zero acceleration and `hold` = the
 // friction torque that keeps them there.
-[[gnu::always_inline]] inline void Plant::eval(const Coeffs& k, const Trig& tr, const double ex[3], const Y& y,
-                        const Cmd& c, unsigned stuck, const double dir[3], double xdd[3],
-                        double di[3], double hold[3]) {
+template <bool kThesis, bool kFriction>
+[[gnu::always_inline]] inline void Plant::eval_t(const Coeffs& k, const Trig& tr, const double ex[3],
+                                                 const Y& y, const Cmd& c, unsigned stuck,
+                                                 const double dir[3], double xdd[3], double di[3],
+                                                 double hold[3]) {
     const double ss = tr.ss, cs = tr.cs, s3 = tr.s3, c3 = tr.c3;
     const double ad = y.xd[0], sd = y.xd[1], ed = y.xd[2];
     const double r2 = k.l1 + k.c2 * cs;
@@ -115,13 +109,13 @@ Plant::Plant(const ArmModel& arm, const PlantOptions& opt)
     double tau[3], qrel[3];
     qrel[0] = ad;
     qrel[1] = sd;
-    qrel[2] = k.thesis ? ed - sd : ed;  // the elbow motor sees the relative rate
+    qrel[2] = kThesis ? ed - sd : ed;  // the elbow motor sees the relative rate
     for (int i = 0; i < 3; ++i) {
-        tau[i] = c.tau0[i] + c.vgain[i] * k.nkm * y.i[i];
-        di[i] = c.vgain[i] * (c.volt[i] * k.inv_la - k.ra_la * y.i[i] - k.kbn_la * qrel[i]);
+        tau[i] = c.tau0[i] + c.tk[i] * y.i[i];
+        di[i] = c.vl[i] - c.ra[i] * y.i[i] - c.kb[i] * qrel[i];
     }
     double M11, M22, M23, M33, b1, b2, b3;
-    if (!k.thesis) {
+    if (!kThesis) {
         // e = eta: sin/cos from sigma and sigma + eta.
         const double se = s3 * cs - c3 * ss, ce = c3 * cs + s3 * ss;
         const double P = k.m2c2 * r2 * ss + k.m3 * r3 * (k.l2 * ss + k.c3 * s3);
@@ -147,7 +141,7 @@ Plant::Plant(const ArmModel& arm, const PlantOptions& opt)
         b3 = tau[2] - k.g3 * c3 - k.m3 * r3 * ad * ad * s3 - k.sd2 * k.m3l2 * sin_se * sd * sd;
     }
     double f[3] = {0, 0, 0};
-    if (k.friction) {
+    if (kFriction) {
         for (int i = 0; i < 3; ++i) {
             if (stuck & (1u << i)) continue;
             f[i] = k.fk * y.xd[i] + k.fs * ex[i] * dir[i];
@@ -188,6 +182,19 @@ Plant::Plant(const ArmModel& arm, const PlantOptions& opt)
     }
 }
 
+void Plant::eval(const Coeffs& k, const Trig& tr, const double ex[3], const Y& y, const Cmd& c,
+                 unsigned stuck, const double dir[3], double xdd[3], double di[3],
+                 double hold[3]) {
+    if (k.thesis && k.friction)
+        eval_t<true, true>(k, tr, ex, y, c, stuck, dir, xdd, di, hold);
+    else if (k.thesis)
+        eval_t<true, false>(k, tr, ex, y, c, stuck, dir, xdd, di, hold);
+    else if (k.friction)
+        eval_t<false, true>(k, tr, ex, y, c, stuck, dir, xdd, di, hold);
+    else
+        eval_t<false, false>(k, tr, ex, y, c, stuck, dir, xdd, di, hold);
+}
+
 void Plant::sync_trig() {
     const double s = y_.x[1];
     const double a3 = k_.thesis ? y_.x[2] : y_.x[1] + y_.x[2];
@@ -218,9 +225,8 @@ void Plant::reset(const JointVec& q0, const JointVec& qd0, double t0) {
     t_ = t0;
     substeps_ = 0;
     for (int i = 0; i < 3; ++i) {
-        cmd_.tau0[i] = 0.0;
-        cmd_.vgain[i] = 0.0;
-        cmd_.volt[i] = 0.0;
+        cmd_.tau0[i] = cmd_.vgain[i] = cmd_.volt[i] = 0.0;
+        cmd_.tk[i] = cmd_.vl[i] = cmd_.ra[i] = cmd_.kb[i] = 0.0;
     }
     enc_.reset();
     sync_trig();
@@ -242,6 +248,12 @@ void Plant::set_command(const JointVec& u, const DriveModes& modes) {
             cmd_.vgain[i] = 1.0;
             cmd_.volt[i] = clampv(u[i], k_.vmax);
         }
+        // Per-step products, so a stage evaluates tau = tau0 + tk i and
+        // di/dt = vl - ra i - kb qd (zero for torque-driven joints).
+        cmd_.tk[i] = cmd_.vgain[i] * k_.nkm;
+        cmd_.vl[i] = cmd_.volt[i] * k_.inv_la;
+        cmd_.ra[i] = cmd_.vgain[i] * k_.ra_la;
+        cmd_.kb[i] = cmd_.vgain[i] * k_.kbn_la;
     }
 }
 
@@ -262,7 +274,19 @@ void Plant::step(const JointVec& u, const DriveModes& modes, double dt) {
     long n = static_cast<long>(std::ceil(ratio - 1e-9));
     if (n < 1) n = 1;
     const double h = dt / static_cast<double>(n);
-    for (long s = 0; s < n; ++s) substep(h);
+    // Model and friction are fixed at construction: pick the specialised
+    // substep once per step, not once per stage.
+    if (k_.thesis) {
+        if (k_.friction)
+            for (long s = 0; s < n; ++s) substep_t<true, true>(h);
+        else
+            for (long s = 0; s < n; ++s) substep_t<true, false>(h);
+    } else {
+        if (k_.friction)
+            for (long s = 0; s < n; ++s) substep_t<false, true>(h);
+        else
+            for (long s = 0; s < n; ++s) substep_t<false, false>(h);
+    }
     publish();
 }
 
@@ -351,22 +375,23 @@ void Plant::stick_crossing_joints(const double xd_before[3]) {
     return std::fabs(d) <= kSmall ? e0 * small_expm(d) : std::exp(-std::fabs(v));
 }
 
-void Plant::substep(double h) {
-    if (stuck_) release_stuck_joints();
+template <bool kThesis, bool kFriction>
+void Plant::substep_t(double h) {
+    if (kFriction && stuck_) release_stuck_joints();
     const Y y0 = y_;
     // The static friction's direction is frozen over the substep (like the
     // stuck set): re-evaluating sign(qd) inside RK4 stages averages +s and -s
     // across a reversal and leaves the joint creeping instead of stopping.
     for (int i = 0; i < 3; ++i)
         if (y0.xd[i] != 0.0) dir_[i] = sgn(y0.xd[i]);
-    const bool thesis = k_.thesis, fric = k_.friction;
+    constexpr bool thesis = kThesis, fric = kFriction;
     const double hh = 0.5 * h;
     double a1[3], a2[3], a3[3], a4[3], d1[3], d2[3], d3[3], d4[3], hold[3], e[3];
     double v2[3], v3[3], v4[3];
     Y s;
 
     // Classical RK4 on (x, xd, i).  Stage k+1 is y0 + c h * (stage k slope).
-    eval(k_, trig_, ex_, y0, cmd_, stuck_, dir_, a1, d1, hold);
+    eval_t<kThesis, kFriction>(k_, trig_, ex_, y0, cmd_, stuck_, dir_, a1, d1, hold);
     for (int i = 0; i < 3; ++i) {
         s.x[i] = y0.x[i] + hh * y0.xd[i];
         s.xd[i] = v2[i] = y0.xd[i] + hh * a1[i];
@@ -375,7 +400,7 @@ void Plant::substep(double h) {
     }
     Trig t = advance(trig_, hh * y0.xd[1], hh * (thesis ? y0.xd[2] : y0.xd[1] + y0.xd[2]), s.x[1],
                      thesis ? s.x[2] : s.x[1] + s.x[2]);
-    eval(k_, t, e, s, cmd_, stuck_, dir_, a2, d2, hold);
+    eval_t<kThesis, kFriction>(k_, t, e, s, cmd_, stuck_, dir_, a2, d2, hold);
     for (int i = 0; i < 3; ++i) {
         s.x[i] = y0.x[i] + hh * v2[i];
         s.xd[i] = v3[i] = y0.xd[i] + hh * a2[i];
@@ -384,7 +409,7 @@ void Plant::substep(double h) {
     }
     t = advance(trig_, hh * v2[1], hh * (thesis ? v2[2] : v2[1] + v2[2]), s.x[1],
                 thesis ? s.x[2] : s.x[1] + s.x[2]);
-    eval(k_, t, e, s, cmd_, stuck_, dir_, a3, d3, hold);
+    eval_t<kThesis, kFriction>(k_, t, e, s, cmd_, stuck_, dir_, a3, d3, hold);
     for (int i = 0; i < 3; ++i) {
         s.x[i] = y0.x[i] + h * v3[i];
         s.xd[i] = v4[i] = y0.xd[i] + h * a3[i];
@@ -393,7 +418,7 @@ void Plant::substep(double h) {
     }
     t = advance(trig_, h * v3[1], h * (thesis ? v3[2] : v3[1] + v3[2]), s.x[1],
                 thesis ? s.x[2] : s.x[1] + s.x[2]);
-    eval(k_, t, e, s, cmd_, stuck_, dir_, a4, d4, hold);
+    eval_t<kThesis, kFriction>(k_, t, e, s, cmd_, stuck_, dir_, a4, d4, hold);
     const double h6 = h / 6.0;
     double dx[3];
     for (int i = 0; i < 3; ++i) {

@@ -2,14 +2,18 @@
 // at a 0.1 ms RK4 substep, voltage-driven through the motor model, one core.
 // Target (issue 3): >= 2000x real time for the default (rigid) model.
 //
-// The command changes every 1 ms tick (as from the firmware) and keeps all
-// three joints moving, so the stick/slip bookkeeping and the motors are all
-// exercised; a resting arm would be cheaper.
+// Two loads, both with the command changing every 1 ms tick as from the
+// firmware: a closed PD loop making smooth moves (what the SIL and the tuner
+// run), and open-loop +/-30 V sine waves on every joint, which throw the arm
+// about (link 3 at ~1000 rad/s^2, so the plant's series shortcuts often fall
+// back to libm): the worst case.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 
+#include "armsim/dynamics.hpp"
+#include "armsim/encoder.hpp"
 #include "armsim/plant.hpp"
 
 using namespace armsim;
@@ -27,6 +31,36 @@ double thread_cpu_seconds() {
     timespec ts;
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+// SIL-like load: a PD position loop at 1 kHz on the encoder counts, moving
+// between poses every 2 s, plus gravity feed-forward (as the firmware does).
+Result run_pd(double sim_seconds) {
+    ArmModel arm;
+    Plant plant(arm);
+    plant.reset(JointVec(0.0, 0.3, -0.5));
+    const JointVec goals[4] = {JointVec(1.0, 0.8, -0.9), JointVec(-0.5, 0.2, 0.6),
+                               JointVec(2.0, 1.2, -1.5), JointVec(0.0, -0.3, 0.3)};
+    const double tick = 1e-3, kp = 60.0, kd = 3.0;
+    const double to_v = arm.motor_ra / (arm.gear_ratio * arm.motor_km);  // N m -> V at stall
+    const long ticks = static_cast<long>(sim_seconds / tick);
+    JointVec prev = plant.state().q;
+    const double c0 = thread_cpu_seconds();
+    const auto t0 = std::chrono::steady_clock::now();
+    for (long k = 0; k < ticks; ++k) {
+        const auto c = plant.encoder_counts();
+        JointVec q;
+        for (int i = 0; i < 3; ++i) q[i] = encoder_angle(c[i], arm.encoder_counts_per_rev);
+        const JointVec& g = goals[(k / 2000) % 4];
+        const JointVec v = kp * (g - q) - kd * (q - prev) / tick;
+        prev = q;
+        plant.step_voltage(v + to_v * gravity_torque(arm, q), tick);
+    }
+    const double cpu = thread_cpu_seconds() - c0;
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return {sim_seconds / cpu, sim_seconds / wall, cpu * 1e9 / static_cast<double>(plant.substeps()),
+            plant.state().q.sum()};
 }
 
 Result run(DynamicsModel model, bool friction, double sim_seconds) {
@@ -64,12 +98,23 @@ int main() {
     // several jobs, so the headline figure uses this thread's CPU time (the
     // plant's own cost on one core); wall-clock time is printed beside it.
     (void)run(DynamicsModel::kRigid, true, 5.0);
+    {
+        Result best{0, 0, 0, 0};
+        for (int r = 0; r < 5; ++r) {
+            const Result x = run_pd(60.0);
+            if (x.rtf_cpu > best.rtf_cpu) best = x;
+        }
+        std::printf("plant %-30s substep 0.1 ms: %7.0fx real time (CPU time), %6.1f ns/substep;"
+                    " wall clock %7.0fx (checksum %.6g)\n",
+                    "rigid, PD loop (SIL-like)", best.rtf_cpu, best.ns_per_substep, best.rtf_wall,
+                    best.checksum);
+    }
     struct Case {
         const char* name;
         DynamicsModel model;
         bool friction;
     } cases[] = {
-        {"rigid, friction on (default)", DynamicsModel::kRigid, true},
+        {"rigid, +/-30 V waves (default)", DynamicsModel::kRigid, true},
         {"rigid, friction off", DynamicsModel::kRigid, false},
         {"thesis_signfix, friction on", DynamicsModel::kThesisSignFix, true},
     };

@@ -165,13 +165,19 @@ private:
         double tau0[3];  // torque-mode command, 0 for voltage joints
         double vgain[3]; // 1 for voltage joints, else 0
         double volt[3];  // clamped voltage, 0 for torque joints
+        double tk[3], vl[3], ra[3], kb[3];  // per-step motor products (plant.cpp)
     };
     static void eval(const Coeffs& k, const Trig& tr, const double ex[3], const Y& y,
                      const Cmd& c, unsigned stuck, const double dir[3], double xdd[3],
                      double di[3], double hold[3]);
     static Trig advance(const Trig& t, double ds, double d3, double s_abs, double a3_abs);
     static double advance_exp(double e0, double v0, double v);
-    void substep(double h);
+    template <bool kThesis, bool kFriction>
+    static void eval_t(const Coeffs& k, const Trig& tr, const double ex[3], const Y& y,
+                       const Cmd& c, unsigned stuck, const double dir[3], double xdd[3],
+                       double di[3], double hold[3]);
+    template <bool kThesis, bool kFriction>
+    void substep_t(double h);
     void release_stuck_joints();
     void stick_crossing_joints(const double xd_before[3]);
     void sync_trig();
