@@ -26,14 +26,35 @@ Box bounds_of(const Triangle& t) {
 }
 Vec3 centre_of(const Vec3& p) { return p; }
 Vec3 centre_of(const Triangle& t) { return (t.a + t.b + t.c) / 3.0; }
-double distance_to(const Vec3& a, const Vec3& b, const Vec3& p) { return segment_point_distance(a, b, p); }
-double distance_to(const Vec3& a, const Vec3& b, const Triangle& t) { return segment_triangle_distance(a, b, t); }
+
+// The search runs on a monotone "key" of the distance: squared for points
+// (no square root per point), the distance itself for triangles (whose
+// exact distance already needs one).  Minima of a monotone key are minima of
+// the distance, so the result is bit-identical to a brute-force loop.
+struct PointKey {
+    static double prim(const Vec3& a, const Vec3& b, const Vec3& p) {
+        return (p - closest_point_on_segment(a, b, p)).squaredNorm();
+    }
+    static double box(const Vec3& a, const Vec3& b, const Box& bx) { return segment_box_distance_squared(a, b, bx); }
+    static double from_gap_sq(double g2) { return g2; }
+    static double from_dist(double d) { return d * d; }
+    static double to_dist(double k) { return std::sqrt(k); }
+};
+struct TriangleKey {
+    static double prim(const Vec3& a, const Vec3& b, const Triangle& t) { return segment_triangle_distance(a, b, t); }
+    static double box(const Vec3& a, const Vec3& b, const Box& bx) { return segment_box_distance(a, b, bx); }
+    static double from_gap_sq(double g2) { return std::sqrt(g2); }
+    static double from_dist(double d) { return d; }
+    static double to_dist(double k) { return k; }
+};
 
 // Bounding-volume hierarchy (median split on the longest centroid axis).
 // Pruning compares the exact segment-to-node-box distance with the best
 // distance found so far; a node is skipped only when nothing inside it can
-// be closer, so the result equals the brute-force minimum.
-template <class Prim>
+// be closer, so the result equals the brute-force minimum.  A cheap test of
+// the gap between the segment's own bounding box and the node's (a weaker
+// lower bound) comes first and settles most far nodes.
+template <class Prim, class Key>
 class Bvh {
 public:
     void build(std::vector<Prim> prims) {
@@ -44,41 +65,46 @@ public:
         build_node(0, prims_.size());
     }
 
-    bool empty() const { return prims_.empty(); }
-
     // min(best, distance from segment [a, b] to the nearest primitive)
     double min_distance(const Vec3& a, const Vec3& b, double best) const {
-        if (nodes_.empty()) return best;
+        if (nodes_.empty() || best < 0.0) return best;  // primitives are never closer than 0
+        const Box seg{a.cwiseMin(b), a.cwiseMax(b)};
+        double best_key = Key::from_dist(best);
+        auto lower_bound = [&](const Box& bx) {
+            const double g2 = (bx.lo - seg.hi).cwiseMax(seg.lo - bx.hi).cwiseMax(0.0).squaredNorm();
+            const double cheap = Key::from_gap_sq(g2);
+            return cheap >= best_key ? cheap : Key::box(a, b, bx);
+        };
         struct Item {
             uint32_t node;
             double lb;
         };
         Item stack[64];
         int top = 0;
-        stack[top++] = {0, segment_box_distance(a, b, nodes_[0].box)};
+        stack[top++] = {0, lower_bound(nodes_[0].box)};
         while (top > 0) {
             const Item it = stack[--top];
-            if (it.lb >= best) continue;
+            if (it.lb >= best_key) continue;
             const Node& n = nodes_[it.node];
             if (n.count > 0) {
                 for (uint32_t i = n.begin; i < n.begin + n.count; ++i) {
-                    best = std::min(best, distance_to(a, b, prims_[i]));
+                    best_key = std::min(best_key, Key::prim(a, b, prims_[i]));
                 }
                 continue;
             }
-            const double ll = segment_box_distance(a, b, nodes_[n.left].box);
-            const double lr = segment_box_distance(a, b, nodes_[n.right].box);
+            const double ll = lower_bound(nodes_[n.left].box);
+            const double lr = lower_bound(nodes_[n.right].box);
             // Push the farther child first so the nearer one is explored
-            // first and tightens `best` before the other is tested.
+            // first and tightens the bound before the other is tested.
             if (ll <= lr) {
-                if (lr < best) stack[top++] = {n.right, lr};
-                if (ll < best) stack[top++] = {n.left, ll};
+                if (lr < best_key) stack[top++] = {n.right, lr};
+                if (ll < best_key) stack[top++] = {n.left, ll};
             } else {
-                if (ll < best) stack[top++] = {n.left, ll};
-                if (lr < best) stack[top++] = {n.right, lr};
+                if (ll < best_key) stack[top++] = {n.left, ll};
+                if (lr < best_key) stack[top++] = {n.right, lr};
             }
         }
-        return best;
+        return std::min(best, Key::to_dist(best_key));
     }
 
 private:
@@ -147,8 +173,8 @@ struct ArmChecker::Impl {
     ArmCheckOptions opt;
     std::vector<Sphere> spheres;
     std::vector<Box> boxes;
-    Bvh<Triangle> triangles;
-    Bvh<Vec3> points;
+    Bvh<Triangle, TriangleKey> triangles;
+    Bvh<Vec3, PointKey> points;
     Vec3 lever;  // metres of arm-point motion per radian of each joint
 
     double segment_obstacle_distance(const Vec3& a, const Vec3& b, double best) const {

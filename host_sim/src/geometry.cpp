@@ -40,17 +40,24 @@ double segment_sphere_distance(const Vec3& a, const Vec3& b, const Sphere& s) {
     return segment_point_distance(a, b, s.centre) - s.radius;
 }
 
-double point_box_distance(const Vec3& p, const Box& bx) {
-    const Vec3 q = (bx.lo - p).cwiseMax(p - bx.hi).cwiseMax(0.0);
-    return q.norm();
+namespace {
+
+double point_box_distance_sq(const Vec3& p, const Box& bx) {
+    return (bx.lo - p).cwiseMax(p - bx.hi).cwiseMax(0.0).squaredNorm();
 }
 
-double segment_box_distance(const Vec3& a, const Vec3& b, const Box& bx) {
+}  // namespace
+
+double point_box_distance(const Vec3& p, const Box& bx) { return std::sqrt(point_box_distance_sq(p, bx)); }
+
+double segment_box_distance_squared(const Vec3& a, const Vec3& b, const Box& bx) {
     // dist^2(a + t d, box) is a sum over axes of squared one-sided excesses:
     // a convex piecewise quadratic in t whose pieces change only where a
     // coordinate crosses lo_i or hi_i.  On each piece the quadratic has a
     // closed-form minimiser, so the breakpoints, the endpoints and one
-    // minimiser per piece contain the global minimum.
+    // minimiser per piece contain the global minimum.  Candidates are
+    // evaluated from their coordinates, not from the quadratic's
+    // coefficients, so there is no cancellation.
     const Vec3 d = b - a;
     std::array<double, 8> ts{};
     int n = 0;
@@ -71,15 +78,14 @@ double segment_box_distance(const Vec3& a, const Vec3& b, const Box& bx) {
         ts[j + 1] = v;
     }
 
-    double best = std::min(point_box_distance(a, bx), point_box_distance(b, bx));
-    for (int k = 0; k < n; ++k) best = std::min(best, point_box_distance(a + ts[k] * d, bx));
+    double best = std::min(point_box_distance_sq(a, bx), point_box_distance_sq(b, bx));
+    for (int k = 1; k + 1 < n; ++k) best = std::min(best, point_box_distance_sq(a + ts[k] * d, bx));
     for (int k = 0; k + 1 < n && best > 0.0; ++k) {
         const double t0 = ts[k], t1 = ts[k + 1];
         if (!(t1 > t0)) continue;
         const Vec3 xm = a + (0.5 * (t0 + t1)) * d;
         // A piece with every coordinate inside the slabs is inside the box;
         // its midpoint gives an exact 0 that the rounded breakpoints may not.
-        best = std::min(best, point_box_distance(xm, bx));
         double qa = 0.0, qb = 0.0;  // dist^2 = qa t^2 + qb t + const on this piece
         for (int i = 0; i < 3; ++i) {
             double ref;
@@ -95,10 +101,16 @@ double segment_box_distance(const Vec3& a, const Vec3& b, const Box& bx) {
         }
         if (qa > 0.0) {
             const double t = std::clamp(-qb / (2.0 * qa), t0, t1);
-            best = std::min(best, point_box_distance(a + t * d, bx));
+            best = std::min(best, point_box_distance_sq(a + t * d, bx));
+        } else {
+            best = std::min(best, point_box_distance_sq(xm, bx));
         }
     }
     return best;
+}
+
+double segment_box_distance(const Vec3& a, const Vec3& b, const Box& bx) {
+    return std::sqrt(segment_box_distance_squared(a, b, bx));
 }
 
 double segment_box_signed_distance(const Vec3& a, const Vec3& b, const Box& bx) {

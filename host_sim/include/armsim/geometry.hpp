@@ -52,6 +52,9 @@ double point_box_distance(const Vec3& p, const Box& bx);
  */
 double segment_box_distance(const Vec3& a, const Vec3& b, const Box& bx);
 
+/** The square of segment_box_distance, without the square root (for pruning). */
+double segment_box_distance_squared(const Vec3& a, const Vec3& b, const Box& bx);
+
 /**
  * Penetration-aware signed distance (m) from segment [a, b] to box bx:
  * equal to segment_box_distance when the segment stays outside; when it
