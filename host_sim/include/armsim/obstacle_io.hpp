@@ -58,7 +58,8 @@ struct ObstacleScene {
 
 /**
  * Parse the "obstacles" JSON array of a scenario (format in the file comment
- * and docs/scenarios.md) into both views.
+ * and docs/obstacles.md; the rest of a scenario in docs/scenarios.md) into
+ * both views.
  * @param arr       the array itself (the value of the scenario's "obstacles")
  * @param file      the scenario file name, used only in error messages
  * @param base_dir  directory that relative OBJ paths are resolved against
