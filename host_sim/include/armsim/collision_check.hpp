@@ -53,8 +53,9 @@
  * below refine_motion_m.  A path is reported in collision exactly when the
  * certified lower bound is negative, i.e. when it cannot be proven clear;
  * "clear" is a proof, "collision" is either a sampled violation
- * (violated_at_sample) or a contact closer than refine_motion_m / 2 that
- * could not be excluded.
+ * (violated_at_sample) or an interval where the margin could not be resolved:
+ * a sample there has a margin below refine_motion_m, and the true margin
+ * there is no worse than -refine_motion_m / 2.
  *
  * Thread safety: an ArmChecker is immutable after construction; its const
  * methods may be called from several threads.
