@@ -13,7 +13,9 @@ q16_t q16_div(q16_t a, q16_t b)
     int64_t num = (int64_t)a * 65536;
     const int64_t den = b;
     const int64_t half = (den > 0 ? den : -den) / 2;
-    num += ((num >= 0) == (den > 0)) ? half : -half; /* ties away from zero */
+    /* |num/den| grows by exactly 1/2 whatever the signs; the truncating
+     * division then rounds to nearest with ties away from zero. */
+    num += num >= 0 ? half : -half;
     return q16_sat(num / den);
 }
 
@@ -167,12 +169,16 @@ int fx_encoder_init(fx_encoder_t *enc, int32_t counts_per_rev)
         return ARMFW_E_CONFIG;
     }
     enc->counts_per_rev = counts_per_rev;
-    enc->rad_per_count = (FX_TWO_PI_Q32 + counts_per_rev / 2) / counts_per_rev;
+    /* 2 pi / N with 47 fraction bits: >= 26 significant bits even at
+     * N = 2^24 (a Q32.32 factor would keep only 11 there). */
+    const int64_t two_pi_q47 = FX_TWO_PI_Q32 * 32768;
+    enc->rad_per_count = (two_pi_q47 + counts_per_rev / 2) / counts_per_rev;
     return ARMFW_OK;
 }
 
 /* More than this many turns saturates Q16.16 anyway (32768 rad = 5215.2
- * turns); clamping first keeps counts * rad_per_count below 2^48. */
+ * turns); clamping first keeps counts * rad_per_count < 5216 * 2 pi * 2^47
+ * < 2^62. */
 #define ENCODER_MAX_TURNS 5216
 
 q16_t fx_counts_to_rad(const fx_encoder_t *enc, int32_t counts)
@@ -180,7 +186,7 @@ q16_t fx_counts_to_rad(const fx_encoder_t *enc, int32_t counts)
     const int64_t lim = (int64_t)enc->counts_per_rev * ENCODER_MAX_TURNS;
     int64_t c = counts;
     c = c > lim ? lim : c < -lim ? -lim : c;
-    return q16_sat((c * enc->rad_per_count + (INT64_C(1) << 15)) >> 16);
+    return q16_sat((c * enc->rad_per_count + (INT64_C(1) << 30)) >> 31);
 }
 
 int32_t fx_rad_to_counts(const fx_encoder_t *enc, q16_t rad)

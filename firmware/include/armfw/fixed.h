@@ -209,7 +209,7 @@ uq32_t fx_tick_uq32(uint32_t tick_us);
 /** Precomputed scale factors of one encoder (see fx_encoder_init()). */
 typedef struct {
     int32_t counts_per_rev;  /**< N */
-    int64_t rad_per_count;   /**< 2 pi / N in Q32.32 rad */
+    int64_t rad_per_count;   /**< 2 pi / N in rad with 47 fraction bits (Q16.47) */
 } fx_encoder_t;
 
 /**
@@ -223,7 +223,7 @@ int fx_encoder_init(fx_encoder_t *enc, int32_t counts_per_rev);
 
 /**
  * Encoder counts -> Q16.16 radians, q = counts * 2 pi / N, rounded to nearest.
- * |error| <= 0.5 lsb + 2e-7 relative.  Saturates at Q16_MIN/Q16_MAX (more
+ * |error| <= 0.5 lsb + 1e-8 relative.  Saturates at Q16_MIN/Q16_MAX (more
  * than 5215 turns).  No wrapping is applied.
  */
 q16_t fx_counts_to_rad(const fx_encoder_t *enc, int32_t counts);
