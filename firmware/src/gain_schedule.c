@@ -85,7 +85,9 @@ static cell_pos_t locate(q16_t x, q16_t origin, q16_t step, uint32_t inv, uint16
         --i;
         rem += step;
     }
-    uint32_t f = (uint32_t)(((uint64_t)rem * inv) >> 16);
+    /* Rounded weight: |error| <= 0.5 + step/2^16 units of 2^-16; an exact
+     * half step still gives exactly 0x8000. */
+    uint32_t f = (uint32_t)(((uint64_t)rem * inv + (1u << 15)) >> 16);
     c.index = i;
     c.frac = f > 65536u ? 65536u : f; /* only reachable for steps > 1 rad */
     return c;

@@ -30,10 +30,12 @@
  * Interpolation: for an axis value x the cell index and fraction are
  * i = floor((x - origin) / step) and f = (x - origin - i step) / step in
  * Q0.16 (0..65536, computed without division from a precomputed reciprocal,
- * |error| <= 1 lsb); outside [origin, origin + (n-1) step] x is clamped to
- * the nearest end.  The gains are lerped along eta, then along sigma, each
- * lerp rounded to nearest: a result is within 1 lsb of the exact bilinear
- * value and exact at breakpoints.
+ * |error| <= 0.85 / 65536 for steps up to 1 rad); outside
+ * [origin, origin + (n-1) step] x is clamped to the nearest end.  The gains
+ * are lerped along eta, then along sigma, each lerp rounded to nearest: a
+ * result is within 1.5 lsb + 2 * spread / 65536 of the exact bilinear value
+ * (spread = largest minus smallest gain of the cell's four corners), exact
+ * at breakpoints, and within 1 lsb of the corners' mean at a cell's centre.
  */
 #ifndef ARMFW_GAIN_SCHEDULE_H
 #define ARMFW_GAIN_SCHEDULE_H
