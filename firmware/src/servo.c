@@ -5,6 +5,12 @@
 
 static int wraps(int j) { return (int)((TRACKER_WRAP_MASK >> j) & 1u); }
 
+/* Volts per rad/s of joint speed that the motor needs at constant speed:
+ * back-EMF N kb plus the kinetic friction b converted at stall, b Ra/(N km). */
+#define VEL_FF_V_PER_RAD_S                                                                 \
+    (ARM_GEAR_RATIO * ARM_MOTOR_KB_VS_PER_RAD +                                            \
+     ARM_FRICTION_KINETIC_NMS * ARM_MOTOR_RA_OHM / (ARM_GEAR_RATIO * ARM_MOTOR_KM_NM_PER_A))
+
 static int32_t sat_add1(int32_t c) { return c < INT32_MAX ? c + 1 : c; }
 
 static int16_t sat_i16(uint32_t v) { return v > (uint32_t)INT16_MAX ? INT16_MAX : (int16_t)v; }
@@ -15,6 +21,7 @@ void servo_default_cfg(servo_cfg_t *cfg)
     cfg->counts_per_rev = ARM_ENCODER_COUNTS_PER_REV;
     cfg->gain_table = &gain_table_default;
     cfg->gravity_ff = 1;
+    cfg->velocity_ff = 1;
     cfg->d_filter_tau_us = 2000u;
     cfg->supply_v = Q16_CONST(ARM_SUPPLY_V);
     cfg->integrator_limit_v = Q16_CONST(20.0);
@@ -48,7 +55,7 @@ int servo_init(servo_t *s, const servo_cfg_t *cfg)
     if (rc != ARMFW_OK) {
         return rc;
     }
-    if (cfg->gravity_ff > 1u) {
+    if (cfg->gravity_ff > 1u || cfg->velocity_ff > 1u) {
         return ARMFW_E_CONFIG;
     }
     /* pid_init() accepted the tick, so tracker_init() cannot fail. */
@@ -59,6 +66,8 @@ int servo_init(servo_t *s, const servo_cfg_t *cfg)
         s->pid[j] = pid;
     }
     s->gravity_ff = cfg->gravity_ff;
+    s->velocity_ff = cfg->velocity_ff;
+    s->inv_dt = (q16_t)(((UINT64_C(1000000) << 16) + cfg->tick_us / 2) / cfg->tick_us);
     servo_reset(s);
     return ARMFW_OK;
 }
@@ -139,8 +148,16 @@ void servo_step(servo_t *s, const int32_t counts[ARM_NUM_JOINTS], q16_t volts_ou
         gravity_ff_volts(s->meas[1], s->meas[2], ff);
     }
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-        const q16_t e = q16_sub(s->ref[j], s->meas[j]);
         pid_set_gains(&s->pid[j], &s->gains[j]);
+        if (s->velocity_ff) {
+            /* rate (Q32.32 rad/tick, |.| < 2^34) * 1/dt (< 2^30.3) -> Q16.16 rad/s;
+             * then (Kd + K_v) in Q16.16 V s/rad times it, rounded once. */
+            const q16_t vel = q16_sat(
+                (tracker_ref_rate(&s->tracker, j) * s->inv_dt + (INT64_C(1) << 31)) >> 32);
+            const int64_t k = (int64_t)pid_gains(&s->pid[j]).kd + Q16_CONST(VEL_FF_V_PER_RAD_S);
+            ff[j] = q16_add(ff[j], q16_sat((k * vel + (1 << 15)) >> 16));
+        }
+        const q16_t e = q16_sub(s->ref[j], s->meas[j]);
         s->volts[j] = pid_step(&s->pid[j], wraps(j) ? fx_wrap_pi(e) : e, s->meas[j], ff[j]);
         volts_out[j] = s->volts[j];
     }

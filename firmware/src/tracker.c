@@ -65,6 +65,7 @@ static void hold_pose(tracker_t *t, const q16_t pose[ARM_NUM_JOINTS])
         t->goal[j] = pose[j];
         t->target[j] = q32_from_q16(pose[j]);
         t->ref[j] = t->target[j];
+        t->rate[j] = 0;
     }
     t->shaping = TRACKER_SHAPING_STEP;
     t->line.active = 0;
@@ -368,6 +369,10 @@ static void segment_start(tracker_t *t)
 
 static void shape(tracker_t *t)
 {
+    q32_t before[ARM_NUM_JOINTS];
+    for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+        before[j] = t->ref[j];
+    }
     if (t->shaping == TRACKER_SHAPING_LOWPASS) {
         /* r += c (w - r): c < 2^26.2 (20 ms tick) times |w - r| < 2^35.7. */
         for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
@@ -376,6 +381,9 @@ static void shape(tracker_t *t)
         }
     } else if (t->shaping == TRACKER_SHAPING_LINEAR && t->line.active) {
         line_step(t);
+    }
+    for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+        t->rate[j] = t->ref[j] - before[j];
     }
 }
 
@@ -395,7 +403,11 @@ void tracker_step(tracker_t *t, const q16_t meas[ARM_NUM_JOINTS], q16_t ref_out[
         t->have_pose = 1;
     }
 
-    if (t->mode == TRACKER_MODE_TRACKING && !t->segment_pending) {
+    if (t->segment_pending) {
+        t->segment_pending = 0;
+        segment_start(t);
+    }
+    if (t->mode == TRACKER_MODE_TRACKING) {
         int all_inside = 1;
         for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
             if (q16_abs(joint_error(j, t->goal[j], meas[j])) > t->tolerance) {
@@ -405,15 +417,11 @@ void tracker_step(tracker_t *t, const q16_t meas[ARM_NUM_JOINTS], q16_t ref_out[
         if (all_inside) {
             if (t->total - t->head > 1u) {
                 ++t->head;
-                t->segment_pending = 1;
+                segment_start(t);
             } else {
                 t->mode = TRACKER_MODE_HOLDING;
             }
         }
-    }
-    if (t->segment_pending) {
-        t->segment_pending = 0;
-        segment_start(t);
     }
     shape(t);
 

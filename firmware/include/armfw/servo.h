@@ -8,7 +8,14 @@
  *     +/-2 pi and ::ARMFW_FAULT_ENCODER is raised;
  *  2. the tracker (tracker.h): waypoint switching and the shaped reference;
  *  3. gains from the gain schedule at the measured (sigma, eta);
- *  4. gravity feed-forward voltage at the measured pose (optional);
+ *  4. feed-forward voltage (each part optional): the gravity holding
+ *     voltage at the measured pose (gravity.h), and the voltage that the
+ *     shaped reference's velocity r' needs, (Kd + K_v) r' with
+ *     K_v = N kb + b Ra / (N km) = 1.74 V s/rad (back-EMF plus the kinetic
+ *     friction of arm_params.h).  The Kd r' part gives back, for a smooth
+ *     reference, the damping that derivative-on-measurement takes away, so
+ *     the joints do not lag a moving reference; a reference STEP has no
+ *     velocity and still causes no derivative kick;
  *  5. one PID per joint on error = reference - measured (alpha wrapped).
  *
  * Before any plan arrives the servo holds the first measured pose (mode
@@ -41,6 +48,7 @@ typedef struct {
     int32_t counts_per_rev;         /**< encoder resolution, [FX_ENCODER_CPR_MIN, FX_ENCODER_CPR_MAX] */
     const gain_table_t *gain_table; /**< gain schedule; NULL selects gain_table_default */
     uint8_t gravity_ff;             /**< 1: add the gravity feed-forward voltage; 0: none */
+    uint8_t velocity_ff;            /**< 1: add the reference-velocity feed-forward; 0: none */
     uint32_t d_filter_tau_us;       /**< PID derivative filter time constant, [0, PID_D_TAU_US_MAX] us */
     q16_t supply_v;                 /**< motor voltage limit, (0, 32767] V */
     q16_t integrator_limit_v;       /**< PID integrator clamp, [0, supply_v] V */
@@ -53,7 +61,9 @@ typedef struct {
     pid_state_t pid[ARM_NUM_JOINTS];
     tracker_t tracker;
     uint8_t gravity_ff;
+    uint8_t velocity_ff;
     uint8_t have_meas;
+    q16_t inv_dt; /* 1/tick, Q16.16 Hz */
     q16_t meas[ARM_NUM_JOINTS];
     q16_t ref[ARM_NUM_JOINTS];
     q16_t err[ARM_NUM_JOINTS];
@@ -94,8 +104,8 @@ typedef struct {
 } servo_status_t;
 
 /** Fill @p cfg with the defaults: ARM_TICK_HZ, ARM_ENCODER_COUNTS_PER_REV,
- *  gain_table_default, gravity feed-forward on, 2 ms derivative filter,
- *  ARM_SUPPLY_V, 20 V integrator clamp. */
+ *  gain_table_default, gravity and velocity feed-forward on, 2 ms
+ *  derivative filter, ARM_SUPPLY_V, 20 V integrator clamp. */
 void servo_default_cfg(servo_cfg_t *cfg);
 
 /**

@@ -28,8 +28,9 @@
  *
  * Alpha is circular: every segment goes the short way (179 -> -179 deg
  * moves +2 deg), so alpha's reference may leave [-pi, pi) continuously
- * (by less than pi); it is re-centred by 2 pi at segment starts, and all
- * errors on alpha are computed wrapped.
+ * (by less than pi) during a segment.  At the next segment start its value
+ * is re-expressed in [-pi, pi) (a step of FX_TWO_PI_Q16 in the number, none
+ * in the angle).  All errors on alpha are computed wrapped.
  *
  * Modes: ::TRACKER_MODE_IDLE before any plan (the first measured pose is
  * held), ::TRACKER_MODE_TRACKING, ::TRACKER_MODE_HOLDING (at the last
@@ -124,6 +125,7 @@ typedef struct {
     q16_t goal[ARM_NUM_JOINTS];   /* current waypoint (or hold pose), as given */
     q32_t target[ARM_NUM_JOINTS]; /* goal unwrapped next to the reference, Q32.32 */
     q32_t ref[ARM_NUM_JOINTS];    /* shaped reference, Q32.32 rad */
+    q32_t rate[ARM_NUM_JOINTS];   /* shaped reference change in the last tick, Q32.32 rad */
     tracker_line_t line;
     q16_t queue[TRACKER_CAPACITY][ARM_NUM_JOINTS];
 } tracker_t;
@@ -217,5 +219,9 @@ static inline uint32_t tracker_waypoint_index(const tracker_t *t) { return t->he
 static inline uint32_t tracker_waypoint_count(const tracker_t *t) { return t->total; }
 /** Switch tolerance in use, Q16.16 rad. */
 static inline q16_t tracker_tolerance(const tracker_t *t) { return t->tolerance; }
+/** How far the shaping moved joint @p j's reference in the last tracker_step(),
+ *  Q32.32 rad per tick.  Steps (STEP shaping, holding a new pose after a
+ *  fault, re-expressing alpha) are not motion and count as 0. */
+static inline q32_t tracker_ref_rate(const tracker_t *t, int j) { return t->rate[j]; }
 
 #endif /* ARMFW_TRACKER_H */

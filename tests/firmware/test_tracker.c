@@ -1,0 +1,664 @@
+/* Waypoint tracker: switching rule, shapings, alpha wrap, plan replacement,
+ * streaming, queue overflow and input validation. */
+#include "armsil_test.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "armfw/status.h"
+#include "armfw/tracker.h"
+#include "fw_test_util.h"
+
+#define TICK_US 1000u
+#define DT 1e-3
+#define LSB (1.0 / 65536.0)
+
+static tracker_t g_t;  /* 3 KB each: static rather than on the test stack */
+static tracker_t g_t2;
+static tracker_t g_snapshot;
+
+static tracker_t *fresh(void)
+{
+    memset(&g_t, 0xA5, sizeof g_t); /* init must not rely on zeroed memory */
+    assert_int_equal(tracker_init(&g_t, TICK_US), ARMFW_OK);
+    return &g_t;
+}
+
+static void pose_deg(q16_t out[3], double a, double s, double e)
+{
+    out[0] = d_q16(a * DEG);
+    out[1] = d_q16(s * DEG);
+    out[2] = d_q16(e * DEG);
+}
+
+static tracker_plan_t make_plan(int32_t id, int shaping, const q16_t *wp, uint32_t n)
+{
+    tracker_plan_t p = {.plan_id = id, .shaping = shaping, .tolerance = Q16_DEG(0.5),
+                        .count = n, .waypoints = wp};
+    for (int j = 0; j < 3; ++j) {
+        p.max_velocity[j] = Q16_CONST(1.0);
+        p.max_accel[j] = Q16_CONST(2.0);
+    }
+    return p;
+}
+
+static void step(tracker_t *t, const q16_t meas[3], q16_t ref[3], q16_t err[3])
+{
+    tracker_step(t, meas, ref, err);
+}
+
+static void test_idle_holds_the_first_measured_pose(void **state)
+{
+    (void)state;
+    tracker_t *t = fresh();
+    q16_t p0[3], p1[3], ref[3], err[3];
+    pose_deg(p0, 10, 20, -30);
+    pose_deg(p1, 11, 25, -20);
+    step(t, p0, ref, err);
+    assert_int_equal(tracker_mode(t), TRACKER_MODE_IDLE);
+    assert_memory_equal(ref, p0, sizeof ref);
+    for (int k = 0; k < 100; ++k) {
+        step(t, p1, ref, err);
+    }
+    assert_memory_equal(ref, p0, sizeof ref); /* the first pose, not the latest */
+    for (int j = 0; j < 3; ++j) {
+        assert_int_equal(err[j], p0[j] - p1[j]);
+    }
+    assert_int_equal(tracker_plan_id(t), 0);
+    assert_int_equal(tracker_waypoint_count(t), 0);
+}
+
+static void test_never_switches_when_only_two_joints_are_inside_tolerance(void **state)
+{
+    (void)state;
+    q16_t wp[2][3];
+    pose_deg(wp[0], 10, 30, 40);
+    pose_deg(wp[1], 20, 40, 50);
+    for (int outside = 0; outside < 3; ++outside) {
+        tracker_t *t = fresh();
+        tracker_plan_t p = make_plan(1, TRACKER_SHAPING_STEP, &wp[0][0], 2);
+        assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+        q16_t meas[3], ref[3], err[3];
+        memcpy(meas, wp[0], sizeof meas);
+        meas[outside] += p.tolerance + 1; /* one lsb outside */
+        for (int k = 0; k < 2000; ++k) {
+            step(t, meas, ref, err);
+            assert_int_equal(tracker_waypoint_index(t), 0);
+            assert_int_equal(tracker_mode(t), TRACKER_MODE_TRACKING);
+        }
+        meas[outside] -= 1; /* exactly on the tolerance: inside */
+        step(t, meas, ref, err);
+        assert_int_equal(tracker_waypoint_index(t), 1);
+    }
+}
+
+static void test_switches_in_order_and_holds_at_the_last_waypoint(void **state)
+{
+    (void)state;
+    tracker_t *t = fresh();
+    q16_t wp[3][3], ref[3], err[3];
+    pose_deg(wp[0], 0, 10, 10);
+    pose_deg(wp[1], 5, 15, 15);
+    pose_deg(wp[2], 10, 20, 20);
+    tracker_plan_t p = make_plan(7, TRACKER_SHAPING_STEP, &wp[0][0], 3);
+    assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+    for (uint32_t i = 0; i < 3; ++i) {
+        step(t, wp[i], ref, err); /* the arm is exactly at waypoint i */
+    }
+    step(t, wp[2], ref, err);
+    assert_int_equal(tracker_mode(t), TRACKER_MODE_HOLDING);
+    assert_int_equal(tracker_waypoint_index(t), 2);
+    q16_t away[3];
+    pose_deg(away, 12, 18, 25);
+    for (int k = 0; k < 500; ++k) {
+        step(t, away, ref, err);
+    }
+    assert_memory_equal(ref, wp[2], sizeof ref); /* holds, even when pushed away */
+    assert_int_equal(tracker_mode(t), TRACKER_MODE_HOLDING);
+    assert_int_equal(tracker_plan_id(t), 7);
+}
+
+static void test_lowpass_reference_is_the_thesis_filter_step_response(void **state)
+{
+    (void)state;
+    tracker_t *t = fresh();
+    q16_t p0[3], wp[3], ref[3], err[3];
+    pose_deg(p0, -30, 0, 20);
+    pose_deg(wp, 30, 60, -40);
+    step(t, p0, ref, err);
+    tracker_plan_t p = make_plan(1, TRACKER_SHAPING_LOWPASS, wp, 1);
+    assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+    double worst = 0.0;
+    for (int k = 1; k <= 8000; ++k) { /* the arm does not move: no switching */
+        step(t, p0, ref, err);
+        const double f = 1.0 - exp(-ARM_SHAPING_POLE_PER_S * k * DT);
+        for (int j = 0; j < 3; ++j) {
+            const double want = q16_d(p0[j]) + (q16_d(wp[j]) - q16_d(p0[j])) * f;
+            worst = fmax(worst, fabs(q16_d(ref[j]) - want));
+        }
+    }
+    assert_true(worst <= 2 * LSB); /* exact samples of 1 - exp(-p t), to 2 lsb */
+    /* and it converges onto the waypoint exactly (no dead band) */
+    for (int k = 0; k < 30000; ++k) {
+        step(t, p0, ref, err);
+    }
+    assert_memory_equal(ref, wp, sizeof ref);
+}
+
+/* One straight-line segment from the held pose a to waypoint b with the
+ * given limits; records the reference at every tick until it arrives. */
+#define MAX_TICKS 20000
+static q16_t g_trace[MAX_TICKS][3];
+
+static int run_line(const q16_t a[3], const q16_t b[3], const double v[3], const double acc[3])
+{
+    tracker_t *t = fresh();
+    q16_t ref[3], err[3];
+    step(t, a, ref, err);
+    q16_t wp[3];
+    memcpy(wp, b, sizeof wp);
+    tracker_plan_t p = make_plan(1, TRACKER_SHAPING_LINEAR, wp, 1);
+    for (int j = 0; j < 3; ++j) {
+        p.max_velocity[j] = d_q16(v[j]);
+        p.max_accel[j] = d_q16(acc[j]);
+    }
+    assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+    for (int k = 0; k < MAX_TICKS; ++k) {
+        step(t, a, g_trace[k], err); /* measured pose frozen: no switching */
+        if (memcmp(g_trace[k], b, sizeof ref) == 0) {
+            return k + 1;
+        }
+    }
+    fail_msg("the line never arrived");
+    return -1;
+}
+
+static void random_segment(uint64_t *rng, q16_t a[3], q16_t b[3], double v[3], double acc[3])
+{
+    pose_deg(a, rng_uniform(rng, -90, 90), rng_uniform(rng, -40, 180), rng_uniform(rng, -180, 140));
+    pose_deg(b, rng_uniform(rng, -90, 90), rng_uniform(rng, -40, 180), rng_uniform(rng, -180, 140));
+    for (int j = 0; j < 3; ++j) {
+        v[j] = rng_uniform(rng, 0.3, 3.0);
+        acc[j] = rng_uniform(rng, 0.5, 10.0);
+    }
+}
+
+static void test_linear_profile_keeps_the_reference_on_the_line(void **state)
+{
+    (void)state;
+    uint64_t rng = 41;
+    double worst = 0.0;
+    for (int run = 0; run < 20; ++run) {
+        q16_t a[3], b[3];
+        double v[3], acc[3];
+        random_segment(&rng, a, b, v, acc);
+        const int n = run_line(a, b, v, acc);
+        int lead = 0; /* the joint with the longest move defines s */
+        for (int j = 1; j < 3; ++j) {
+            lead = abs(b[j] - a[j]) > abs(b[lead] - a[lead]) ? j : lead;
+        }
+        const double dl = (double)b[lead] - a[lead];
+        for (int k = 0; k < n; ++k) {
+            const double s = ((double)g_trace[k][lead] - a[lead]) / dl;
+            for (int j = 0; j < 3; ++j) {
+                const double on_line = a[j] + s * ((double)b[j] - a[j]);
+                worst = fmax(worst, fabs(g_trace[k][j] - on_line));
+            }
+        }
+    }
+    /* stated bound: 1 lsb per joint (each joint is S + round(s D) at a
+     * common s; reading s back from the lead joint adds <= 0.5 lsb) */
+    assert_true(worst <= 1.5);
+}
+
+/* Progress of a joint through its move, 0..1. */
+static double progress(const q16_t a[3], const q16_t b[3], int k, int j)
+{
+    return ((double)g_trace[k][j] - a[j]) / ((double)b[j] - a[j]);
+}
+
+static void test_linear_profile_starts_and_arrives_together(void **state)
+{
+    (void)state;
+    uint64_t rng = 42;
+    for (int run = 0; run < 20; ++run) {
+        q16_t a[3], b[3];
+        double v[3], acc[3];
+        do { /* moves of at least 20 deg, so that 1 % is many lsb */
+            random_segment(&rng, a, b, v, acc);
+        } while (abs(b[0] - a[0]) < Q16_DEG(20) || abs(b[1] - a[1]) < Q16_DEG(20) ||
+                 abs(b[2] - a[2]) < Q16_DEG(20));
+        const int n = run_line(a, b, v, acc);
+        /* the tick at which each joint has done 1 % of its move, and 99 % */
+        int start[3] = {-1, -1, -1}, arrive[3] = {-1, -1, -1};
+        for (int k = 0; k < n; ++k) {
+            for (int j = 0; j < 3; ++j) {
+                if (start[j] < 0 && progress(a, b, k, j) >= 0.01) {
+                    start[j] = k;
+                }
+                if (arrive[j] < 0 && progress(a, b, k, j) >= 0.99) {
+                    arrive[j] = k;
+                }
+            }
+        }
+        for (int j = 1; j < 3; ++j) { /* same tick, up to 1 lsb of rounding */
+            assert_true(abs(start[j] - start[0]) <= 2);
+            assert_true(abs(arrive[j] - arrive[0]) <= 2);
+        }
+        /* and all land on their waypoints at the final tick together */
+        assert_memory_equal(g_trace[n - 1], b, sizeof b);
+        for (int j = 0; j < 3; ++j) {
+            assert_true(progress(a, b, n - 2, j) > 0.999);
+        }
+    }
+}
+
+static void test_linear_profile_respects_limits_in_near_minimum_time(void **state)
+{
+    (void)state;
+    uint64_t rng = 43;
+    for (int run = 0; run < 30; ++run) {
+        q16_t a[3], b[3];
+        double v[3], acc[3];
+        random_segment(&rng, a, b, v, acc);
+        if (run % 3 == 0) { /* also short moves (triangular profiles) */
+            for (int j = 0; j < 3; ++j) {
+                b[j] = a[j] + (b[j] - a[j]) / 50;
+            }
+        }
+        const int n = run_line(a, b, v, acc);
+        double vs = INFINITY, as = INFINITY; /* continuous-time shared limits on s */
+        for (int j = 0; j < 3; ++j) {
+            const double d = fabs(q16_d(b[j]) - q16_d(a[j]));
+            if (d > 0) {
+                vs = fmin(vs, q16_d(d_q16(v[j])) / d);
+                as = fmin(as, q16_d(d_q16(acc[j])) / d);
+            }
+            q16_t prev = a[j], prev_d = 0;
+            for (int k = 0; k < n; ++k) {
+                const q16_t dq = g_trace[k][j] - prev;
+                assert_true(fabs(q16_d(dq)) <= v[j] * DT + 1.5 * LSB);
+                assert_true(fabs(q16_d(dq - prev_d)) <= acc[j] * DT * DT + 2.5 * LSB);
+                prev = g_trace[k][j];
+                prev_d = dq;
+            }
+        }
+        const double t_min = (vs * vs / as < 1.0) ? 1.0 / vs + vs / as : 2.0 / sqrt(as);
+        /* Integer tick counts cost at most 3 ticks over the continuous-time
+         * minimum; the reference may read "arrived" a few ticks before the
+         * profile ends, when the remaining distance rounds to 0 lsb. */
+        assert_true(n * DT <= t_min + 3 * DT);
+        assert_true(n * DT >= t_min - 5 * DT);
+    }
+}
+
+static void test_step_shaping_jumps_straight_to_the_waypoint(void **state)
+{
+    (void)state;
+    tracker_t *t = fresh();
+    q16_t p0[3], wp[3], ref[3], err[3];
+    pose_deg(p0, 0, 0, 0);
+    pose_deg(wp, 45, 90, -90);
+    step(t, p0, ref, err);
+    tracker_plan_t p = make_plan(1, TRACKER_SHAPING_STEP, wp, 1);
+    assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+    step(t, p0, ref, err);
+    assert_memory_equal(ref, wp, sizeof ref);
+    for (int j = 0; j < 3; ++j) {
+        assert_int_equal(err[j], wp[j] - p0[j]);
+    }
+}
+
+static void test_alpha_goes_the_short_way_across_pi(void **state)
+{
+    (void)state;
+    const int shapings[] = {TRACKER_SHAPING_LOWPASS, TRACKER_SHAPING_LINEAR};
+    for (int si = 0; si < 2; ++si) {
+        tracker_t *t = fresh();
+        q16_t p0[3], wp[3][3], ref[3], err[3];
+        pose_deg(p0, 179, 10, 10);
+        pose_deg(wp[0], -179, 10, 10);
+        pose_deg(wp[1], -170, 10, 10);
+        pose_deg(wp[2], 175, 10, 10);
+        step(t, p0, ref, err);
+        tracker_plan_t p = make_plan(1, shapings[si], &wp[0][0], 3);
+        assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+        q16_t prev = ref[0];
+        int reached[3] = {0, 0, 0};
+        for (int k = 0; k < 60000 && tracker_mode(t) != TRACKER_MODE_HOLDING; ++k) {
+            /* the arm follows the reference exactly; measured alpha wrapped */
+            q16_t meas[3] = {fx_wrap_pi(ref[0]), ref[1], ref[2]};
+            step(t, meas, ref, err);
+            const uint32_t i = tracker_waypoint_index(t);
+            reached[i] = 1;
+            /* continuous as an angle (the number is re-expressed in
+             * [-pi, pi) at segment starts), never through alpha = 0 */
+            assert_true(abs(fx_wrap_pi(ref[0] - prev)) < Q16_DEG(0.2));
+            assert_true(abs(fx_wrap_pi(ref[0])) > Q16_DEG(160));
+            assert_true(abs(err[0]) <= Q16_DEG(20)); /* wrapped error */
+            if (i == 0) { /* first segment: +2 deg across +180, not -358 deg */
+                assert_true(ref[0] >= p0[0] - 1);
+            }
+            prev = ref[0];
+        }
+        assert_int_equal(tracker_mode(t), TRACKER_MODE_HOLDING);
+        assert_true(reached[0] && reached[1] && reached[2]);
+        assert_true(abs(fx_wrap_pi(ref[0] - wp[2][0])) <= p.tolerance);
+    }
+}
+
+static void test_new_plan_starts_from_the_current_reference_without_a_jump(void **state)
+{
+    (void)state;
+    const int shapings[] = {TRACKER_SHAPING_LOWPASS, TRACKER_SHAPING_LINEAR};
+    for (int first = 0; first < 2; ++first) {
+        for (int second = 0; second < 2; ++second) {
+            tracker_t *t = fresh();
+            q16_t p0[3], a[3], b[3], ref[3], err[3], prev[3];
+            pose_deg(p0, 0, 0, 0);
+            pose_deg(a, 60, 90, -60);
+            pose_deg(b, -60, -30, 100);
+            step(t, p0, ref, err);
+            tracker_plan_t pa = make_plan(1, shapings[first], a, 1);
+            assert_int_equal(tracker_load(t, &pa), ARMFW_OK);
+            for (int k = 0; k < 700; ++k) {
+                step(t, p0, ref, err);
+            }
+            memcpy(prev, ref, sizeof prev);
+            tracker_plan_t pb = make_plan(2, shapings[second], b, 1);
+            assert_int_equal(tracker_load(t, &pb), ARMFW_OK);
+            assert_int_equal(tracker_plan_id(t), 2);
+            step(t, p0, ref, err);
+            for (int j = 0; j < 3; ++j) { /* at most one tick of motion */
+                assert_true(abs(ref[j] - prev[j]) <= Q16_DEG(0.2));
+                assert_int_equal(err[j], b[j] - p0[j]); /* now aiming at plan 2 */
+            }
+        }
+    }
+}
+
+static void test_plan_loaded_before_the_first_measurement_starts_there(void **state)
+{
+    (void)state;
+    tracker_t *t = fresh();
+    q16_t p0[3], wp[3], ref[3], err[3];
+    pose_deg(p0, 20, 50, -50);
+    pose_deg(wp, 25, 55, -45);
+    tracker_plan_t p = make_plan(3, TRACKER_SHAPING_LINEAR, wp, 1);
+    assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+    step(t, p0, ref, err);
+    for (int j = 0; j < 3; ++j) {
+        assert_true(abs(ref[j] - p0[j]) <= Q16_DEG(0.1));
+    }
+}
+
+static void test_append_extends_the_plan_and_resumes_from_holding(void **state)
+{
+    (void)state;
+    tracker_t *t = fresh();
+    q16_t w0[3], more[2][3], ref[3], err[3];
+    pose_deg(w0, 0, 0, 0);
+    pose_deg(more[0], 1, 1, 1);
+    pose_deg(more[1], 2, 2, 2);
+    tracker_plan_t p = make_plan(5, TRACKER_SHAPING_STEP, w0, 1);
+    assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+    step(t, w0, ref, err);
+    step(t, w0, ref, err);
+    assert_int_equal(tracker_mode(t), TRACKER_MODE_HOLDING);
+    assert_int_equal(tracker_append(t, 5, &more[0][0], 2), ARMFW_OK);
+    assert_int_equal(tracker_mode(t), TRACKER_MODE_TRACKING);
+    assert_int_equal(tracker_waypoint_count(t), 3);
+    step(t, w0, ref, err);
+    assert_int_equal(tracker_waypoint_index(t), 1);
+    assert_memory_equal(ref, more[0], sizeof ref);
+    step(t, more[0], ref, err);
+    step(t, more[1], ref, err);
+    assert_int_equal(tracker_mode(t), TRACKER_MODE_HOLDING);
+    assert_int_equal(tracker_waypoint_index(t), 2);
+    assert_memory_equal(ref, more[1], sizeof ref);
+}
+
+static q16_t g_wp[2 * TRACKER_CAPACITY][3];
+
+static void fill_many_waypoints(void)
+{
+    for (int i = 0; i < 2 * (int)TRACKER_CAPACITY; ++i) { /* all distinct */
+        pose_deg(g_wp[i], -170 + 0.6 * i, -30 + 0.4 * i, -170 + 0.5 * i);
+    }
+}
+
+static void test_queue_overflow_is_rejected_and_nothing_is_lost(void **state)
+{
+    (void)state;
+    fill_many_waypoints();
+    tracker_t *t = fresh();
+    tracker_plan_t p = make_plan(9, TRACKER_SHAPING_STEP, &g_wp[0][0], 200);
+    assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+    assert_int_equal(tracker_append(t, 9, &g_wp[200][0], 57), ARMFW_E_QUEUE_FULL);
+    assert_int_equal(tracker_waypoint_count(t), 200);
+    assert_int_equal(tracker_append(t, 9, &g_wp[200][0], 56), ARMFW_OK); /* exactly full */
+    memcpy(&g_snapshot, t, sizeof *t);
+    assert_int_equal(tracker_append(t, 9, &g_wp[256][0], 1), ARMFW_E_QUEUE_FULL);
+    assert_memory_equal(t, &g_snapshot, sizeof *t);
+
+    /* Walk the arm through the plan: every waypoint comes out, in order. */
+    q16_t ref[3], err[3];
+    uint32_t next_append = 256;
+    for (uint32_t i = 0; i < 2 * TRACKER_CAPACITY; ++i) {
+        step(t, g_wp[i], ref, err);
+        if (i + 1 < 2 * TRACKER_CAPACITY) {
+            assert_int_equal(tracker_waypoint_index(t), i + 1);
+            assert_memory_equal(ref, g_wp[i + 1], sizeof ref);
+        }
+        /* streaming: consumed slots are reused, 64 at a time */
+        if (next_append < 2 * TRACKER_CAPACITY && tracker_waypoint_index(t) >= next_append - 192) {
+            assert_int_equal(tracker_append(t, 9, &g_wp[next_append][0], 64), ARMFW_OK);
+            next_append += 64;
+        }
+    }
+    assert_int_equal(tracker_mode(t), TRACKER_MODE_HOLDING);
+    assert_int_equal(tracker_waypoint_count(t), 2 * TRACKER_CAPACITY);
+}
+
+typedef struct {
+    const char *what;
+    int expected;
+} bad_case_t;
+
+static void test_each_bad_input_has_its_code_and_leaves_the_motion_untouched(void **state)
+{
+    (void)state;
+    q16_t wp[4][3];
+    for (int i = 0; i < 4; ++i) {
+        pose_deg(wp[i], 10 * i, 20 + 10 * i, -10 * i);
+    }
+    tracker_t *t = fresh();
+    q16_t p0[3], ref[3], err[3];
+    pose_deg(p0, -20, 10, 10);
+    step(t, p0, ref, err);
+    tracker_plan_t good = make_plan(4, TRACKER_SHAPING_LINEAR, &wp[0][0], 2);
+    assert_int_equal(tracker_load(t, &good), ARMFW_OK);
+    for (int k = 0; k < 300; ++k) {
+        step(t, p0, ref, err); /* mid-segment */
+    }
+    memcpy(&g_t2, t, sizeof *t); /* a twin that receives nothing bad */
+
+    q16_t bad_wp[3];
+    int seen[ARMFW_STATUS_COUNT] = {0};
+    fill_many_waypoints();
+    for (int c = 0; c < 25; ++c) {
+        tracker_plan_t p = make_plan(11, TRACKER_SHAPING_LOWPASS, &wp[2][0], 2);
+        int expected = 0, rc = 0;
+        memcpy(bad_wp, wp[2], sizeof bad_wp);
+        memcpy(&g_snapshot, t, sizeof *t);
+        switch (c) {
+        case 0: expected = ARMFW_E_NULL; rc = tracker_load(t, NULL); break;
+        case 1: expected = ARMFW_E_NULL; p.waypoints = NULL; rc = tracker_load(t, &p); break;
+        case 2: expected = ARMFW_E_PLAN_ID; p.plan_id = 0; rc = tracker_load(t, &p); break;
+        case 3: expected = ARMFW_E_PLAN_ID; p.plan_id = -3; rc = tracker_load(t, &p); break;
+        case 4: expected = ARMFW_E_PLAN_ID; p.plan_id = 4; rc = tracker_load(t, &p); break; /* duplicate */
+        case 5: expected = ARMFW_E_SHAPING; p.shaping = 3; rc = tracker_load(t, &p); break;
+        case 6: expected = ARMFW_E_SHAPING; p.shaping = -1; rc = tracker_load(t, &p); break;
+        case 7: expected = ARMFW_E_TOLERANCE; p.tolerance = 0; rc = tracker_load(t, &p); break;
+        case 8: expected = ARMFW_E_TOLERANCE; p.tolerance = -Q16_DEG(1); rc = tracker_load(t, &p); break;
+        case 9: expected = ARMFW_E_TOLERANCE; p.tolerance = TRACKER_TOL_MAX + 1; rc = tracker_load(t, &p); break;
+        case 10: expected = ARMFW_E_PLAN_EMPTY; p.count = 0; rc = tracker_load(t, &p); break;
+        case 11: expected = ARMFW_E_PLAN_TOO_LONG; p.count = TRACKER_CAPACITY + 1; rc = tracker_load(t, &p); break;
+        case 12: expected = ARMFW_E_LIMITS; p.shaping = TRACKER_SHAPING_LINEAR; p.max_velocity[1] = 0;
+                 rc = tracker_load(t, &p); break;
+        case 13: expected = ARMFW_E_LIMITS; p.shaping = TRACKER_SHAPING_LINEAR;
+                 p.max_accel[2] = TRACKER_ACC_MAX + 1; rc = tracker_load(t, &p); break;
+        case 14: expected = ARMFW_E_ANGLE_RANGE; bad_wp[0] = FX_PI_Q16 + 1; p.waypoints = bad_wp; p.count = 1;
+                 rc = tracker_load(t, &p); break;
+        case 15: expected = ARMFW_E_ANGLE_RANGE; bad_wp[1] = Q16_DEG(-41); p.waypoints = bad_wp; p.count = 1;
+                 rc = tracker_load(t, &p); break;
+        case 16: expected = ARMFW_E_ANGLE_RANGE; bad_wp[1] = Q16_DEG(181); p.waypoints = bad_wp; p.count = 1;
+                 rc = tracker_load(t, &p); break;
+        case 17: expected = ARMFW_E_ANGLE_RANGE; bad_wp[2] = Q16_DEG(-181); p.waypoints = bad_wp; p.count = 1;
+                 rc = tracker_load(t, &p); break;
+        case 18: expected = ARMFW_E_ANGLE_RANGE; bad_wp[2] = Q16_DEG(141); p.waypoints = bad_wp; p.count = 1;
+                 rc = tracker_load(t, &p); break;
+        case 19: expected = ARMFW_E_PLAN_ID; rc = tracker_append(t, 5, &wp[2][0], 1); break;
+        case 20: expected = ARMFW_E_PLAN_EMPTY; rc = tracker_append(t, 4, &wp[2][0], 0); break;
+        case 21: expected = ARMFW_E_ANGLE_RANGE; bad_wp[1] = Q16_DEG(200); rc = tracker_append(t, 4, bad_wp, 1); break;
+        case 22: expected = ARMFW_E_NULL; rc = tracker_append(t, 4, NULL, 1); break;
+        case 23: expected = ARMFW_E_TOLERANCE; rc = tracker_set_tolerance(t, 0); break;
+        case 24: expected = ARMFW_E_QUEUE_FULL; rc = tracker_append(t, 4, &g_wp[0][0], TRACKER_CAPACITY - 1);
+                 break;
+        }
+        assert_int_equal(rc, expected);
+        assert_memory_equal(t, &g_snapshot, sizeof *t); /* nothing written */
+        seen[-expected] = 1;
+    }
+    /* the motion goes on exactly as in the twin that saw no bad input */
+    q16_t ref2[3], err2[3];
+    for (int k = 0; k < 3000; ++k) {
+        step(t, p0, ref, err);
+        step(&g_t2, p0, ref2, err2);
+        assert_memory_equal(ref, ref2, sizeof ref);
+    }
+    int distinct = 0;
+    for (int i = 0; i < ARMFW_STATUS_COUNT; ++i) {
+        distinct += seen[i];
+    }
+    assert_int_equal(distinct, 9); /* nine reasons, nine codes */
+    assert_int_equal(tracker_set_tolerance(NULL, 5), ARMFW_E_NULL);
+    assert_int_equal(tracker_validate_plan(&good), ARMFW_OK);
+}
+
+static void test_alpha_accepts_both_plus_and_minus_pi(void **state)
+{
+    (void)state;
+    tracker_t *t = fresh();
+    q16_t wp[2][3];
+    pose_deg(wp[0], 0, 0, 0);
+    pose_deg(wp[1], 0, 0, 0);
+    wp[0][0] = FX_PI_Q16;
+    wp[1][0] = -FX_PI_Q16;
+    tracker_plan_t p = make_plan(1, TRACKER_SHAPING_LOWPASS, &wp[0][0], 2);
+    assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+}
+
+static void test_fault_holds_the_pose_and_refuses_plans_until_cleared(void **state)
+{
+    (void)state;
+    tracker_t *t = fresh();
+    q16_t p0[3], wp[3], hold[3], ref[3], err[3];
+    pose_deg(p0, 0, 0, 0);
+    pose_deg(wp, 40, 40, 40);
+    pose_deg(hold, 5, 6, 7);
+    step(t, p0, ref, err);
+    tracker_plan_t p = make_plan(1, TRACKER_SHAPING_LOWPASS, wp, 1);
+    assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+    for (int k = 0; k < 100; ++k) {
+        step(t, p0, ref, err);
+    }
+    tracker_fault(t, hold);
+    assert_int_equal(tracker_mode(t), TRACKER_MODE_FAULT);
+    assert_int_equal(tracker_plan_id(t), 0);
+    for (int k = 0; k < 100; ++k) {
+        step(t, p0, ref, err);
+        assert_memory_equal(ref, hold, sizeof ref);
+    }
+    p.plan_id = 2;
+    assert_int_equal(tracker_load(t, &p), ARMFW_E_FAULT);
+    assert_int_equal(tracker_append(t, 1, wp, 1), ARMFW_E_FAULT);
+    tracker_clear_fault(t);
+    assert_int_equal(tracker_mode(t), TRACKER_MODE_HOLDING);
+    step(t, p0, ref, err);
+    assert_memory_equal(ref, hold, sizeof ref);
+    assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+
+    /* a fault without a pose holds the next measurement */
+    tracker_fault(t, NULL);
+    step(t, p0, ref, err);
+    assert_memory_equal(ref, p0, sizeof ref);
+}
+
+static void test_reference_rate_is_the_shaped_motion_only(void **state)
+{
+    (void)state;
+    const int shapings[] = {TRACKER_SHAPING_LOWPASS, TRACKER_SHAPING_LINEAR, TRACKER_SHAPING_STEP};
+    for (int si = 0; si < 3; ++si) {
+        tracker_t *t = fresh();
+        q16_t p0[3], wp[3], ref[3], err[3];
+        pose_deg(p0, 178, 0, 0);
+        pose_deg(wp, -150, 20, -20); /* alpha crosses pi */
+        step(t, p0, ref, err);
+        tracker_plan_t p = make_plan(1, shapings[si], wp, 1);
+        assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+        q32_t prev[3];
+        for (int j = 0; j < 3; ++j) {
+            prev[j] = t->ref[j];
+        }
+        for (int k = 0; k < 3000; ++k) {
+            step(t, p0, ref, err);
+            for (int j = 0; j < 3; ++j) {
+                const q32_t expect = shapings[si] == TRACKER_SHAPING_STEP ? 0 : t->ref[j] - prev[j];
+                assert_int_equal(tracker_ref_rate(t, j), expect);
+                prev[j] = t->ref[j];
+            }
+        }
+        tracker_fault(t, p0); /* holding a new pose is not motion */
+        for (int j = 0; j < 3; ++j) {
+            assert_int_equal(tracker_ref_rate(t, j), 0);
+        }
+    }
+}
+
+static void test_init_rejects_a_bad_tick(void **state)
+{
+    (void)state;
+    tracker_t *t = fresh();
+    memcpy(&g_snapshot, t, sizeof *t);
+    assert_int_equal(tracker_init(t, FX_TICK_US_MIN - 1), ARMFW_E_CONFIG);
+    assert_int_equal(tracker_init(t, FX_TICK_US_MAX + 1), ARMFW_E_CONFIG);
+    assert_memory_equal(t, &g_snapshot, sizeof *t);
+    assert_int_equal(tracker_init(NULL, TICK_US), ARMFW_E_NULL);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_idle_holds_the_first_measured_pose),
+        cmocka_unit_test(test_never_switches_when_only_two_joints_are_inside_tolerance),
+        cmocka_unit_test(test_switches_in_order_and_holds_at_the_last_waypoint),
+        cmocka_unit_test(test_lowpass_reference_is_the_thesis_filter_step_response),
+        cmocka_unit_test(test_linear_profile_keeps_the_reference_on_the_line),
+        cmocka_unit_test(test_linear_profile_starts_and_arrives_together),
+        cmocka_unit_test(test_linear_profile_respects_limits_in_near_minimum_time),
+        cmocka_unit_test(test_step_shaping_jumps_straight_to_the_waypoint),
+        cmocka_unit_test(test_alpha_goes_the_short_way_across_pi),
+        cmocka_unit_test(test_new_plan_starts_from_the_current_reference_without_a_jump),
+        cmocka_unit_test(test_plan_loaded_before_the_first_measurement_starts_there),
+        cmocka_unit_test(test_append_extends_the_plan_and_resumes_from_holding),
+        cmocka_unit_test(test_queue_overflow_is_rejected_and_nothing_is_lost),
+        cmocka_unit_test(test_each_bad_input_has_its_code_and_leaves_the_motion_untouched),
+        cmocka_unit_test(test_alpha_accepts_both_plus_and_minus_pi),
+        cmocka_unit_test(test_fault_holds_the_pose_and_refuses_plans_until_cleared),
+        cmocka_unit_test(test_reference_rate_is_the_shaped_motion_only),
+        cmocka_unit_test(test_init_rejects_a_bad_tick),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
