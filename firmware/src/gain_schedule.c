@@ -75,7 +75,7 @@ static cell_pos_t locate(q16_t x, q16_t origin, q16_t step, uint32_t inv, uint16
         c.frac = 65536u;
         return c;
     }
-    /* Division-free index: with inv rounded up the estimate is the true
+    /* Index without a divide: with inv rounded up the estimate is the true
      * floor(off/step) or one more (error < off/2^32 < 1), so one correction
      * makes it exact and the remainder exact. */
     const uint32_t u = (uint32_t)off;

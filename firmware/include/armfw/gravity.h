@@ -20,7 +20,7 @@
  *
  * Formats: angles Q16.16 rad (any value), torques Q16.16 N m, voltages
  * Q16.16 V.  Products are formed in Q16.46 and rounded once per output.
- * Error against the same formula in double precision: cos error
+ * Error against the same formula evaluated exactly (IEEE binary64): cos error
  * (<= 5.0e-6, FX_SINCOS_MAX_ERR_Q30) times the amplitudes plus constant and
  * output rounding; bounded by ::GRAVITY_TORQUE_MAX_ERR and
  * ::GRAVITY_VOLTS_MAX_ERR.  Outputs never exceed 7.1 N m / 19.7 V, so they
