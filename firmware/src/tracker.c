@@ -104,7 +104,7 @@ void tracker_reset(tracker_t *t)
 
 int tracker_validate_plan(const tracker_plan_t *plan)
 {
-    if (plan == 0 || plan->waypoints == 0) {
+    if (plan == 0) {
         return ARMFW_E_NULL;
     }
     if (plan->plan_id <= 0) {
@@ -122,6 +122,9 @@ int tracker_validate_plan(const tracker_plan_t *plan)
     }
     if (plan->count > TRACKER_CAPACITY) {
         return ARMFW_E_PLAN_TOO_LONG;
+    }
+    if (plan->waypoints == 0) { /* after the count: an empty message may carry no array */
+        return ARMFW_E_NULL;
     }
     if (plan->shaping == TRACKER_SHAPING_LINEAR) {
         for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
@@ -173,7 +176,7 @@ int tracker_load(tracker_t *t, const tracker_plan_t *plan)
 
 int tracker_append(tracker_t *t, int32_t plan_id, const q16_t *waypoints, uint32_t count)
 {
-    if (t == 0 || waypoints == 0) {
+    if (t == 0) {
         return ARMFW_E_NULL;
     }
     if (t->mode == TRACKER_MODE_FAULT) {
@@ -184,6 +187,9 @@ int tracker_append(tracker_t *t, int32_t plan_id, const q16_t *waypoints, uint32
     }
     if (count == 0u) {
         return ARMFW_E_PLAN_EMPTY;
+    }
+    if (waypoints == 0) {
+        return ARMFW_E_NULL;
     }
     /* Slots still needed: from the current waypoint on, except while holding
      * the last one, which the append moves past.  Unsigned differences stay

@@ -487,7 +487,7 @@ static void test_each_bad_input_has_its_code_and_leaves_the_motion_untouched(voi
     q16_t bad_wp[3];
     int seen[ARMFW_STATUS_COUNT] = {0};
     fill_many_waypoints();
-    for (int c = 0; c < 25; ++c) {
+    for (int c = 0; c < 26; ++c) {
         tracker_plan_t p = make_plan(11, TRACKER_SHAPING_LOWPASS, &wp[2][0], 2);
         int expected = 0, rc = 0;
         memcpy(bad_wp, wp[2], sizeof bad_wp);
@@ -523,6 +523,7 @@ static void test_each_bad_input_has_its_code_and_leaves_the_motion_untouched(voi
         case 20: expected = ARMFW_E_PLAN_EMPTY; rc = tracker_append(t, 4, &wp[2][0], 0); break;
         case 21: expected = ARMFW_E_ANGLE_RANGE; bad_wp[1] = Q16_DEG(200); rc = tracker_append(t, 4, bad_wp, 1); break;
         case 22: expected = ARMFW_E_NULL; rc = tracker_append(t, 4, NULL, 1); break;
+        case 25: expected = ARMFW_E_PLAN_EMPTY; p.count = 0; p.waypoints = NULL; rc = tracker_load(t, &p); break;
         case 23: expected = ARMFW_E_TOLERANCE; rc = tracker_set_tolerance(t, 0); break;
         case 24: expected = ARMFW_E_QUEUE_FULL; rc = tracker_append(t, 4, &g_wp[0][0], TRACKER_CAPACITY - 1);
                  break;

@@ -145,12 +145,13 @@ void tracker_reset(tracker_t *t);
 /**
  * Check a plan without touching any tracker.  Checks, in this order:
  * @retval ARMFW_OK              valid
- * @retval ARMFW_E_NULL          @p plan or its waypoints are NULL
+ * @retval ARMFW_E_NULL          @p plan is NULL
  * @retval ARMFW_E_PLAN_ID       plan_id <= 0
  * @retval ARMFW_E_SHAPING       unknown shaping
  * @retval ARMFW_E_TOLERANCE     tolerance <= 0 or > TRACKER_TOL_MAX
  * @retval ARMFW_E_PLAN_EMPTY    count == 0
  * @retval ARMFW_E_PLAN_TOO_LONG count > TRACKER_CAPACITY
+ * @retval ARMFW_E_NULL          the waypoints pointer is NULL
  * @retval ARMFW_E_LIMITS        (LINEAR) a velocity or acceleration limit outside its range
  * @retval ARMFW_E_ANGLE_RANGE   a waypoint outside the joint ranges of arm_params.h
  *                               (alpha accepted in [-pi, pi] inclusive)
@@ -171,11 +172,13 @@ int tracker_load(tracker_t *t, const tracker_plan_t *plan);
  * values, laid out as in tracker_plan_t) to the current plan @p plan_id.
  * All of them are appended, or none.  If the tracker was holding the last
  * waypoint it resumes tracking with the first appended one.
+ * Checks, in this order:
  * @retval ARMFW_OK             appended
- * @retval ARMFW_E_NULL         @p t or @p waypoints is NULL
+ * @retval ARMFW_E_NULL         @p t is NULL
  * @retval ARMFW_E_FAULT        the tracker is in fault mode
  * @retval ARMFW_E_PLAN_ID      no current plan, or @p plan_id is not its id
  * @retval ARMFW_E_PLAN_EMPTY   @p count == 0
+ * @retval ARMFW_E_NULL         @p waypoints is NULL
  * @retval ARMFW_E_QUEUE_FULL   more than TRACKER_CAPACITY waypoints would be pending
  * @retval ARMFW_E_ANGLE_RANGE  a waypoint outside the joint ranges
  */
