@@ -160,6 +160,11 @@ uq32_t fx_tick_uq32(uint32_t tick_us)
     return (uq32_t)((((uint64_t)tick_us << 32) + 500000u) / 1000000u);
 }
 
+q16_t fx_tick_rate_q16(uint32_t tick_us)
+{
+    return (q16_t)(((UINT64_C(1000000) << 16) + tick_us / 2) / tick_us);
+}
+
 int fx_encoder_init(fx_encoder_t *enc, int32_t counts_per_rev)
 {
     if (enc == 0) {

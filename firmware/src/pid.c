@@ -18,8 +18,7 @@ int pid_init(pid_state_t *p, const pid_cfg_t *cfg)
     const uint32_t tick = cfg->tick_us;
     pid_state_t s = {0};
     s.dt = fx_tick_uq32(tick);
-    /* 1/dt <= 20 kHz, so 1e6 * 2^16 / tick < 2^31. */
-    s.inv_dt = (q16_t)(((UINT64_C(1000000) << 16) + tick / 2) / tick);
+    s.inv_dt = fx_tick_rate_q16(tick);
     /* Backward-Euler first-order filter 1/(tau s + 1): beta = dt/(tau + dt);
      * tau = 0 passes the raw difference quotient through. */
     const uint32_t den = cfg->d_filter_tau_us + tick;

@@ -3,8 +3,6 @@
 
 #include "armfw/gravity.h"
 
-static int wraps(int j) { return (int)((TRACKER_WRAP_MASK >> j) & 1u); }
-
 /* Volts per rad/s of joint speed that the motor needs at constant speed:
  * back-EMF N kb plus the kinetic friction b converted at stall, b Ra/(N km). */
 #define VEL_FF_V_PER_RAD_S                                                                 \
@@ -67,7 +65,7 @@ int servo_init(servo_t *s, const servo_cfg_t *cfg)
     }
     s->gravity_ff = cfg->gravity_ff;
     s->velocity_ff = cfg->velocity_ff;
-    s->inv_dt = (q16_t)(((UINT64_C(1000000) << 16) + cfg->tick_us / 2) / cfg->tick_us);
+    s->inv_dt = fx_tick_rate_q16(cfg->tick_us);
     servo_reset(s);
     return ARMFW_OK;
 }
@@ -124,7 +122,7 @@ void servo_step(servo_t *s, const int32_t counts[ARM_NUM_JOINTS], q16_t volts_ou
     int implausible = 0;
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
         q16_t m = fx_counts_to_rad(&s->enc, counts[j]);
-        if (wraps(j)) {
+        if (tracker_joint_wraps(j)) {
             m = fx_wrap_pi(m);
         } else if (m > FX_TWO_PI_Q16 || m < -FX_TWO_PI_Q16) {
             /* sigma and eta span less than a turn: a reading beyond one
@@ -150,15 +148,18 @@ void servo_step(servo_t *s, const int32_t counts[ARM_NUM_JOINTS], q16_t volts_ou
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
         pid_set_gains(&s->pid[j], &s->gains[j]);
         if (s->velocity_ff) {
-            /* rate (Q32.32 rad/tick, |.| < 2^34) * 1/dt (< 2^30.3) -> Q16.16 rad/s;
-             * then (Kd + K_v) in Q16.16 V s/rad times it, rounded once. */
+            /* rate (Q32.32 rad per tick) * 1/dt (Q16.16 Hz) is the reference
+             * speed in Q16.48; it is at most the 64 rad/s velocity limit
+             * (< 2^55).  Then (Kd + K_v) (< 2^24 in Q16.16 V s/rad) times the
+             * Q16.16 speed (< 2^22), rounded once. */
             const q16_t vel = q16_sat(
                 (tracker_ref_rate(&s->tracker, j) * s->inv_dt + (INT64_C(1) << 31)) >> 32);
             const int64_t k = (int64_t)pid_gains(&s->pid[j]).kd + Q16_CONST(VEL_FF_V_PER_RAD_S);
             ff[j] = q16_add(ff[j], q16_sat((k * vel + (1 << 15)) >> 16));
         }
         const q16_t e = q16_sub(s->ref[j], s->meas[j]);
-        s->volts[j] = pid_step(&s->pid[j], wraps(j) ? fx_wrap_pi(e) : e, s->meas[j], ff[j]);
+        const q16_t err = tracker_joint_wraps(j) ? fx_wrap_pi(e) : e;
+        s->volts[j] = pid_step(&s->pid[j], err, s->meas[j], ff[j]);
         volts_out[j] = s->volts[j];
     }
     ++s->ticks;

@@ -4,8 +4,8 @@
  *
  * Internal formats: the reference, the unwrapped target and the line's
  * start/delta are Q32.32 rad, so that the low-pass filter has no dead band
- * (a Q16.16 state would stall once c*(w - r) < 1 lsb, i.e. 0.9 deg away
- * from the goal at 1 kHz).  Every state is bounded by +/-4 pi (sigma/eta
+ * (a Q16.16 state would stall once c (w - r) rounds to 0 lsb, up to 0.5 deg
+ * short of the goal at 1 kHz).  Every state is bounded by +/-4 pi (sigma/eta
  * references lie between measured poses, which the servo clamps to
  * +/-2 pi, and waypoints inside the joint ranges; alpha is re-centred at
  * each segment start), i.e. |x| < 2^35.7 in Q32.32; the products below are
@@ -24,12 +24,10 @@ static const q16_t k_joint_min[ARM_NUM_JOINTS] = {
 static const q16_t k_joint_max[ARM_NUM_JOINTS] = {
     Q16_DEG(ARM_ALPHA_MAX_DEG), Q16_DEG(ARM_SIGMA_MAX_DEG), Q16_DEG(ARM_ETA_MAX_DEG)};
 
-static int wraps(int j) { return (int)((TRACKER_WRAP_MASK >> j) & 1u); }
-
 static q16_t joint_error(int j, q16_t goal, q16_t meas)
 {
     const q16_t d = q16_sub(goal, meas);
-    return wraps(j) ? fx_wrap_pi(d) : d;
+    return tracker_joint_wraps(j) ? fx_wrap_pi(d) : d;
 }
 
 static int waypoints_in_range(const q16_t *wp, uint32_t count)
@@ -350,7 +348,7 @@ static void segment_start(tracker_t *t)
     const q16_t *w = t->queue[t->head & RING_MASK];
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
         t->goal[j] = w[j];
-        if (wraps(j)) {
+        if (tracker_joint_wraps(j)) {
             /* Re-centre the reference into [-pi, pi) by a whole number of
              * FX_TWO_PI_Q16 (invisible: alpha errors are wrapped), then aim
              * the short way.  Both operands are then within pi, so the

@@ -200,6 +200,12 @@ uint32_t fx_isqrt64(uint64_t x);
  */
 uq32_t fx_tick_uq32(uint32_t tick_us);
 
+/**
+ * Tick rate 1/T in Q16.16 Hz, rounded to nearest (1000 us -> exactly 1000 Hz).
+ * Same precondition as fx_tick_uq32() (the result is then < 2^31).
+ */
+q16_t fx_tick_rate_q16(uint32_t tick_us);
+
 /* ---- encoder counts <-> radians ------------------------------------------ */
 
 /** Allowed encoder resolutions, counts per revolution. */

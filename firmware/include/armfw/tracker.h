@@ -59,6 +59,9 @@ _Static_assert((TRACKER_CAPACITY & (TRACKER_CAPACITY - 1u)) == 0u, "capacity mus
 /** Bit j set: joint j is circular and wraps at +/-pi (alpha only). */
 #define TRACKER_WRAP_MASK 0x1u
 
+/** 1 if joint @p j is circular (its angles and errors wrap at +/-pi). */
+static inline int tracker_joint_wraps(int j) { return (int)((TRACKER_WRAP_MASK >> j) & 1u); }
+
 /** Largest switch tolerance accepted: pi/2. */
 #define TRACKER_TOL_MAX FX_HALF_PI_Q16
 
