@@ -97,25 +97,20 @@ static int index_of(int code)
     return (code < 0 && code > -ARMFW_STATUS_COUNT) ? -code : -ARMFW_E_MESSAGE;
 }
 
-static int count_plan(servo_t *s, int rc)
+/* Record a refusal in last_error, in *counter and in the per-code counter. */
+static int count_refusal(servo_t *s, int rc, int32_t *counter)
 {
     if (rc != ARMFW_OK) {
         s->last_error = rc;
-        s->rejected_plans = sat_add1(s->rejected_plans);
+        *counter = sat_add1(*counter);
         s->rejects[index_of(rc)] = sat_add1(s->rejects[index_of(rc)]);
     }
     return rc;
 }
 
-static int count_message(servo_t *s, int rc)
-{
-    if (rc != ARMFW_OK) {
-        s->last_error = rc;
-        s->rejected_messages = sat_add1(s->rejected_messages);
-        s->rejects[index_of(rc)] = sat_add1(s->rejects[index_of(rc)]);
-    }
-    return rc;
-}
+static int count_plan(servo_t *s, int rc) { return count_refusal(s, rc, &s->rejected_plans); }
+
+static int count_message(servo_t *s, int rc) { return count_refusal(s, rc, &s->rejected_messages); }
 
 void servo_step(servo_t *s, const int32_t counts[ARM_NUM_JOINTS], q16_t volts_out[ARM_NUM_JOINTS])
 {

@@ -7,6 +7,7 @@
 #include <stdint.h>
 
 #include "armfw/fixed.h"
+#include "armfw/tracker.h"
 
 #define TEST_PI 3.14159265358979323846
 #define DEG (TEST_PI / 180.0)
@@ -40,5 +41,27 @@ static inline int32_t rng_i32_wide(uint64_t *s)
 static inline double q16_d(q16_t x) { return (double)x / 65536.0; }
 static inline double q30_d(q30_t x) { return (double)x / 1073741824.0; }
 static inline q16_t d_q16(double x) { return (q16_t)llround(x * 65536.0); }
+
+/* A pose (alpha, sigma, eta) given in degrees, in Q16.16 rad. */
+static inline void pose_deg(q16_t out[3], double a, double s, double e)
+{
+    out[0] = d_q16(a * DEG);
+    out[1] = d_q16(s * DEG);
+    out[2] = d_q16(e * DEG);
+}
+
+/* A plan with a 0.5 deg tolerance and the same limits (rad/s, rad/s^2) on
+ * every joint. */
+static inline tracker_plan_t plan_with_limits(int32_t id, int shaping, const q16_t *wp, uint32_t n,
+                                              double v, double a)
+{
+    tracker_plan_t p = {.plan_id = id, .shaping = shaping, .tolerance = Q16_DEG(0.5),
+                        .count = n, .waypoints = wp};
+    for (int j = 0; j < 3; ++j) {
+        p.max_velocity[j] = d_q16(v);
+        p.max_accel[j] = d_q16(a);
+    }
+    return p;
+}
 
 #endif

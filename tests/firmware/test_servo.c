@@ -40,22 +40,9 @@ static void tick(servo_t *s, toy_arm_t *arm)
     toy_arm_step(arm, volts, DT, 10);
 }
 
-static void pose_deg(q16_t out[3], double a, double s, double e)
-{
-    out[0] = d_q16(a * DEG);
-    out[1] = d_q16(s * DEG);
-    out[2] = d_q16(e * DEG);
-}
-
 static tracker_plan_t make_plan(int32_t id, int shaping, const q16_t *wp, uint32_t n)
 {
-    tracker_plan_t p = {.plan_id = id, .shaping = shaping, .tolerance = Q16_DEG(0.5),
-                        .count = n, .waypoints = wp};
-    for (int j = 0; j < 3; ++j) {
-        p.max_velocity[j] = Q16_CONST(0.5);
-        p.max_accel[j] = Q16_CONST(1.0);
-    }
-    return p;
+    return plan_with_limits(id, shaping, wp, n, 0.5, 1.0);
 }
 
 static double max_deviation_deg(const toy_arm_t *arm, const double q0[3])

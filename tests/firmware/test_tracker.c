@@ -25,22 +25,9 @@ static tracker_t *fresh(void)
     return &g_t;
 }
 
-static void pose_deg(q16_t out[3], double a, double s, double e)
-{
-    out[0] = d_q16(a * DEG);
-    out[1] = d_q16(s * DEG);
-    out[2] = d_q16(e * DEG);
-}
-
 static tracker_plan_t make_plan(int32_t id, int shaping, const q16_t *wp, uint32_t n)
 {
-    tracker_plan_t p = {.plan_id = id, .shaping = shaping, .tolerance = Q16_DEG(0.5),
-                        .count = n, .waypoints = wp};
-    for (int j = 0; j < 3; ++j) {
-        p.max_velocity[j] = Q16_CONST(1.0);
-        p.max_accel[j] = Q16_CONST(2.0);
-    }
-    return p;
+    return plan_with_limits(id, shaping, wp, n, 1.0, 2.0);
 }
 
 static void step(tracker_t *t, const q16_t meas[3], q16_t ref[3], q16_t err[3])
