@@ -18,6 +18,8 @@
 # Local overrides (compiler, flags) go in an optional config.mk.
 
 .DEFAULT_GOAL := all
+# Keep intermediate objects (pattern-rule chains would otherwise delete them).
+.SECONDARY:
 MAKEFLAGS += -j$(shell nproc 2>/dev/null || echo 2)
 B := build
 
