@@ -4,8 +4,8 @@
  *
  * Internal formats: the reference, the unwrapped target and the line's
  * start/delta are Q32.32 rad, so that the low-pass filter has no dead band
- * (a Q16.16 state would stall once c*(w - r) < 1 lsb, i.e. 0.9 deg away
- * from the goal at 1 kHz).  Every state is bounded by +/-4 pi (sigma/eta
+ * (a Q16.16 state would stall once c (w - r) rounds to 0 lsb, up to 0.5 deg
+ * short of the goal at 1 kHz).  Every state is bounded by +/-4 pi (sigma/eta
  * references lie between measured poses, which the servo clamps to
  * +/-2 pi, and waypoints inside the joint ranges; alpha is re-centred at
  * each segment start), i.e. |x| < 2^35.7 in Q32.32; the products below are
@@ -24,12 +24,10 @@ static const q16_t k_joint_min[ARM_NUM_JOINTS] = {
 static const q16_t k_joint_max[ARM_NUM_JOINTS] = {
     Q16_DEG(ARM_ALPHA_MAX_DEG), Q16_DEG(ARM_SIGMA_MAX_DEG), Q16_DEG(ARM_ETA_MAX_DEG)};
 
-static int wraps(int j) { return (int)((TRACKER_WRAP_MASK >> j) & 1u); }
-
 static q16_t joint_error(int j, q16_t goal, q16_t meas)
 {
     const q16_t d = q16_sub(goal, meas);
-    return wraps(j) ? fx_wrap_pi(d) : d;
+    return tracker_joint_wraps(j) ? fx_wrap_pi(d) : d;
 }
 
 static int waypoints_in_range(const q16_t *wp, uint32_t count)
@@ -65,6 +63,7 @@ static void hold_pose(tracker_t *t, const q16_t pose[ARM_NUM_JOINTS])
         t->goal[j] = pose[j];
         t->target[j] = q32_from_q16(pose[j]);
         t->ref[j] = t->target[j];
+        t->rate[j] = 0;
     }
     t->shaping = TRACKER_SHAPING_STEP;
     t->line.active = 0;
@@ -103,7 +102,7 @@ void tracker_reset(tracker_t *t)
 
 int tracker_validate_plan(const tracker_plan_t *plan)
 {
-    if (plan == 0 || plan->waypoints == 0) {
+    if (plan == 0) {
         return ARMFW_E_NULL;
     }
     if (plan->plan_id <= 0) {
@@ -121,6 +120,9 @@ int tracker_validate_plan(const tracker_plan_t *plan)
     }
     if (plan->count > TRACKER_CAPACITY) {
         return ARMFW_E_PLAN_TOO_LONG;
+    }
+    if (plan->waypoints == 0) { /* after the count: an empty message may carry no array */
+        return ARMFW_E_NULL;
     }
     if (plan->shaping == TRACKER_SHAPING_LINEAR) {
         for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
@@ -172,7 +174,7 @@ int tracker_load(tracker_t *t, const tracker_plan_t *plan)
 
 int tracker_append(tracker_t *t, int32_t plan_id, const q16_t *waypoints, uint32_t count)
 {
-    if (t == 0 || waypoints == 0) {
+    if (t == 0) {
         return ARMFW_E_NULL;
     }
     if (t->mode == TRACKER_MODE_FAULT) {
@@ -183,6 +185,9 @@ int tracker_append(tracker_t *t, int32_t plan_id, const q16_t *waypoints, uint32
     }
     if (count == 0u) {
         return ARMFW_E_PLAN_EMPTY;
+    }
+    if (waypoints == 0) {
+        return ARMFW_E_NULL;
     }
     /* Slots still needed: from the current waypoint on, except while holding
      * the last one, which the append moves past.  Unsigned differences stay
@@ -343,7 +348,7 @@ static void segment_start(tracker_t *t)
     const q16_t *w = t->queue[t->head & RING_MASK];
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
         t->goal[j] = w[j];
-        if (wraps(j)) {
+        if (tracker_joint_wraps(j)) {
             /* Re-centre the reference into [-pi, pi) by a whole number of
              * FX_TWO_PI_Q16 (invisible: alpha errors are wrapped), then aim
              * the short way.  Both operands are then within pi, so the
@@ -368,6 +373,10 @@ static void segment_start(tracker_t *t)
 
 static void shape(tracker_t *t)
 {
+    q32_t before[ARM_NUM_JOINTS];
+    for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+        before[j] = t->ref[j];
+    }
     if (t->shaping == TRACKER_SHAPING_LOWPASS) {
         /* r += c (w - r): c < 2^26.2 (20 ms tick) times |w - r| < 2^35.7. */
         for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
@@ -376,6 +385,9 @@ static void shape(tracker_t *t)
         }
     } else if (t->shaping == TRACKER_SHAPING_LINEAR && t->line.active) {
         line_step(t);
+    }
+    for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+        t->rate[j] = t->ref[j] - before[j];
     }
 }
 
@@ -395,7 +407,11 @@ void tracker_step(tracker_t *t, const q16_t meas[ARM_NUM_JOINTS], q16_t ref_out[
         t->have_pose = 1;
     }
 
-    if (t->mode == TRACKER_MODE_TRACKING && !t->segment_pending) {
+    if (t->segment_pending) {
+        t->segment_pending = 0;
+        segment_start(t);
+    }
+    if (t->mode == TRACKER_MODE_TRACKING) {
         int all_inside = 1;
         for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
             if (q16_abs(joint_error(j, t->goal[j], meas[j])) > t->tolerance) {
@@ -405,15 +421,11 @@ void tracker_step(tracker_t *t, const q16_t meas[ARM_NUM_JOINTS], q16_t ref_out[
         if (all_inside) {
             if (t->total - t->head > 1u) {
                 ++t->head;
-                t->segment_pending = 1;
+                segment_start(t);
             } else {
                 t->mode = TRACKER_MODE_HOLDING;
             }
         }
-    }
-    if (t->segment_pending) {
-        t->segment_pending = 0;
-        segment_start(t);
     }
     shape(t);
 
