@@ -9,6 +9,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "armsim/dynamics.hpp"
 #include "armsim/ga.hpp"
 #include "armsim/nelder_mead.hpp"
 #include "armsim/plant.hpp"
@@ -43,6 +44,8 @@ nlohmann::json TuneSettings::to_json() const {
             {"alpha_step_deg", alpha_step_deg},
             {"tau_s", tau_s},
             {"horizon_s", horizon_s},
+            {"directions", directions},
+            {"alpha_light_step", alpha_light_step},
             {"optimiser", optimiser},
             {"initial", initial},
             {"seed", seed},
@@ -90,6 +93,9 @@ TuneSettings TuneSettings::from_json(const nlohmann::json& j, const std::string&
     s.alpha_step_deg = num("alpha_step_deg");
     s.tau_s = num("tau_s");
     s.horizon_s = num("horizon_s");
+    s.directions = str("directions");
+    if (!j.at("alpha_light_step").is_boolean()) bad(file, "settings.alpha_light_step", "expected true or false");
+    s.alpha_light_step = j.at("alpha_light_step").get<bool>();
     s.optimiser = str("optimiser");
     s.initial = str("initial");
     if (!j.at("seed").is_number_unsigned() && !j.at("seed").is_number_integer())
@@ -130,6 +136,8 @@ void TuneSettings::validate() const {
     need(std::fabs(alpha_step_deg) <= 90.0, "alpha_step_deg", "|step| <= 90 deg", alpha_step_deg);
     need(tau_s > 0.0 && tau_s <= 100.0, "tau_s", "a time constant in (0, 100] s", tau_s);
     need(horizon_s >= 0.01 && horizon_s <= 600.0, "horizon_s", "a horizon in [0.01, 600] s", horizon_s);
+    if (directions != "up" && directions != "both")
+        throw std::invalid_argument("settings.directions: expected \"up\" or \"both\", got \"" + directions + "\"");
     if (optimiser != "ga" && optimiser != "nm")
         throw std::invalid_argument("settings.optimiser: expected \"ga\" or \"nm\", got \"" + optimiser + "\"");
     if (initial != "default" && initial != "random")
@@ -183,6 +191,51 @@ Manoeuvre cell_manoeuvre(const ArmModel& arm, const TuneSettings& s, const CellG
     m.start = JointVec(0.0, lower(g.sigma_lo_deg, i_sigma, 1), lower(g.eta_lo_deg, i_eta, 2));
     m.end = JointVec(s.alpha_step_deg * kRadPerDeg, m.start[1] + d, m.start[2] + d);
     return m;
+}
+
+std::vector<Manoeuvre> cell_manoeuvres(const ArmModel& arm, const TuneSettings& s, const CellGrid& g, int i_sigma,
+                                       int i_eta) {
+    const Manoeuvre up = cell_manoeuvre(arm, s, g, i_sigma, i_eta);
+    std::vector<Manoeuvre> ms{up};
+    if (s.directions == "both") {
+        Manoeuvre down;
+        down.start = up.end;
+        down.end = up.start;
+        ms.push_back(down);
+    }
+    if (s.alpha_light_step) {
+        JointVec best = up.start;
+        double m11 = std::numeric_limits<double>::infinity();
+        for (int a = 0; a <= 8; ++a)
+            for (int b = 0; b <= 8; ++b) {
+                const JointVec q(0.0, up.start[1] + (up.end[1] - up.start[1]) * a / 8.0,
+                                 up.start[2] + (up.end[2] - up.start[2]) * b / 8.0);
+                const double v = mass_matrix(arm, q)(0, 0);
+                if (v < m11 - 1e-15) {
+                    m11 = v;
+                    best = q;
+                }
+            }
+        Manoeuvre light;
+        light.start = best;
+        light.end = best;
+        light.end[0] = up.end[0];
+        ms.push_back(light);
+    }
+    return ms;
+}
+
+double cell_fitness(const ArmModel& arm, const TuneSettings& s, const std::vector<Manoeuvre>& ms, const GainSetQ16& g,
+                    double cutoff) {
+    // Mean of the manoeuvres' eq. 5.1 values; the running sum is compared
+    // with n x cutoff so the early exit stays exact for values <= cutoff.
+    const double n = double(ms.size());
+    double sum = 0.0;
+    for (const Manoeuvre& m : ms) {
+        sum += step_fitness(arm, s, m, g, n * cutoff - sum);
+        if (sum > n * cutoff) break;
+    }
+    return sum / n;
 }
 
 // ---- the evaluation: plant + firmware servo --------------------------------
@@ -283,12 +336,12 @@ Bounds gain_search_box(const TuneSettings& s) {
 CellResult tune_cell(const ArmModel& arm, const TuneSettings& s, const CellGrid& g, int cell, const Genome& x0,
                      int warm_from, const std::vector<Genome>& extra, int threads, const CellProgress& progress) {
     const int is = cell / g.n_eta, ie = cell % g.n_eta;
-    const Manoeuvre m = cell_manoeuvre(arm, s, g, is, ie);
+    const std::vector<Manoeuvre> ms = cell_manoeuvres(arm, s, g, is, ie);
     const Bounds box = gain_search_box(s);
     const Genome start = x0.empty() ? initial_estimate(s, g, cell) : x0;
     // The objective sees the quantised gains the firmware will really use.
-    CutoffObjective f = [&arm, &s, m](const Genome& x, double cutoff) {
-        return step_fitness(arm, s, m, genome_to_gains(x), cutoff);
+    CutoffObjective f = [&arm, &s, ms](const Genome& x, double cutoff) {
+        return cell_fitness(arm, s, ms, genome_to_gains(x), cutoff);
     };
     CellResult r;
     r.cell = cell;

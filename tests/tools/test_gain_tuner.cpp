@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "armsim/dynamics.hpp"
 #include "armsim/gain_tuner.hpp"
 
 using armsim::kDegPerRad;
@@ -108,27 +109,62 @@ void test_fitness_is_the_eq_5_1_error_integral_and_early_exit_is_safe(void** st)
 }
 
 /* The issue's acceptance test: one cell tuned with a small budget (GA,
- * population 20, <= 10 generations, 3 s horizon) beats the default table's
- * gains on that cell by a wide margin (the default's uniform gains
- * limit-cycle on the coupled sigma/eta joints; see docs/tuning.md). */
+ * population 20, <= 10 generations, 3 s horizon, tau 0.25 s) beats the
+ * default table's gains on that cell's manoeuvres by a wide margin (the
+ * default's uniform gains limit-cycle on the coupled sigma/eta joints; see
+ * docs/tuning.md). */
 void test_tuned_cell_fitness_is_better_than_the_default_tables(void** st) {
     (void)st;
     const armsim::ArmModel arm;
     armsim::TuneSettings s;
+    s.tau_s = 0.25;
     s.horizon_s = 3.0;
     s.population = 20;
     s.first_generations = 10;
     s.first_restarts = 1;
     const armsim::CellGrid g = armsim::make_cell_grid(arm, s);
     const int cell = g.index(6, 4);  // sigma 90, eta -90 deg
-    const armsim::Manoeuvre m = armsim::cell_manoeuvre(arm, s, g, 6, 4);
-    const double f_default = armsim::step_fitness(arm, s, m, default_gains());
+    const auto ms = armsim::cell_manoeuvres(arm, s, g, 6, 4);
+    const double f_default = armsim::cell_fitness(arm, s, ms, default_gains());
     const armsim::CellResult r = armsim::tune_cell(arm, s, g, cell, {}, -1, {}, 2);
     std::printf("    cell (90, -90): default table fitness %.3e, tuned %.3e rad^2 s (%d generations, %ld evaluations)\n",
                 f_default, r.fitness, r.generations, r.evaluations);
     assert_true(r.fitness < 0.5 * f_default);
     // The recorded fitness is that of the quantised gains that go in the table.
-    assert_true(armsim::step_fitness(arm, s, m, r.gains) == r.fitness);
+    assert_true(armsim::cell_fitness(arm, s, ms, r.gains) == r.fitness);
+}
+
+/* The cell's manoeuvres: up, back down, and alpha alone at the pose of least
+ * alpha inertia, which a finer search of the cell cannot beat by much. */
+void test_cell_manoeuvres_include_the_reverse_step_and_the_lightest_alpha_pose(void** st) {
+    (void)st;
+    const armsim::ArmModel arm;
+    const armsim::TuneSettings s;
+    const armsim::CellGrid g = armsim::make_cell_grid(arm, s);
+    const int is = 8, ie = 5;  // sigma 120..140, eta -80..-60: lightest inside the cell
+    const auto ms = armsim::cell_manoeuvres(arm, s, g, is, ie);
+    assert_int_equal(ms.size(), 3);
+    assert_true(ms[1].start == ms[0].end && ms[1].end == ms[0].start);
+    const armsim::Manoeuvre& l = ms[2];
+    assert_true(l.start[1] == l.end[1] && l.start[2] == l.end[2]);
+    assert_true(std::fabs((l.end[0] - l.start[0]) * kDegPerRad - 20.0) < 1e-9);
+    for (int j = 1; j < 3; ++j) assert_true(l.start[j] >= ms[0].start[j] && l.start[j] <= ms[0].end[j]);
+    const double m_light = armsim::mass_matrix(arm, l.start)(0, 0);
+    double m_fine = 1e9, m_corner = 1e9;
+    for (int a = 0; a <= 40; ++a)
+        for (int b = 0; b <= 40; ++b) {
+            const armsim::JointVec q(0, ms[0].start[1] + (ms[0].end[1] - ms[0].start[1]) * a / 40.0,
+                                     ms[0].start[2] + (ms[0].end[2] - ms[0].start[2]) * b / 40.0);
+            const double m = armsim::mass_matrix(arm, q)(0, 0);
+            m_fine = std::min(m_fine, m);
+            if ((a == 0 || a == 40) && (b == 0 || b == 40)) m_corner = std::min(m_corner, m);
+        }
+    assert_true(m_light <= 1.05 * m_fine);
+    assert_true(m_light < 0.6 * m_corner);  // the two steps' corners alone would miss it
+    armsim::TuneSettings thesis;
+    thesis.directions = "up";
+    thesis.alpha_light_step = false;
+    assert_int_equal(armsim::cell_manoeuvres(arm, thesis, g, is, ie).size(), 1);
 }
 
 void test_tune_cell_is_identical_with_one_or_two_threads(void** st) {
@@ -270,6 +306,7 @@ int main(void) {
         cmocka_unit_test(test_manoeuvre_steps_every_joint_across_its_cell_inside_the_ranges),
         cmocka_unit_test(test_fitness_is_the_eq_5_1_error_integral_and_early_exit_is_safe),
         cmocka_unit_test(test_tuned_cell_fitness_is_better_than_the_default_tables),
+        cmocka_unit_test(test_cell_manoeuvres_include_the_reverse_step_and_the_lightest_alpha_pose),
         cmocka_unit_test(test_tune_cell_is_identical_with_one_or_two_threads),
         cmocka_unit_test(test_tuning_order_visits_every_cell_once_from_a_tuned_neighbour),
         cmocka_unit_test(test_checkpoint_round_trips_and_bad_checkpoints_are_refused),

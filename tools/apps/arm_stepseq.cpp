@@ -39,7 +39,8 @@ const char* kUsage =
     "  --seed N                   waypoint seed (default 1)\n"
     "  --timeout-per-waypoint S   give up a path after S s at one waypoint (default 30)\n"
     "  --paths N  --waypoints N   (default 20 and 20)\n"
-    "  --shaping step|lowpass|linear  reference shaping (default step: the thesis's step demands)\n"
+    "  --shaping lowpass|step|linear  reference shaping (default lowpass: the thesis's F(s) =\n"
+    "                             0.9091/(s + 0.9091); step: raw waypoint steps)\n"
     "  --trace-period S           gains/reference CSV sample period (default 0.01; 0: no trace)\n"
     "  --out DIR                  write summary.json, paths.csv, waypoints.csv, gains.csv\n"
     "  --threads N                paths in parallel (default 2; results do not depend on it)\n"
@@ -88,7 +89,7 @@ void mkdirs(const std::string& dir) {
 
 int main(int argc, char** argv) {
     StepSeqOptions o;
-    std::string gains = "tuned", fixed_text, out_dir, shaping = "step";
+    std::string gains = "tuned", fixed_text, out_dir, shaping = "lowpass";
     bool quiet = false;
     o.trace_period_s = 0.01;
     for (int i = 1; i < argc; ++i) {

@@ -42,6 +42,8 @@ const char* kUsage =
     "  --tau S                time constant of the ideal response 1/(tau s + 1) (default 1)\n"
     "  --horizon S            simulated seconds per evaluation (default 5)\n"
     "  --alpha-step DEG       alpha's step in each manoeuvre (default 20)\n"
+    "  --directions up|both   step each cell up only (thesis) or up and back down (default both)\n"
+    "  --no-alpha-light-step  omit the alpha-only step at the cell's pose of least alpha inertia\n"
     "  --seed N               master seed (default 1)\n"
     "  --optimiser ga|nm      GA (default) or Nelder-Mead\n"
     "  --initial default|random  first cell's initial estimate (default: gain_table_default)\n"
@@ -155,7 +157,10 @@ std::string header_text(const std::string& command, const TuneSettings& s, const
       << "  driving armsim::Plant (rigid model, friction on, RK4 0.1 ms substeps).\n"
       << "Manoeuvre per cell: raw step (TRACKER_SHAPING_STEP) from (alpha, sigma, eta) =\n"
       << "  (0, sigma_lo, eta_lo) to (" << fmt("%g", s.alpha_step_deg) << ", sigma_lo + " << fmt("%g", s.spacing_deg)
-      << ", eta_lo + " << fmt("%g", s.spacing_deg) << ") deg across the cell.\n"
+      << ", eta_lo + " << fmt("%g", s.spacing_deg) << ") deg across the cell"
+      << (s.directions == "both" ? ", and back down" : "")
+      << (s.alpha_light_step ? ", plus an alpha-only step at the cell's pose of least alpha inertia" : "")
+      << ";\n  the fitness is the mean over these manoeuvres.\n"
       << "Fitness (eq. 5.1): mean over the joints of sum_ticks (q - q_ideal)^2 * 1 ms over "
       << fmt("%g", s.horizon_s) << " s,\n"
       << "  q_ideal = q0 + dq (1 - exp(-t / " << fmt("%g", s.tau_s) << " s)); unit rad^2 s.\n"
@@ -212,6 +217,8 @@ int main(int argc, char** argv) {
         else if (a == "--tau") s.tau_s = parse_double(a, v = val());
         else if (a == "--horizon") s.horizon_s = parse_double(a, v = val());
         else if (a == "--alpha-step") s.alpha_step_deg = parse_double(a, v = val());
+        else if (a == "--directions") s.directions = v = val();
+        else if (a == "--no-alpha-light-step") s.alpha_light_step = false;
         else if (a == "--seed") {
             const long long x = parse_int(a, v = val());
             if (x < 0) usage_error("--seed: expected a non-negative integer");

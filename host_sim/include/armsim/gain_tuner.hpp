@@ -23,11 +23,24 @@
  *    remaining dynamics (inertia) do not depend on the direction.  A cell
  *    that sticks out of the range (a spacing that does not divide it) has its
  *    manoeuvre shifted back inside the range.
+ *  - with directions = "both" (the default) the cell is also stepped back
+ *    down, upper corner to lower corner.  The thesis tuned one direction,
+ *    arguing that with gravity fed forward the dynamics are symmetric; they
+ *    are not for stability: each step settles at ONE corner, and the
+ *    stretched-arm corner (eta = 0, where the sigma/eta mass matrix is
+ *    nearly singular and the relative mode is lightest) is where a high Kd
+ *    turns into a limit cycle.  Settling at both corners catches it.
+ *  - with alpha_light_step (the default) the cell is also given an alpha-only
+ *    step at its pose of least alpha inertia.  M11 falls by two orders of
+ *    magnitude where the arm folds back over the base (r3 = l1 + l2 cos s +
+ *    c3 cos(s + e) crosses 0), often inside a cell rather than at a corner;
+ *    alpha gains tuned only at the corners limit-cycle there.
  *  - fitness (thesis eq. 5.1): the mean over the three joints of the summed
  *    squared error between the joint angle and the ideal first-order
  *    response q0 + dq (1 - exp(-t / tau)), sampled at every tick over
  *    horizon_s and multiplied by the tick (so it is the integral of e^2,
- *    rad^2 s, independent of the sampling rate).
+ *    rad^2 s, independent of the sampling rate); with two directions, the
+ *    mean of the two.
  *
  * The GA (ga.hpp) searches the nine gains as log10 values (one chromosome
  * per joint), so that gains differing by decades are mutated alike.  The
@@ -59,7 +72,9 @@ struct TuneSettings {
     double spacing_deg = 20.0;       ///< cell size in sigma and eta (deg)
     double alpha_step_deg = 20.0;    ///< alpha's step in every manoeuvre (deg), thesis: 20
     double tau_s = 1.0;              ///< time constant of the ideal response 1/(tau s + 1)
-    double horizon_s = 5.0;          ///< simulated time per evaluation (s)
+    double horizon_s = 5.0;          ///< simulated time per manoeuvre (s)
+    std::string directions = "both"; ///< "up": the thesis's one step per cell; "both": up and back down
+    bool alpha_light_step = true;    ///< also step alpha alone at the cell's pose of least alpha inertia
     std::string optimiser = "ga";    ///< "ga" (thesis Table 5-1) or "nm" (Nelder-Mead)
     std::string initial = "default"; ///< first cell's estimate: "default" (gain_table_default) or "random"
     std::uint64_t seed = 1;          ///< master seed; each cell derives its own
@@ -110,6 +125,13 @@ struct Manoeuvre {
 /** The step manoeuvre of cell (i_sigma, i_eta) (see the file comment). */
 Manoeuvre cell_manoeuvre(const ArmModel& arm, const TuneSettings& s, const CellGrid& g, int i_sigma, int i_eta);
 
+/** The manoeuvres a cell is tuned on: its step up; for directions = "both"
+ *  also the step back down (end -> start); for alpha_light_step also an
+ *  alpha-only step of alpha_step_deg at the pose of the cell (9 x 9 samples,
+ *  edges included) where alpha's inertia M11 is least. */
+std::vector<Manoeuvre> cell_manoeuvres(const ArmModel& arm, const TuneSettings& s, const CellGrid& g, int i_sigma,
+                                       int i_eta);
+
 /** Time series of one evaluation (for plots and tests). */
 struct StepTrace {
     std::vector<double> t;           ///< s, after each tick
@@ -129,6 +151,13 @@ struct StepTrace {
 double step_fitness(const ArmModel& arm, const TuneSettings& s, const Manoeuvre& m, const GainSetQ16& g,
                     double cutoff = std::numeric_limits<double>::infinity(), StepTrace* trace = nullptr,
                     const gain_table_t* table = nullptr);
+
+/**
+ * A cell's fitness: the mean of step_fitness() over cell_manoeuvres(), with
+ * the same early-exit contract (values <= cutoff are exact).
+ */
+double cell_fitness(const ArmModel& arm, const TuneSettings& s, const std::vector<Manoeuvre>& ms, const GainSetQ16& g,
+                    double cutoff = std::numeric_limits<double>::infinity());
 
 /** The nine gains of a genome (log10 Kp, Ki, Kd per joint), in Q16.16. */
 GainSetQ16 genome_to_gains(const Genome& x);

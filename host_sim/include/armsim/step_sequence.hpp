@@ -9,11 +9,13 @@
  * eta [-180, 140] deg; seeded std::mt19937_64).  The arm starts at rest at
  * @c start and the whole path is loaded as one firmware plan: the tracker
  * moves to the next waypoint only when all three joint errors are inside the
- * tolerance (thesis: 2 deg, then 0.5 deg).  The thesis fed each waypoint as
- * a raw step demand (ch. 5.5), so the default shaping is
- * TRACKER_SHAPING_STEP; the low-pass F(s) and the straight-line profile can
- * be chosen instead.  A path stops early when a waypoint is not reached
- * within @c timeout_per_waypoint_s.
+ * tolerance (thesis: 2 deg, then 0.5 deg).  Shaping: the default is the
+ * thesis's reference filter F(s) = 0.9091 / (s + 0.9091)
+ * (TRACKER_SHAPING_LOWPASS, ARM_MODEL.md section 5), through which the
+ * thesis passes waypoint demands; raw steps (ch. 5.5 describes each waypoint
+ * as a new demand) and the straight-line profile can be chosen instead.  A
+ * path stops early when a waypoint is not reached within
+ * @c timeout_per_waypoint_s.
  *
  * Overshoot of a waypoint: over the time it is the current waypoint, the
  * largest excursion of any joint beyond the waypoint in the direction it was
@@ -38,7 +40,7 @@ struct StepSeqOptions {
     int paths = 20;                      ///< thesis: 20
     int waypoints = 20;                  ///< per path, thesis: 20
     double tolerance_deg = 2.0;          ///< switch tolerance (thesis 2, then 0.5)
-    int shaping = TRACKER_SHAPING_STEP;  ///< enum tracker_shaping
+    int shaping = TRACKER_SHAPING_LOWPASS; ///< enum tracker_shaping
     double max_velocity_rad_s = 1.0;     ///< per joint, TRACKER_SHAPING_LINEAR only
     double max_accel_rad_s2 = 2.0;       ///< per joint, TRACKER_SHAPING_LINEAR only
     double timeout_per_waypoint_s = 30.0;///< give up on a path after this long at one waypoint
