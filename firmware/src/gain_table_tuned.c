@@ -6,7 +6,8 @@
  * Loop: firmware servo_step (fixed point, 1 kHz, gravity feed-forward on, servo_default_cfg)
  *   driving armsim::Plant (rigid model, friction on, RK4 0.1 ms substeps).
  * Manoeuvre per cell: raw step (TRACKER_SHAPING_STEP) from (alpha, sigma, eta) =
- *   (0, sigma_lo, eta_lo) to (20, sigma_lo + 20, eta_lo + 20) deg across the cell, and back down, plus an alpha-only step at the cell's pose of least alpha inertia;
+ *   (0, sigma_lo, eta_lo) to (20, sigma_lo + 20, eta_lo + 20) deg across the cell, and back down;
+ *   plus an alpha-only step at the cell's pose of least alpha inertia;
  *   the fitness is the mean over these manoeuvres.
  * Fitness (eq. 5.1): mean over the joints of sum_ticks (q - q_ideal)^2 * 1 ms over 3 s,
  *   q_ideal = q0 + dq (1 - exp(-t / 0.25 s)); unit rad^2 s.

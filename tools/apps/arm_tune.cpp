@@ -158,9 +158,9 @@ std::string header_text(const std::string& command, const TuneSettings& s, const
       << "Manoeuvre per cell: raw step (TRACKER_SHAPING_STEP) from (alpha, sigma, eta) =\n"
       << "  (0, sigma_lo, eta_lo) to (" << fmt("%g", s.alpha_step_deg) << ", sigma_lo + " << fmt("%g", s.spacing_deg)
       << ", eta_lo + " << fmt("%g", s.spacing_deg) << ") deg across the cell"
-      << (s.directions == "both" ? ", and back down" : "")
-      << (s.alpha_light_step ? ", plus an alpha-only step at the cell's pose of least alpha inertia" : "")
-      << ";\n  the fitness is the mean over these manoeuvres.\n"
+      << (s.directions == "both" ? ", and back down" : "") << ";\n"
+      << (s.alpha_light_step ? "  plus an alpha-only step at the cell's pose of least alpha inertia;\n" : "")
+      << "  the fitness is the mean over these manoeuvres.\n"
       << "Fitness (eq. 5.1): mean over the joints of sum_ticks (q - q_ideal)^2 * 1 ms over "
       << fmt("%g", s.horizon_s) << " s,\n"
       << "  q_ideal = q0 + dq (1 - exp(-t / " << fmt("%g", s.tau_s) << " s)); unit rad^2 s.\n"
