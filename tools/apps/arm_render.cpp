@@ -1,0 +1,419 @@
+// arm_render: offscreen (OSMesa) pictures of a run directory or a scenario.
+// The drawing lives in tools/render/*.hpp, header-only, so that OSMesa and
+// libpng are linked into this program alone (see the Makefile).
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "../render/arm_scene.hpp"
+#include "../render/camera.hpp"
+#include "../render/cspace_scene.hpp"
+#include "../render/image.hpp"
+#include "../render/osmesa_renderer.hpp"
+#include "../render/run_data.hpp"
+#include "../render/scenario_view.hpp"
+
+namespace fs = std::filesystem;
+using armsim::JointVec;
+using armsim::kRadPerDeg;
+using render::Vec3;
+
+namespace {
+
+const char* kUsage = R"(usage: arm_render INPUT [options]
+
+INPUT is a run directory (scenario.json, waypoints.csv, trajectory.csv; see
+docs/runs.md) or a scenario .json file.  Writes PNG files; nothing needs an X
+server (OSMesa software rendering).
+
+Output
+  -o, --out FILE        PNG to write (default render.png).  With several views
+                        FILE must contain {view}, e.g. out/{view}.png
+  --size WxH            output size in pixels (default 1280x720)
+  --ss N                supersampling per axis, the antialiasing (default 3)
+  --camera-json FILE    also write the camera (eye, target, matrices) as JSON;
+                        may contain {view}
+View
+  --view LIST           iso, top, side, front, comma separated (default iso)
+  --eye X,Y,Z --target X,Y,Z [--up X,Y,Z] [--fov DEG] [--ortho HEIGHT]
+                        a custom camera instead of --view (metres, base frame)
+Content
+  --time T              arm at simulated time T s (default: end of the run;
+                        for a scenario file: the start pose)
+  --pose A,S,E          arm at these joint angles (deg), overrides --time
+  --ghosts N            N faint poses spread evenly over the run
+  --planner-view        draw the obstacles as the planner saw them (LIDAR points)
+  --no-arm --no-planned --no-executed --no-elbow --no-ground --no-markers
+Frame sequence
+  --frames DIR          render --count frames over the run to DIR/frame_NNNN.png,
+                        the executed path drawn up to each frame's time
+  --count N             number of frames (default 60)
+C-space
+  --cspace DIR          render the C-space export in DIR (cspace.json written
+                        by arm_cspace) in 3-D instead of the arm scene
+Other
+  --info                print the GL renderer in use to stdout
+  --bench N             render the first view N times and print ms per frame
+  -h, --help
+)";
+
+[[noreturn]] void usage_error(const std::string& msg) {
+    std::cerr << "arm_render: " << msg << "\n(arm_render --help for usage)\n";
+    std::exit(2);
+}
+
+Vec3 parse_vec3(const std::string& opt, const std::string& s) {
+    Vec3 v;
+    char c1 = 0, c2 = 0;
+    std::istringstream in(s);
+    if (!(in >> v.x() >> c1 >> v.y() >> c2 >> v.z()) || c1 != ',' || c2 != ',' || !in.eof())
+        usage_error(opt + ": expected three comma-separated numbers X,Y,Z, got '" + s + "'");
+    if (!v.allFinite()) usage_error(opt + ": values must be finite, got '" + s + "'");
+    return v;
+}
+
+int parse_int(const std::string& opt, const std::string& s, int lo, int hi) {
+    char* end = nullptr;
+    const long v = std::strtol(s.c_str(), &end, 10);
+    if (s.empty() || *end || v < lo || v > hi)
+        usage_error(opt + ": expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" +
+                    s + "'");
+    return static_cast<int>(v);
+}
+
+double parse_double(const std::string& opt, const std::string& s) {
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (s.empty() || *end || !std::isfinite(v)) usage_error(opt + ": expected a number, got '" + s + "'");
+    return v;
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+    std::vector<std::string> out;
+    std::string cur;
+    for (char c : s) {
+        if (c == sep) {
+            out.push_back(cur);
+            cur.clear();
+        } else {
+            cur += c;
+        }
+    }
+    out.push_back(cur);
+    return out;
+}
+
+std::string subst_view(const std::string& pattern, const std::string& view) {
+    std::string out = pattern;
+    const auto p = out.find("{view}");
+    if (p != std::string::npos) out.replace(p, 6, view);
+    return out;
+}
+
+struct Options {
+    std::string input;
+    std::string out = "render.png";
+    int width = 1280, height = 720, ss = 3;
+    std::vector<std::string> views{"iso"};
+    std::optional<render::Camera> custom;
+    std::string camera_json;
+    std::optional<double> time;
+    std::optional<JointVec> pose;
+    int ghosts = 0;
+    bool planner_view = false;
+    bool arm = true, planned = true, executed = true, elbow = true, ground = true, markers = true;
+    std::string frames_dir;
+    int count = 60;
+    std::string cspace_dir;
+    bool info = false;
+    int bench = 0;
+};
+
+Options parse_args(int argc, char** argv) {
+    Options o;
+    std::optional<Vec3> eye, target, up;
+    std::optional<double> fov, ortho;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto val = [&]() -> std::string {
+            if (i + 1 >= argc) usage_error(a + ": needs a value");
+            return argv[++i];
+        };
+        if (a == "-h" || a == "--help") {
+            std::cout << kUsage;
+            std::exit(0);
+        } else if (a == "-o" || a == "--out") {
+            o.out = val();
+        } else if (a == "--size") {
+            const std::string v = val();
+            const auto x = v.find('x');
+            if (x == std::string::npos) usage_error("--size: expected WxH, got '" + v + "'");
+            o.width = parse_int("--size", v.substr(0, x), 16, 8192);
+            o.height = parse_int("--size", v.substr(x + 1), 16, 8192);
+        } else if (a == "--ss") {
+            o.ss = parse_int(a, val(), 1, 4);
+        } else if (a == "--view") {
+            o.views = split(val(), ',');
+        } else if (a == "--eye") {
+            eye = parse_vec3(a, val());
+        } else if (a == "--target") {
+            target = parse_vec3(a, val());
+        } else if (a == "--up") {
+            up = parse_vec3(a, val());
+        } else if (a == "--fov") {
+            fov = parse_double(a, val());
+            if (*fov <= 1 || *fov >= 170) usage_error("--fov: expected degrees in (1, 170)");
+        } else if (a == "--ortho") {
+            ortho = parse_double(a, val());
+            if (*ortho <= 0) usage_error("--ortho: expected a visible height > 0 (m)");
+        } else if (a == "--camera-json") {
+            o.camera_json = val();
+        } else if (a == "--time") {
+            o.time = parse_double(a, val());
+        } else if (a == "--pose") {
+            o.pose = parse_vec3(a, val()) * kRadPerDeg;
+        } else if (a == "--ghosts") {
+            o.ghosts = parse_int(a, val(), 0, 100);
+        } else if (a == "--planner-view") {
+            o.planner_view = true;
+        } else if (a == "--no-arm") {
+            o.arm = false;
+        } else if (a == "--no-planned") {
+            o.planned = false;
+        } else if (a == "--no-executed") {
+            o.executed = false;
+        } else if (a == "--no-elbow") {
+            o.elbow = false;
+        } else if (a == "--no-ground") {
+            o.ground = false;
+        } else if (a == "--no-markers") {
+            o.markers = false;
+        } else if (a == "--frames") {
+            o.frames_dir = val();
+        } else if (a == "--count") {
+            o.count = parse_int(a, val(), 1, 10000);
+        } else if (a == "--cspace") {
+            o.cspace_dir = val();
+        } else if (a == "--info") {
+            o.info = true;
+        } else if (a == "--bench") {
+            o.bench = parse_int(a, val(), 1, 100000);
+        } else if (!a.empty() && a[0] == '-') {
+            usage_error("unknown option " + a);
+        } else if (o.input.empty()) {
+            o.input = a;
+        } else {
+            usage_error("more than one INPUT ('" + o.input + "' and '" + a + "')");
+        }
+    }
+    if (eye || target) {
+        if (!eye || !target) usage_error("--eye and --target go together");
+        render::Camera c;
+        c.eye = *eye;
+        c.target = *target;
+        if (up) c.up = *up;
+        if (fov) c.fov_y_deg = *fov;
+        if (ortho) {
+            c.ortho = true;
+            c.ortho_height = *ortho;
+        }
+        const double d = (c.target - c.eye).norm();
+        if (d < 1e-6) usage_error("--eye and --target must differ");
+        c.near_m = std::max(0.005, d * 0.02);
+        c.far_m = d * 10.0 + 10.0;
+        o.custom = c;
+        o.views = {"custom"};
+    }
+    for (const auto& v : o.views)
+        if (v != "iso" && v != "top" && v != "side" && v != "front" && v != "custom")
+            usage_error("--view: unknown view '" + v + "' (expected iso, top, side or front)");
+    if (o.views.size() > 1 && o.out.find("{view}") == std::string::npos && o.frames_dir.empty())
+        usage_error("--out must contain {view} when rendering several views");
+    if (o.input.empty() && o.cspace_dir.empty() && !o.info) usage_error("missing INPUT");
+    return o;
+}
+
+/** The scene content of a run directory or a scenario file. */
+struct Input {
+    render::ScenarioView scenario;
+    std::vector<std::vector<JointVec>> plans;
+    render::Trajectory traj;
+    bool is_run = false;
+};
+
+Input load_input(const std::string& path) {
+    Input in;
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) {
+        in.is_run = true;
+        const fs::path d(path);
+        for (const char* f : {"scenario.json", "waypoints.csv", "trajectory.csv"})
+            if (!fs::exists(d / f))
+                throw std::runtime_error((d / f).string() + ": missing from the run directory (a run directory "
+                                         "holds scenario.json, waypoints.csv and trajectory.csv; see docs/runs.md)");
+        in.scenario = render::load_scenario_view((d / "scenario.json").string());
+        in.plans = render::read_waypoints((d / "waypoints.csv").string());
+        in.traj = render::read_trajectory((d / "trajectory.csv").string());
+    } else if (fs::exists(path, ec)) {
+        in.scenario = render::load_scenario_view(path);
+    } else {
+        throw std::runtime_error(path + ": no such run directory or scenario file");
+    }
+    return in;
+}
+
+render::ArmSceneSpec make_spec(const Input& in, const Options& o) {
+    render::ArmSceneSpec s;
+    s.arm = in.scenario.arm;
+    s.obstacles = o.planner_view ? in.scenario.planner : in.scenario.truth;
+    s.base_column_radius_m = in.scenario.column_radius_m;
+    s.base_column_height_m = in.scenario.column_height_m;
+    s.plans = in.plans;
+    s.show_arm = o.arm;
+    s.show_planned = o.planned;
+    s.show_executed = o.executed;
+    s.show_elbow = o.elbow;
+    s.show_ground = o.ground;
+    if (!in.traj.empty()) s.executed = in.traj.meas;
+    if (o.pose) {
+        s.pose = *o.pose;
+    } else if (!in.traj.empty()) {
+        s.pose = in.traj.meas[o.time ? in.traj.index_at(*o.time) : in.traj.meas.size() - 1];
+    } else if (in.scenario.start_q) {
+        s.pose = *in.scenario.start_q;
+    } else if (!in.plans.empty() && !in.plans[0].empty()) {
+        s.pose = in.plans[0][0];
+    }
+    if (o.ghosts > 0) {
+        const std::vector<JointVec>* src = !in.traj.empty() ? &in.traj.meas : nullptr;
+        std::vector<JointVec> dense;
+        if (!src && !in.plans.empty()) {
+            dense = render::densify_joint_path(in.plans[0], 1.0 * kRadPerDeg);
+            src = &dense;
+        }
+        if (src && src->size() >= 2)
+            for (int k = 0; k < o.ghosts; ++k)
+                s.ghosts.push_back((*src)[static_cast<size_t>(k) * (src->size() - 1) / std::max(1, o.ghosts - 1)]);
+    }
+    if (o.markers) {
+        s.start_tip = in.scenario.start_tip;
+        s.goal_tip = in.scenario.goal_tip;
+        if (!in.plans.empty() && !in.plans.front().empty() && !s.start_tip)
+            s.start_tip = armsim::forward_kinematics(s.arm, in.plans.front().front()).pf;
+        if (!in.plans.empty() && !in.plans.back().empty() && !s.goal_tip)
+            s.goal_tip = armsim::forward_kinematics(s.arm, in.plans.back().back()).pf;
+    }
+    return s;
+}
+
+void write_camera_json(const std::string& path, const render::Camera& c, int w, int h) {
+    auto mat = [](const render::Mat4& m) {
+        nlohmann::json rows = nlohmann::json::array();
+        for (int r = 0; r < 4; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
+        return rows;
+    };
+    nlohmann::json j = {{"width", w},
+                        {"height", h},
+                        {"eye", {c.eye.x(), c.eye.y(), c.eye.z()}},
+                        {"target", {c.target.x(), c.target.y(), c.target.z()}},
+                        {"up", {c.up.x(), c.up.y(), c.up.z()}},
+                        {"fov_y_deg", c.fov_y_deg},
+                        {"ortho", c.ortho},
+                        {"ortho_height", c.ortho_height},
+                        {"near", c.near_m},
+                        {"far", c.far_m},
+                        {"view_matrix", mat(render::view_matrix(c))},
+                        {"projection_matrix", mat(render::projection_matrix(c, static_cast<double>(w) / h))}};
+    std::ofstream f(path);
+    if (!f) throw std::runtime_error(path + ": cannot open for writing");
+    f << j.dump(2) << "\n";
+    if (!f) throw std::runtime_error(path + ": write failed");
+}
+
+render::Camera camera_for(const Options& o, const std::string& view, const std::vector<Vec3>& samples) {
+    if (view == "custom") return *o.custom;
+    return render::named_view(view, samples, static_cast<double>(o.width) / o.height);
+}
+
+int run(const Options& o) {
+    render::Renderer r(o.width * o.ss, o.height * o.ss);
+    if (o.info) std::cout << "GL_RENDERER " << r.gl_renderer() << "\n";
+    if (o.input.empty() && o.cspace_dir.empty()) return 0;
+
+    render::RenderScene scene;
+    std::vector<Vec3> samples;
+    Input in;
+    render::ArmSceneSpec spec;
+    render::Bounds bounds;
+    if (!o.cspace_dir.empty()) {
+        const render::CSpaceExport cx = render::read_cspace_export(o.cspace_dir);
+        scene = render::build_cspace_scene(cx, &samples);
+    } else {
+        in = load_input(o.input);
+        spec = make_spec(in, o);
+        bounds = render::scene_bounds(spec);
+        scene = render::build_arm_scene(spec, bounds);
+        samples = bounds.samples;
+    }
+
+    if (!o.frames_dir.empty()) {
+        if (!in.is_run || in.traj.empty())
+            throw std::runtime_error(o.input + ": --frames needs a run directory with a trajectory");
+        fs::create_directories(o.frames_dir);
+        const render::Camera cam = camera_for(o, o.views.front(), samples);
+        const double t0 = in.traj.t_s.front(), t1 = in.traj.t_s.back();
+        for (int k = 0; k < o.count; ++k) {
+            const double t = o.count == 1 ? t1 : t0 + (t1 - t0) * k / (o.count - 1);
+            const size_t idx = in.traj.index_at(t);
+            render::ArmSceneSpec fs_spec = spec;
+            fs_spec.pose = in.traj.meas[idx];
+            fs_spec.ghosts.clear();
+            fs_spec.executed.assign(in.traj.meas.begin(), in.traj.meas.begin() + static_cast<long>(idx) + 1);
+            const render::RenderScene fscene = render::build_arm_scene(fs_spec, bounds);
+            char name[32];
+            std::snprintf(name, sizeof name, "frame_%04d.png", k);
+            render::write_png((fs::path(o.frames_dir) / name).string(), r.render(fscene, cam, o.width, o.height, o.ss));
+        }
+        if (!o.camera_json.empty()) write_camera_json(subst_view(o.camera_json, o.views.front()), cam, o.width, o.height);
+        return 0;
+    }
+
+    for (const auto& view : o.views) {
+        const render::Camera cam = camera_for(o, view, samples);
+        if (o.bench > 0) {
+            r.render(scene, cam, o.width, o.height, o.ss);  // warm-up: shader JIT, buffers
+            const auto t0 = std::chrono::steady_clock::now();
+            for (int k = 0; k < o.bench; ++k) r.render(scene, cam, o.width, o.height, o.ss);
+            const double ms =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / o.bench;
+            std::printf("render %dx%d ss%d view %s: %.1f ms/frame over %d frames (%s)\n", o.width, o.height, o.ss,
+                        view.c_str(), ms, o.bench, r.gl_renderer().c_str());
+            return 0;
+        }
+        const render::Image img = r.render(scene, cam, o.width, o.height, o.ss);
+        render::write_png(subst_view(o.out, view), img);
+        if (!o.camera_json.empty()) write_camera_json(subst_view(o.camera_json, view), cam, o.width, o.height);
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const Options o = parse_args(argc, argv);
+    try {
+        return run(o);
+    } catch (const std::exception& e) {
+        std::cerr << "arm_render: " << e.what() << "\n";
+        return 1;
+    }
+}
