@@ -381,7 +381,8 @@ int run(const Options& o) {
             const render::RenderScene fscene = render::build_arm_scene(fs_spec, bounds);
             char name[32];
             std::snprintf(name, sizeof name, "frame_%04d.png", k);
-            render::write_png((fs::path(o.frames_dir) / name).string(), r.render(fscene, cam, o.width, o.height, o.ss));
+            // Level 1: frames are an intermediate (arm_report turns them into a GIF).
+            render::write_png((fs::path(o.frames_dir) / name).string(), r.render(fscene, cam, o.width, o.height, o.ss), 1);
         }
         if (!o.camera_json.empty()) write_camera_json(subst_view(o.camera_json, o.views.front()), cam, o.width, o.height);
         return 0;

@@ -204,7 +204,7 @@ inline RenderScene build_arm_scene(const ArmSceneSpec& s, const Bounds& bounds) 
         DrawItem it;
         it.transparent = true;
         it.centroid = sp.centre;
-        add_sphere(&it.tris, sp.centre, sp.radius, pal.obstacle, 96, 48);
+        add_sphere(&it.tris, sp.centre, sp.radius, pal.obstacle, 72, 36);
         rs.items.push_back(std::move(it));
     }
     for (const auto& bx : s.obstacles.boxes) {
@@ -289,8 +289,8 @@ inline RenderScene build_arm_scene(const ArmSceneSpec& s, const Bounds& bounds) 
         tip_and_elbow(s.arm, s.executed, &tip, &elbow);
         DrawItem it;
         it.casts_shadow = true;
-        add_tube(&it.tris, thin_polyline(tip, 3000), tr, pal.executed, 10);
-        if (s.show_elbow) add_tube(&it.tris, thin_polyline(elbow, 3000), tr * 0.75, pal.executed_elbow, 8);
+        add_tube(&it.tris, thin_polyline(tip, 1500), tr, pal.executed, 8);
+        if (s.show_elbow) add_tube(&it.tris, thin_polyline(elbow, 1500), tr * 0.75, pal.executed_elbow, 6);
         rs.items.push_back(std::move(it));
     }
     if (s.start_tip || s.goal_tip) {

@@ -47,11 +47,26 @@ inline const std::array<float, 256>& srgb_to_linear_lut() {
     }();
     return lut;
 }
+// Linear -> sRGB byte through a 16384-entry table: finer than one output
+// step everywhere (the steepest part, near black, moves 0.8 of a byte per
+// 1/16384), and a pow() per channel was a tenth of the frame time.
+constexpr int kLinearLutSize = 16384;
+inline const std::array<uint8_t, kLinearLutSize + 1>& linear_to_srgb_lut() {
+    static const std::array<uint8_t, kLinearLutSize + 1> lut = [] {
+        std::array<uint8_t, kLinearLutSize + 1> t{};
+        for (int i = 0; i <= kLinearLutSize; ++i) {
+            const double v = static_cast<double>(i) / kLinearLutSize;
+            const double c = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+            t[i] = static_cast<uint8_t>(std::lround(std::min(1.0, std::max(0.0, c)) * 255.0));
+        }
+        return t;
+    }();
+    return lut;
+}
 inline uint8_t linear_to_srgb(float v) {
     if (v <= 0.0f) return 0;
     if (v >= 1.0f) return 255;
-    const double c = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
-    return static_cast<uint8_t>(std::lround(c * 255.0));
+    return linear_to_srgb_lut()[static_cast<size_t>(v * kLinearLutSize + 0.5f)];
 }
 }  // namespace detail
 
@@ -62,6 +77,17 @@ inline uint8_t linear_to_srgb(float v) {
  */
 inline Image downscale_rgba_bottom_up(const std::vector<uint8_t>& rgba, int w, int h, int factor) {
     Image out(w, h);
+    if (factor == 1) {
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const uint8_t* i = &rgba[(static_cast<size_t>(h - 1 - y) * w + x) * 4];
+                uint8_t* o = out.at(x, y);
+                o[0] = i[0];
+                o[1] = i[1];
+                o[2] = i[2];
+            }
+        return out;
+    }
     const auto& lut = detail::srgb_to_linear_lut();
     const int W = w * factor;
     const float inv = 1.0f / static_cast<float>(factor * factor);
@@ -85,11 +111,12 @@ inline Image downscale_rgba_bottom_up(const std::vector<uint8_t>& rgba, int w, i
 }
 
 /**
- * Write img as an 8-bit RGB PNG.  Written to PATH.tmp and renamed, so a
- * failed write never leaves a partial PNG behind.
+ * Write img as an 8-bit RGB PNG (zlib level 0-9; 1 for throw-away frames).
+ * Written to PATH.tmp and renamed, so a failed write never leaves a partial
+ * PNG behind.
  * @throws std::runtime_error naming the file on any I/O or libpng error.
  */
-inline void write_png(const std::string& path, const Image& img) {
+inline void write_png(const std::string& path, const Image& img, int compression_level = 6) {
     const std::string tmp = path + ".tmp";
     FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f) throw std::runtime_error(path + ": cannot open for writing");
@@ -112,7 +139,7 @@ inline void write_png(const std::string& path, const Image& img) {
                  PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     // Level 6 with adaptive filters: renders are mostly smooth gradients and
     // flat ground, where this is ~3x smaller than level 1 for ~2x the time.
-    png_set_compression_level(png, 6);
+    png_set_compression_level(png, compression_level);
     png_write_info(png, info);
     for (int y = 0; y < img.height; ++y)
         png_write_row(png, const_cast<png_bytep>(img.at(0, y)));

@@ -82,11 +82,13 @@ uniform mat4 u_model;
 varying vec3 v_pos;
 varying vec3 v_nrm;
 varying vec4 v_col;
+varying vec3 v_lin;
 void main() {
     vec4 w = u_model * gl_Vertex;
     v_pos = w.xyz / w.w;
     v_nrm = gl_Normal;
     v_col = gl_Color;
+    v_lin = pow(gl_Color.rgb, vec3(2.2));
     gl_Position = u_vp * w;
 }
 )";
@@ -112,7 +114,7 @@ uniform vec3 u_viewdir;
 varying vec3 v_pos;
 varying vec3 v_nrm;
 varying vec4 v_col;
-vec3 to_lin(vec3 c) { return pow(c, vec3(2.2)); }
+varying vec3 v_lin;   // v_col.rgb in linear light, converted per vertex
 vec3 to_srgb(vec3 c) { return pow(clamp(c, 0.0, 1.0), vec3(1.0 / 2.2)); }
 float grid_line(vec2 p, float step, float width_px) {
     vec2 g = abs(fract(p / step - 0.5) - 0.5) * step;
@@ -123,7 +125,7 @@ float grid_line(vec2 p, float step, float width_px) {
 void main() {
     if (u_mode == 1) { gl_FragColor = u_flat; return; }
     if (u_mode == 4) { gl_FragColor = v_col; return; }
-    vec3 base = to_lin(v_col.rgb);
+    vec3 base = v_lin;
     if (u_mode == 2) {
         float minor = grid_line(v_pos.xy, u_gminor, 1.0);
         float major = grid_line(v_pos.xy, u_gmajor, 1.6);
@@ -298,10 +300,10 @@ public:
 
         // OSMesa renders into buffer_ with rows of max_w_ pixels; gather the
         // W x H corner.
-        std::vector<uint8_t> rgba(static_cast<size_t>(W) * H * 4);
+        readback_.resize(static_cast<size_t>(W) * H * 4);
         glPixelStorei(GL_PACK_ALIGNMENT, 1);
-        glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-        return downscale_rgba_bottom_up(rgba, w, h, ss);
+        glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, readback_.data());
+        return downscale_rgba_bottom_up(readback_, w, h, ss);
     }
 
 private:
@@ -456,6 +458,7 @@ private:
     OSMesaContext ctx_ = nullptr;
     int max_w_, max_h_;
     std::vector<uint8_t> buffer_;
+    std::vector<uint8_t> readback_;  // reused: a fresh 10 MB buffer per frame cost page faults
     GLuint prog_ = 0;
 };
 
