@@ -1,0 +1,83 @@
+/**
+ * @file graph_search.hpp
+ * @brief Shortest paths on the C-space grid: the grid itself is the graph.
+ *
+ * Nodes are the free nodes of a CSpaceMap; each is joined to its free
+ * 26-neighbours (alpha wrapping when the grid wraps).  The cost of a step is
+ * its weighted joint-space length sqrt(sum_j (w_j dq_j)^2), held as an
+ * integer number of micro-radians rounded up, so every planner sums exactly
+ * the same numbers and Dijkstra, A* and Bellman-Ford agree to the unit.
+ *
+ * Planners (thesis ch. 7.2):
+ *  - kDijkstra: Dijkstra 1959, binary heap with an indexed position vector
+ *    (decrease-key), stops when the goal is settled.  The thesis's choice.
+ *  - kAStar: Hart, Nilsson & Raphael 1968 with the weighted Euclidean
+ *    distance (alpha the short way) as heuristic; it is consistent with the
+ *    rounded-up step costs, so the cost equals Dijkstra's.
+ *  - kBfs: breadth-first search, fewest steps (not shortest length).
+ *  - kBellmanFord: Bellman-Ford relaxation in its queue-based form (Moore /
+ *    SPFA): edges out of a node whose label dropped are relaxed again until
+ *    no label changes; exact shortest-path costs.
+ */
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "armsim/cspace_map.hpp"
+#include "armsim/eigen_types.hpp"
+
+namespace armsim {
+
+/** Outcome of a planning call. */
+enum class PlanStatus {
+    kSolved,
+    kNoPath,             ///< start and goal not connected in the free space
+    kStartInCollision,   ///< start configuration cannot be certified clear
+    kGoalInCollision,    ///< goal (every IK solution of it) cannot be certified clear
+    kGoalOutOfReach,     ///< goal position has no IK solution inside the joint ranges
+    kStartOutOfReach,    ///< start position has no IK solution inside the joint ranges
+    kTimeout,            ///< time or expansion limit hit first
+};
+
+/** "solved", "no_path", "start_in_collision", ... (stable, used in files). */
+const char* to_string(PlanStatus s);
+
+enum class PlannerKind { kDijkstra, kAStar, kBfs, kBellmanFord };
+
+/** "dijkstra", "astar", "bfs", "bellman_ford". */
+const char* to_string(PlannerKind k);
+/** Inverse of to_string; false for an unknown name. */
+bool planner_from_string(const std::string& s, PlannerKind* out);
+
+/** Limits of one search; zero means unlimited. */
+struct SearchLimits {
+    double timeout_s = 0;
+    uint64_t max_expansions = 0;
+};
+
+/** One search's answer. */
+struct SearchResult {
+    PlanStatus status = PlanStatus::kNoPath;
+    std::vector<size_t> nodes;  ///< grid node indices, start first, goal last
+    uint64_t cost_units = 0;    ///< path cost in integer units (see kCostUnitsPerRad)
+    double cost_rad = 0;        ///< cost_units / kCostUnitsPerRad
+    uint64_t expanded = 0;      ///< nodes taken off the open list / queue
+    size_t peak_open = 0;       ///< largest open list / queue
+    size_t touched_bytes = 0;   ///< bytes of per-node search state allocated
+};
+
+/** Integer cost units per weighted radian (micro-radians). */
+constexpr double kCostUnitsPerRad = 1e6;
+
+/**
+ * Search the free nodes of `map` from node `start` to node `goal`.
+ * @param weights per-joint weights (> 0) of the step cost.
+ * Status: kSolved, kNoPath, kTimeout; kStartInCollision / kGoalInCollision
+ * when the start / goal node itself is not free.
+ */
+SearchResult search_grid(const CSpaceMap& map, size_t start, size_t goal, PlannerKind kind,
+                         const JointVec& weights, const SearchLimits& limits);
+
+}  // namespace armsim

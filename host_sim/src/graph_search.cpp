@@ -1,0 +1,394 @@
+#include "armsim/graph_search.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <memory>
+
+namespace armsim {
+
+const char* to_string(PlanStatus s) {
+    switch (s) {
+        case PlanStatus::kSolved: return "solved";
+        case PlanStatus::kNoPath: return "no_path";
+        case PlanStatus::kStartInCollision: return "start_in_collision";
+        case PlanStatus::kGoalInCollision: return "goal_in_collision";
+        case PlanStatus::kGoalOutOfReach: return "goal_out_of_reach";
+        case PlanStatus::kStartOutOfReach: return "start_out_of_reach";
+        case PlanStatus::kTimeout: return "timeout";
+    }
+    return "unknown";
+}
+
+const char* to_string(PlannerKind k) {
+    switch (k) {
+        case PlannerKind::kDijkstra: return "dijkstra";
+        case PlannerKind::kAStar: return "astar";
+        case PlannerKind::kBfs: return "bfs";
+        case PlannerKind::kBellmanFord: return "bellman_ford";
+    }
+    return "unknown";
+}
+
+bool planner_from_string(const std::string& s, PlannerKind* out) {
+    for (PlannerKind k : {PlannerKind::kDijkstra, PlannerKind::kAStar, PlannerKind::kBfs,
+                          PlannerKind::kBellmanFord})
+        if (s == to_string(k)) {
+            *out = k;
+            return true;
+        }
+    return false;
+}
+
+namespace {
+
+constexpr uint32_t kInf = std::numeric_limits<uint32_t>::max();
+constexpr int32_t kNever = -1, kClosed = -2;
+
+// Per-node search state in 4096-node pages allocated on first touch: a
+// search near the start of a 25-million-node grid pays only for what it sees.
+class NodeStore {
+public:
+    explicit NodeStore(size_t n) : pages_((n >> kShift) + 1) {}
+    uint32_t& g(size_t i) { return page(i).g[i & kMask]; }
+    int32_t& pos(size_t i) { return page(i).pos[i & kMask]; }
+    uint32_t g_or_inf(size_t i) const {
+        const Page* p = pages_[i >> kShift].get();
+        return p ? p->g[i & kMask] : kInf;
+    }
+    size_t bytes() const { return allocated_ * sizeof(Page) + pages_.size() * sizeof(void*); }
+
+private:
+    static constexpr int kShift = 12;
+    static constexpr size_t kMask = (size_t{1} << kShift) - 1;
+    struct Page {
+        uint32_t g[size_t{1} << kShift];
+        int32_t pos[size_t{1} << kShift];
+    };
+    Page& page(size_t i) {
+        std::unique_ptr<Page>& p = pages_[i >> kShift];
+        if (!p) {
+            p = std::make_unique<Page>();
+            for (size_t k = 0; k <= kMask; ++k) {
+                p->g[k] = kInf;
+                p->pos[k] = kNever;
+            }
+            ++allocated_;
+        }
+        return *p;
+    }
+    std::vector<std::unique_ptr<Page>> pages_;
+    size_t allocated_ = 0;
+};
+
+struct Dirs {
+    int d[27][3];
+    uint32_t cost[27];
+    int count = 0;
+};
+
+Dirs make_dirs(double spacing, const JointVec& w) {
+    Dirs D;
+    for (int da = -1; da <= 1; ++da)
+        for (int ds = -1; ds <= 1; ++ds)
+            for (int de = -1; de <= 1; ++de) {
+                if (!da && !ds && !de) continue;
+                int* d = D.d[D.count];
+                d[0] = da;
+                d[1] = ds;
+                d[2] = de;
+                const double len = spacing * std::sqrt(w[0] * w[0] * da * da + w[1] * w[1] * ds * ds +
+                                                       w[2] * w[2] * de * de);
+                // Rounded up so the Euclidean heuristic stays consistent.
+                D.cost[D.count] = static_cast<uint32_t>(std::ceil(len * kCostUnitsPerRad * (1 + 1e-12)));
+                ++D.count;
+            }
+    return D;
+}
+
+class Searcher {
+public:
+    Searcher(const CSpaceMap& map, const JointVec& w)
+        : map_(map), g_(map.grid()), w_(w), dirs_(make_dirs(map.grid().spacing, w)), st_(map.grid().size()) {}
+
+    // Neighbour of node c in direction k; false when off the grid or blocked.
+    bool neighbour(const int* c, int k, size_t* out, int* nc) const {
+        const int* d = dirs_.d[k];
+        int a = c[0] + d[0];
+        const int s = c[1] + d[1], e = c[2] + d[2];
+        if (g_.wrap_alpha) {
+            if (a < 0) a += g_.n[0];
+            if (a >= g_.n[0]) a -= g_.n[0];
+        } else if (a < 0 || a >= g_.n[0]) {
+            return false;
+        }
+        if (s < 0 || s >= g_.n[1] || e < 0 || e >= g_.n[2]) return false;
+        if (!map_.free(a, s, e)) return false;
+        nc[0] = a;
+        nc[1] = s;
+        nc[2] = e;
+        *out = g_.index(a, s, e);
+        return true;
+    }
+
+    uint32_t heuristic(const int* c) const {
+        double acc = 0;
+        for (int j = 0; j < 3; ++j) {
+            int d = std::abs(c[j] - goal_c_[j]);
+            if (j == 0 && g_.wrap_alpha) d = std::min(d, g_.n[0] - d);
+            const double x = w_[j] * d * g_.spacing;
+            acc += x * x;
+        }
+        return static_cast<uint32_t>(std::floor(std::sqrt(acc) * kCostUnitsPerRad * (1 - 1e-12)));
+    }
+
+    SearchResult run(size_t start, size_t goal, PlannerKind kind, const SearchLimits& lim) {
+        SearchResult r;
+        t0_ = std::chrono::steady_clock::now();
+        if (!map_.free(start)) {
+            r.status = PlanStatus::kStartInCollision;
+            return r;
+        }
+        if (!map_.free(goal)) {
+            r.status = PlanStatus::kGoalInCollision;
+            return r;
+        }
+        g_.coords(goal, goal_c_);
+        bool ok = false, timed_out = false;
+        switch (kind) {
+            case PlannerKind::kDijkstra: ok = best_first(start, goal, false, lim, &r, &timed_out); break;
+            case PlannerKind::kAStar: ok = best_first(start, goal, true, lim, &r, &timed_out); break;
+            case PlannerKind::kBfs: ok = bfs(start, goal, lim, &r, &timed_out); break;
+            case PlannerKind::kBellmanFord: ok = bellman_ford(start, goal, lim, &r, &timed_out); break;
+        }
+        r.touched_bytes = st_.bytes() + heap_.capacity() * sizeof(HeapEntry);
+        if (timed_out) {
+            r.status = PlanStatus::kTimeout;
+            return r;
+        }
+        if (!ok) {
+            r.status = PlanStatus::kNoPath;
+            return r;
+        }
+        reconstruct(start, goal, kind == PlannerKind::kBfs, &r);
+        r.status = PlanStatus::kSolved;
+        return r;
+    }
+
+private:
+    struct HeapEntry {
+        uint64_t key;
+        uint32_t node;
+    };
+
+    bool over(const SearchLimits& lim, uint64_t expanded) const {
+        if (lim.max_expansions && expanded >= lim.max_expansions) return true;
+        if (lim.timeout_s > 0 && (expanded & 1023) == 0)
+            return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count() > lim.timeout_s;
+        return false;
+    }
+
+    static uint64_t key_of(uint32_t f, uint32_t g) {
+        // Ties on f go to the larger g (deeper node): fewer expansions for A*.
+        return (static_cast<uint64_t>(f) << 32) | (kInf - g);
+    }
+
+    void heap_set(size_t i, const HeapEntry& e) {
+        heap_[i] = e;
+        st_.pos(e.node) = static_cast<int32_t>(i);
+    }
+    void sift_up(size_t i) {
+        const HeapEntry e = heap_[i];
+        while (i > 0) {
+            const size_t p = (i - 1) / 2;
+            if (heap_[p].key <= e.key) break;
+            heap_set(i, heap_[p]);
+            i = p;
+        }
+        heap_set(i, e);
+    }
+    void sift_down(size_t i) {
+        const HeapEntry e = heap_[i];
+        const size_t n = heap_.size();
+        for (;;) {
+            size_t c = 2 * i + 1;
+            if (c >= n) break;
+            if (c + 1 < n && heap_[c + 1].key < heap_[c].key) ++c;
+            if (heap_[c].key >= e.key) break;
+            heap_set(i, heap_[c]);
+            i = c;
+        }
+        heap_set(i, e);
+    }
+    void push_or_decrease(uint32_t node, uint64_t key) {
+        int32_t& p = st_.pos(node);
+        if (p >= 0) {
+            heap_[p].key = key;
+            sift_up(static_cast<size_t>(p));
+        } else {
+            heap_.push_back({key, node});
+            sift_up(heap_.size() - 1);
+        }
+    }
+    HeapEntry pop() {
+        const HeapEntry top = heap_[0];
+        const HeapEntry last = heap_.back();
+        heap_.pop_back();
+        if (!heap_.empty()) {
+            heap_[0] = last;
+            sift_down(0);
+        }
+        st_.pos(top.node) = kClosed;
+        return top;
+    }
+
+    bool best_first(size_t start, size_t goal, bool astar, const SearchLimits& lim, SearchResult* r,
+                    bool* timed_out) {
+        int c[3], nc[3];
+        g_.coords(start, c);
+        st_.g(start) = 0;
+        push_or_decrease(static_cast<uint32_t>(start), key_of(astar ? heuristic(c) : 0, 0));
+        while (!heap_.empty()) {
+            if (over(lim, r->expanded)) {
+                *timed_out = true;
+                return false;
+            }
+            r->peak_open = std::max(r->peak_open, heap_.size());
+            const HeapEntry top = pop();
+            const size_t u = top.node;
+            ++r->expanded;
+            if (u == goal) return true;
+            const uint32_t gu = st_.g(u);
+            g_.coords(u, c);
+            for (int k = 0; k < dirs_.count; ++k) {
+                size_t v;
+                if (!neighbour(c, k, &v, nc)) continue;
+                const uint32_t ng = gu + dirs_.cost[k];
+                uint32_t& gv = st_.g(v);
+                if (ng >= gv) continue;
+                gv = ng;
+                int32_t& pv = st_.pos(v);
+                if (pv == kClosed) pv = kNever;  // reopened (only with an inconsistent heuristic)
+                push_or_decrease(static_cast<uint32_t>(v), key_of(ng + (astar ? heuristic(nc) : 0), ng));
+            }
+        }
+        return false;
+    }
+
+    bool bfs(size_t start, size_t goal, const SearchLimits& lim, SearchResult* r, bool* timed_out) {
+        std::deque<uint32_t> q;
+        int c[3], nc[3];
+        st_.g(start) = 0;
+        q.push_back(static_cast<uint32_t>(start));
+        while (!q.empty()) {
+            if (over(lim, r->expanded)) {
+                *timed_out = true;
+                return false;
+            }
+            r->peak_open = std::max(r->peak_open, q.size());
+            const size_t u = q.front();
+            q.pop_front();
+            ++r->expanded;
+            if (u == goal) return true;
+            const uint32_t du = st_.g(u);
+            g_.coords(u, c);
+            for (int k = 0; k < dirs_.count; ++k) {
+                size_t v;
+                if (!neighbour(c, k, &v, nc)) continue;
+                uint32_t& dv = st_.g(v);
+                if (dv != kInf) continue;
+                dv = du + 1;
+                q.push_back(static_cast<uint32_t>(v));
+            }
+        }
+        return false;
+    }
+
+    bool bellman_ford(size_t start, size_t goal, const SearchLimits& lim, SearchResult* r, bool* timed_out) {
+        std::deque<uint32_t> q;
+        int c[3], nc[3];
+        st_.g(start) = 0;
+        st_.pos(start) = 1;  // in queue
+        q.push_back(static_cast<uint32_t>(start));
+        while (!q.empty()) {
+            if (over(lim, r->expanded)) {
+                *timed_out = true;
+                return false;
+            }
+            r->peak_open = std::max(r->peak_open, q.size());
+            const size_t u = q.front();
+            q.pop_front();
+            st_.pos(u) = 0;
+            ++r->expanded;
+            const uint32_t gu = st_.g(u);
+            // A label no smaller than the goal's cannot improve it (costs > 0).
+            if (gu >= st_.g_or_inf(goal)) continue;
+            g_.coords(u, c);
+            for (int k = 0; k < dirs_.count; ++k) {
+                size_t v;
+                if (!neighbour(c, k, &v, nc)) continue;
+                const uint32_t ng = gu + dirs_.cost[k];
+                uint32_t& gv = st_.g(v);
+                if (ng >= gv) continue;
+                gv = ng;
+                int32_t& pv = st_.pos(v);
+                if (pv != 1) {
+                    pv = 1;
+                    q.push_back(static_cast<uint32_t>(v));
+                }
+            }
+        }
+        return st_.g_or_inf(goal) != kInf;
+    }
+
+    // Walk back from the goal through neighbours whose label plus the step
+    // equals the current label; with integer costs the test is exact.
+    void reconstruct(size_t start, size_t goal, bool hops, SearchResult* r) {
+        std::vector<size_t> rev{goal};
+        size_t cur = goal;
+        int c[3], nc[3];
+        uint64_t cost = 0;
+        while (cur != start) {
+            const uint32_t gc = st_.g_or_inf(cur);
+            g_.coords(cur, c);
+            bool moved = false;
+            for (int k = 0; k < dirs_.count && !moved; ++k) {
+                size_t v;
+                if (!neighbour(c, k, &v, nc)) continue;
+                const uint32_t gv = st_.g_or_inf(v);
+                if (gv == kInf) continue;
+                const uint32_t step = hops ? 1u : dirs_.cost[k];
+                if (gv + step == gc) {
+                    cost += dirs_.cost[k];
+                    cur = v;
+                    rev.push_back(v);
+                    moved = true;
+                }
+            }
+            if (!moved) break;  // cannot happen: labels come from these very steps
+        }
+        r->nodes.assign(rev.rbegin(), rev.rend());
+        r->cost_units = cost;
+        r->cost_rad = static_cast<double>(cost) / kCostUnitsPerRad;
+    }
+
+    const CSpaceMap& map_;
+    const JointGrid& g_;
+    JointVec w_;
+    Dirs dirs_;
+    NodeStore st_;
+    std::vector<HeapEntry> heap_;
+    int goal_c_[3] = {0, 0, 0};
+    std::chrono::steady_clock::time_point t0_;
+};
+
+}  // namespace
+
+SearchResult search_grid(const CSpaceMap& map, size_t start, size_t goal, PlannerKind kind,
+                         const JointVec& weights, const SearchLimits& limits) {
+    Searcher s(map, weights);
+    return s.run(start, goal, kind, limits);
+}
+
+}  // namespace armsim
