@@ -360,7 +360,7 @@ ClearanceCertifier::ClearanceCertifier(const ArmModel& arm, const ObstacleSet& o
                                        const ClearanceSpec& spec)
     : arm_(arm), spec_(spec) {
     if (!(spec.link_radius_m >= 0)) throw std::invalid_argument("link radius must be >= 0");
-    if (spec.link3_pieces < 1) spec_.link3_pieces = 1;
+    spec_.link3_pieces = std::clamp(spec.link3_pieces, 1, 16);
     auto impl = std::make_shared<Impl>();
     for (const Sphere& s : obs.spheres) impl->spheres.push_back({s.centre - arm.base, s.radius});
     for (const Box& b : obs.boxes) impl->boxes.push_back({b.lo - arm.base, b.hi - arm.base});
@@ -460,17 +460,24 @@ int ClearanceCertifier::link3_test(const JointVec& c, const JointVec& h) const {
     const Frame f(c);
     const double w2 = l1 + l2 * f.cs, z2 = l2 * f.ss;
     const double thr = spec_.link_radius_m + spec_.margin.metric_m();
+    // Largest cos(eta) over the box: the shoulder radius of a link-3 point
+    // grows as the elbow straightens.
+    const double cmax = std::cos(std::clamp(std::fabs(wrap_angle(c[2])) - h[2], 0.0, kPi));
+    const size_t np = pieces_.size();
+    double bnd[17];
+    Vec3 pt[17];
+    for (size_t k = 0; k < np; ++k) {
+        const double t = pieces_[k], w = w2 + t * f.cse;
+        const double rs = std::sqrt(std::max(0.0, l2 * l2 + t * t + 2 * l2 * t * cmax));
+        // Arc of eta, then sigma, then alpha at the moved point's radius
+        // (file comment of cspace_map.hpp); convex in t, so the ends bound a piece.
+        bnd[k] = (t * h[2] + rs * h[1]) * (1 + h[0]) + std::fabs(w) * h[0];
+        pt[k] = f.at(w, z2 + t * f.sse);
+    }
     bool all_ok = true;
-    for (size_t k = 0; k + 1 < pieces_.size(); ++k) {
-        const double t0 = pieces_[k], t1 = pieces_[k + 1];
-        const double wa = w2 + t0 * f.cse, wb = w2 + t1 * f.cse;
-        auto bound_at = [&](double t, double w) {
-            return (t * h[2] + shoulder_radius(l2, t, c[2], h[2]) * h[1]) * (1 + h[0]) +
-                   std::fabs(w) * h[0];
-        };
-        const double b = std::max(bound_at(t0, wa), bound_at(t1, wb));
-        const Vec3 a = f.at(wa, z2 + t0 * f.sse), bb = f.at(wb, z2 + t1 * f.sse);
-        const double d = impl_->distance(a, bb, thr + b + 1e-9);
+    for (size_t k = 0; k + 1 < np; ++k) {
+        const double b = std::max(bnd[k], bnd[k + 1]);
+        const double d = impl_->distance(pt[k], pt[k + 1], thr + b + 1e-9);
         if (d + b < thr) return -1;  // every configuration in the box violates
         if (d <= thr + b) all_ok = false;
     }

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <algorithm>
 #include <deque>
 #include <limits>
 #include <memory>
@@ -50,35 +51,33 @@ constexpr int32_t kNever = -1, kClosed = -2;
 // search near the start of a 25-million-node grid pays only for what it sees.
 class NodeStore {
 public:
+    struct Node {
+        uint32_t g;
+        int32_t pos;
+    };
     explicit NodeStore(size_t n) : pages_((n >> kShift) + 1) {}
-    uint32_t& g(size_t i) { return page(i).g[i & kMask]; }
-    int32_t& pos(size_t i) { return page(i).pos[i & kMask]; }
+    Node& at(size_t i) { return page(i)[i & kMask]; }
+    uint32_t& g(size_t i) { return at(i).g; }
+    int32_t& pos(size_t i) { return at(i).pos; }
     uint32_t g_or_inf(size_t i) const {
-        const Page* p = pages_[i >> kShift].get();
-        return p ? p->g[i & kMask] : kInf;
+        const Node* p = pages_[i >> kShift].get();
+        return p ? p[i & kMask].g : kInf;
     }
-    size_t bytes() const { return allocated_ * sizeof(Page) + pages_.size() * sizeof(void*); }
+    size_t bytes() const { return allocated_ * sizeof(Node) * (kMask + 1) + pages_.size() * sizeof(void*); }
 
 private:
     static constexpr int kShift = 12;
     static constexpr size_t kMask = (size_t{1} << kShift) - 1;
-    struct Page {
-        uint32_t g[size_t{1} << kShift];
-        int32_t pos[size_t{1} << kShift];
-    };
-    Page& page(size_t i) {
-        std::unique_ptr<Page>& p = pages_[i >> kShift];
+    Node* page(size_t i) {
+        std::unique_ptr<Node[]>& p = pages_[i >> kShift];
         if (!p) {
-            p = std::make_unique<Page>();
-            for (size_t k = 0; k <= kMask; ++k) {
-                p->g[k] = kInf;
-                p->pos[k] = kNever;
-            }
+            p.reset(new Node[kMask + 1]);
+            for (size_t k = 0; k <= kMask; ++k) p[k] = {kInf, kNever};
             ++allocated_;
         }
-        return *p;
+        return p.get();
     }
-    std::vector<std::unique_ptr<Page>> pages_;
+    std::vector<std::unique_ptr<Node[]>> pages_;
     size_t allocated_ = 0;
 };
 
@@ -110,7 +109,21 @@ Dirs make_dirs(double spacing, const JointVec& w) {
 class Searcher {
 public:
     Searcher(const CSpaceMap& map, const JointVec& w)
-        : map_(map), g_(map.grid()), w_(w), dirs_(make_dirs(map.grid().spacing, w)), st_(map.grid().size()) {}
+        : map_(map), g_(map.grid()), w_(w), dirs_(make_dirs(map.grid().spacing, w)), st_(map.grid().size()) {
+        for (int k = 0; k < dirs_.count; ++k) {
+            const int* d = dirs_.d[k];
+            idx_delta_[k] = (static_cast<long>(d[0]) * g_.n[1] + d[1]) * g_.n[2] + d[2];
+            bit_delta_[k] = static_cast<long>(map_.bit_of(1 + d[0], 1 + d[1], 1 + d[2])) -
+                            static_cast<long>(map_.bit_of(1, 1, 1));
+        }
+    }
+
+    // Node u at c is interior when every 26-neighbour exists without wrap:
+    // then the neighbour's index and occupancy bit are u + a constant.
+    bool interior(const int* c) const {
+        return c[0] > 0 && c[0] < g_.n[0] - 1 && c[1] > 0 && c[1] < g_.n[1] - 1 && c[2] > 0 &&
+               c[2] < g_.n[2] - 1;
+    }
 
     // Neighbour of node c in direction k; false when off the grid or blocked.
     bool neighbour(const int* c, int k, size_t* out, int* nc) const {
@@ -194,52 +207,18 @@ private:
         return (static_cast<uint64_t>(f) << 32) | (kInf - g);
     }
 
-    void heap_set(size_t i, const HeapEntry& e) {
-        heap_[i] = e;
-        st_.pos(e.node) = static_cast<int32_t>(i);
-    }
-    void sift_up(size_t i) {
-        const HeapEntry e = heap_[i];
-        while (i > 0) {
-            const size_t p = (i - 1) / 2;
-            if (heap_[p].key <= e.key) break;
-            heap_set(i, heap_[p]);
-            i = p;
-        }
-        heap_set(i, e);
-    }
-    void sift_down(size_t i) {
-        const HeapEntry e = heap_[i];
-        const size_t n = heap_.size();
-        for (;;) {
-            size_t c = 2 * i + 1;
-            if (c >= n) break;
-            if (c + 1 < n && heap_[c + 1].key < heap_[c].key) ++c;
-            if (heap_[c].key >= e.key) break;
-            heap_set(i, heap_[c]);
-            i = c;
-        }
-        heap_set(i, e);
-    }
-    void push_or_decrease(uint32_t node, uint64_t key) {
-        int32_t& p = st_.pos(node);
-        if (p >= 0) {
-            heap_[p].key = key;
-            sift_up(static_cast<size_t>(p));
-        } else {
-            heap_.push_back({key, node});
-            sift_up(heap_.size() - 1);
-        }
+    // Lazy-deletion binary heap: an improved label pushes a new entry and the
+    // stale one is skipped when it surfaces.  This avoids the random writes of
+    // a position index on every sift, which dominated the run time.
+    static bool later(const HeapEntry& x, const HeapEntry& y) { return x.key > y.key || (x.key == y.key && x.node > y.node); }
+    void push(uint32_t node, uint64_t key) {
+        heap_.push_back({key, node});
+        std::push_heap(heap_.begin(), heap_.end(), later);
     }
     HeapEntry pop() {
-        const HeapEntry top = heap_[0];
-        const HeapEntry last = heap_.back();
+        std::pop_heap(heap_.begin(), heap_.end(), later);
+        const HeapEntry top = heap_.back();
         heap_.pop_back();
-        if (!heap_.empty()) {
-            heap_[0] = last;
-            sift_down(0);
-        }
-        st_.pos(top.node) = kClosed;
         return top;
     }
 
@@ -248,7 +227,7 @@ private:
         int c[3], nc[3];
         g_.coords(start, c);
         st_.g(start) = 0;
-        push_or_decrease(static_cast<uint32_t>(start), key_of(astar ? heuristic(c) : 0, 0));
+        push(static_cast<uint32_t>(start), key_of(astar ? heuristic(c) : 0, 0));
         while (!heap_.empty()) {
             if (over(lim, r->expanded)) {
                 *timed_out = true;
@@ -257,20 +236,33 @@ private:
             r->peak_open = std::max(r->peak_open, heap_.size());
             const HeapEntry top = pop();
             const size_t u = top.node;
+            NodeStore::Node& nu = st_.at(u);
+            if (nu.pos == kClosed || (kInf - static_cast<uint32_t>(top.key)) != nu.g) continue;  // stale
+            nu.pos = kClosed;
             ++r->expanded;
             if (u == goal) return true;
             const uint32_t gu = st_.g(u);
             g_.coords(u, c);
+            const bool in = interior(c);
             for (int k = 0; k < dirs_.count; ++k) {
                 size_t v;
-                if (!neighbour(c, k, &v, nc)) continue;
+                if (in) {
+                    if (!map_.free_bit(map_.bit_of(c[0], c[1], c[2]) + bit_delta_[k])) continue;
+                    v = u + idx_delta_[k];
+                    if (astar) {
+                        nc[0] = c[0] + dirs_.d[k][0];
+                        nc[1] = c[1] + dirs_.d[k][1];
+                        nc[2] = c[2] + dirs_.d[k][2];
+                    }
+                } else if (!neighbour(c, k, &v, nc)) {
+                    continue;
+                }
                 const uint32_t ng = gu + dirs_.cost[k];
-                uint32_t& gv = st_.g(v);
-                if (ng >= gv) continue;
-                gv = ng;
-                int32_t& pv = st_.pos(v);
-                if (pv == kClosed) pv = kNever;  // reopened (only with an inconsistent heuristic)
-                push_or_decrease(static_cast<uint32_t>(v), key_of(ng + (astar ? heuristic(nc) : 0), ng));
+                NodeStore::Node& nv = st_.at(v);
+                if (ng >= nv.g) continue;
+                nv.g = ng;
+                nv.pos = kNever;  // (re)opened; reopening needs an inconsistent heuristic
+                push(static_cast<uint32_t>(v), key_of(ng + (astar ? heuristic(nc) : 0), ng));
             }
         }
         return false;
@@ -380,6 +372,8 @@ private:
     NodeStore st_;
     std::vector<HeapEntry> heap_;
     int goal_c_[3] = {0, 0, 0};
+    long idx_delta_[27] = {};
+    long bit_delta_[27] = {};
     std::chrono::steady_clock::time_point t0_;
 };
 

@@ -223,6 +223,9 @@ public:
         else
             bits_[b >> 6] &= ~(uint64_t{1} << (b & 63));
     }
+    /** Bit position of a node (for searches that step by constant offsets). */
+    size_t bit_of(int ia, int is, int ie) const { return bit(ia, is, ie); }
+    bool free_bit(size_t b) const { return (bits_[b >> 6] >> (b & 63)) & 1u; }
     size_t count_free() const;
     size_t bytes() const { return bits_.size() * sizeof(uint64_t); }
 
