@@ -259,7 +259,8 @@ inline RenderScene build_cspace_scene(const CSpaceExport& c, std::vector<Vec3>* 
     {
         DrawItem paths;
         paths.casts_shadow = false;
-        const double r = 0.014;
+        paths.xray_alpha = 0.45f;
+        const double r = 0.018;
         for (const auto& plan : c.plans_deg)
             for (const auto& piece : split_at_alpha_wrap(plan, 1.0)) {
                 std::vector<Vec3> w;

@@ -46,6 +46,7 @@ struct DrawItem {
     bool casts_shadow = true;
     bool two_sided_lighting = true;
     bool sort_triangles = false; ///< transparent: sort its triangles far to near each frame (voxels)
+    float xray_alpha = 0.0f;     ///< > 0: drawn once more at the end, ignoring depth, at this opacity
     Vec3 centroid{0, 0, 0};      ///< sort key for transparent items
 };
 
@@ -111,6 +112,7 @@ uniform float u_gminor;
 uniform float u_gmajor;
 uniform int u_ortho;
 uniform vec3 u_viewdir;
+uniform float u_alpha_scale;
 varying vec3 v_pos;
 varying vec3 v_nrm;
 varying vec4 v_col;
@@ -155,7 +157,7 @@ void main() {
         a = a + (1.0 - a) * rim * 0.75;
         c = mix(c, base * 0.55, rim * 0.5);
     }
-    gl_FragColor = vec4(to_srgb(c), a);
+    gl_FragColor = vec4(to_srgb(c), a * u_alpha_scale);
 }
 )";
 
@@ -294,6 +296,18 @@ public:
             draw_batch(it);
         }
         glDisable(GL_CULL_FACE);
+
+        // X-ray pass: items that must stay visible behind translucent
+        // geometry (paths inside C-space obstacles) are drawn again on top.
+        glDisable(GL_DEPTH_TEST);
+        glUniform1i(loc("u_mode"), 0);
+        for (const auto& it : scene.items) {
+            if (it.xray_alpha <= 0.0f) continue;
+            glUniform1f(loc("u_alpha_scale"), it.xray_alpha);
+            draw_batch(it);
+        }
+        glUniform1f(loc("u_alpha_scale"), 1.0f);
+        glEnable(GL_DEPTH_TEST);
         glDepthMask(GL_TRUE);
         glDisable(GL_BLEND);
         glFinish();
@@ -323,6 +337,7 @@ private:
         detail::uniform3(loc("u_key"), (-f * 0.9 - right * 0.55 + up * 0.95 + Vec3(0, 0, 0.4)).normalized());
         detail::uniform3(loc("u_fill"), (-f * 0.6 + right * 0.9 + up * 0.1).normalized());
         glUniform1i(loc("u_two_sided"), 1);
+        glUniform1f(loc("u_alpha_scale"), 1.0f);
     }
 
     void draw_background(const RenderScene& s) {

@@ -375,10 +375,11 @@ def label_cspace_render(png_in, camera_json, meta, png_out):
             p[u] -= 14.0
             x, y = px(p)
             ax.text(x, y, "%d" % deg, fontsize=9, color="#495057", ha="center", va="center")
-        mid = lo.copy()
-        mid[axis] = 0.5 * (lo[axis] + hi[axis])
-        mid[u] -= 40.0
-        x, y = px(mid)
+        # The axis name just beyond the far end of its tick row.
+        end = lo.copy()
+        end[axis] = hi[axis] + 0.12 * (hi[axis] - lo[axis])
+        end[u] -= 14.0
+        x, y = px(end)
         ax.text(x, y, "%s (deg)" % JOINT_LABEL[JOINTS[axis]], fontsize=13, color="#212529", ha="center",
                 va="center", fontweight="bold")
     tmp = png_out + ".tmp.png"
