@@ -6,7 +6,7 @@
  * Typical use (what arm_plan and the SIL runner do):
  * @code
  *   armsim::Scenario sc = armsim::load_scenario("host_sim/scenarios/ch8_1_one_sphere.json");
- *   armsim::Planner planner(sc.arm, sc.obstacles, armsim::planner_config(sc));  // builds the map
+ *   armsim::Planner planner(sc.planning_arm, sc.obstacles, armsim::planner_config(sc));  // builds the map
  *   armsim::PlanResult r = planner.plan(sc.start, sc.goal);
  *   if (r.status == armsim::PlanStatus::kSolved) use(r.waypoints);  // rad, start first, goal last
  * @endcode

@@ -1,0 +1,122 @@
+// arm_plan: plan one scenario and write its waypoints.
+//
+//   build/bin/arm_plan SCENARIO.json [--out DIR] [--spacing DEG] [--planner P]
+//                      [--method certified|thesis_method2] [--progress]
+//
+// Prints status, map and plan times, expanded nodes, path length and the
+// waypoint count; on success writes DIR/waypoints.csv and DIR/waypoints.json
+// (degrees; default DIR = runs/plan/<scenario name>).  Exit 0 only when
+// solved: 1 = no path / collision / reach / timeout, 2 = bad input.
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "armsim/planner.hpp"
+#include "armsim/scenario.hpp"
+
+namespace {
+void usage() {
+    std::fprintf(stderr,
+                 "usage: arm_plan SCENARIO.json [--out DIR] [--spacing DEG] [--planner dijkstra|astar|bfs|bellman_ford]\n"
+                 "                [--method certified|thesis_method2] [--progress]\n");
+}
+
+void mkdirs(const std::string& dir) {
+    std::string cur;
+    for (size_t i = 0; i <= dir.size(); ++i) {
+        if (i == dir.size() || dir[i] == '/') {
+            if (!cur.empty() && ::mkdir(cur.c_str(), 0755) != 0 && errno != EEXIST)
+                throw std::runtime_error(cur + ": cannot create directory: " + std::strerror(errno));
+        }
+        if (i < dir.size()) cur += dir[i];
+    }
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string file, out, planner, method;
+    double spacing = 0;
+    bool progress = false;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "arm_plan: %s needs a value\n", a.c_str());
+                std::exit(2);
+            }
+            return argv[++i];
+        };
+        if (a == "--out") out = value();
+        else if (a == "--spacing") {
+            const std::string v = value();
+            char* end = nullptr;
+            spacing = std::strtod(v.c_str(), &end);
+            if (end == v.c_str() || *end || !(spacing >= 0.1) || spacing > 30) {
+                std::fprintf(stderr, "arm_plan: --spacing: must be a number in [0.1, 30] deg, got \"%s\"\n", v.c_str());
+                return 2;
+            }
+        } else if (a == "--planner") planner = value();
+        else if (a == "--method") method = value();
+        else if (a == "--progress") progress = true;
+        else if (a == "-h" || a == "--help") {
+            usage();
+            return 0;
+        } else if (!a.empty() && a[0] == '-') {
+            std::fprintf(stderr, "arm_plan: unknown option %s\n", a.c_str());
+            usage();
+            return 2;
+        } else if (file.empty()) file = a;
+        else {
+            usage();
+            return 2;
+        }
+    }
+    if (file.empty()) {
+        usage();
+        return 2;
+    }
+    try {
+        armsim::Scenario sc = armsim::load_scenario(file);
+        armsim::PlannerConfig cfg = armsim::planner_config(sc);
+        if (spacing > 0) cfg.spacing_deg = spacing;
+        if (!planner.empty() && !armsim::planner_from_string(planner, &cfg.planner)) {
+            std::fprintf(stderr, "arm_plan: --planner: must be dijkstra, astar, bfs or bellman_ford, got \"%s\"\n",
+                         planner.c_str());
+            return 2;
+        }
+        if (method == "certified") cfg.method = armsim::MapMethod::kCertified;
+        else if (method == "thesis_method2") cfg.method = armsim::MapMethod::kThesisMethod2;
+        else if (!method.empty()) {
+            std::fprintf(stderr, "arm_plan: --method: must be certified or thesis_method2, got \"%s\"\n", method.c_str());
+            return 2;
+        }
+        cfg.progress = cfg.progress || progress;
+        const armsim::Planner p(sc.planning_arm, sc.obstacles, cfg);
+        const armsim::PlanResult r = p.plan(sc.start, sc.goal);
+        const armsim::MapStats& ms = p.map_stats();
+        std::printf("scenario:     %s\n", sc.name.c_str());
+        std::printf("status:       %s%s%s\n", armsim::to_string(r.status), r.detail.empty() ? "" : " -- ", r.detail.c_str());
+        std::printf("map:          %s, %.3g deg, %zu nodes, %zu free, %.1f ms\n",
+                    cfg.method == armsim::MapMethod::kCertified ? "certified" : "thesis_method2", cfg.spacing_deg,
+                    ms.nodes, ms.free_nodes, ms.build_s * 1e3);
+        std::printf("plan:         %s, %.1f ms, %llu expanded nodes\n", armsim::to_string(cfg.planner), r.plan_s * 1e3,
+                    static_cast<unsigned long long>(r.expanded));
+        if (r.status != armsim::PlanStatus::kSolved) return 1;
+        std::printf("path length:  %.4f rad (grid path %.4f rad)\n", r.path_length_rad, r.grid_cost_rad);
+        std::printf("waypoints:    %zu\n", r.waypoints.size());
+        if (out.empty()) out = "runs/plan/" + sc.name;
+        mkdirs(out);
+        armsim::write_waypoints_csv(out + "/waypoints.csv", r.waypoints);
+        armsim::write_waypoints_json(out + "/waypoints.json", sc.name, cfg, r);
+        std::printf("written:      %s/waypoints.csv, %s/waypoints.json\n", out.c_str(), out.c_str());
+        return 0;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "arm_plan: %s\n", e.what());
+        return 2;
+    }
+}
