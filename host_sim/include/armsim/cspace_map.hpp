@@ -101,8 +101,8 @@ struct SafetyMargin {
 /** Self-collision geometry: link 3 against link 1 and a base column. */
 struct SelfCollisionSpec {
     bool enabled = true;
-    double column_radius_m = 0.03;   ///< vertical column under the base, radius
-    double column_height_m = 0.30;   ///< column from base.z - height up to base.z
+    double column_radius_m = 0.04;   ///< vertical column under the base, radius (collision_check default)
+    double column_height_m = 0.20;   ///< column axis from base.z - height up to base.z (a capsule)
 };
 
 /** Everything the certificate needs besides the arm and the obstacles. */
