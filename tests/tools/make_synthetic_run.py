@@ -212,7 +212,13 @@ def main():
         wtxt = "plan_id,index,alpha_deg,sigma_deg,eta_deg\n" + "".join(
             "%d,%d,%.4f,%.4f,%.4f\n" % (pid, i, *q) for pid, pl in enumerate(plans) for i, q in enumerate(pl))
     write("waypoints.csv", wtxt)
-    write("lcm.log", "")
+    if "lcm.log" not in args.omit:
+        # A real LCM log (lcm-logger format) with one event, so tools that
+        # open the log see a valid file; the SIL runner records every channel.
+        import lcm
+        log = lcm.EventLog(os.path.join(args.out, "lcm.log"), "w", overwrite=True)
+        log.write_event(0, "SYNTHETIC_RUN", json.dumps({"note": "fabricated by make_synthetic_run.py"}).encode())
+        log.close()
 
 
 if __name__ == "__main__":

@@ -29,6 +29,10 @@ from rundir import REQUIRED_FILES, Run, RunDirError, repo_root  # noqa: E402
 
 RENDER_SIZE = "1280x720"
 ANIM_SIZE = "640x360"
+# --draft: small, un-antialiased pictures and low-resolution plots, for tests
+# and quick looks; the layout and every file are the same.
+DRAFT_RENDER = ["--size", "480x270", "--ss", "1"]
+DRAFT_ANIM = ["--size", "320x180", "--ss", "1"]
 
 
 class ToolError(Exception):
@@ -279,8 +283,10 @@ def report_html(run, images, extras):
 
 # ---- one report ------------------------------------------------------------
 
-def build_report(run_dir, bin_dirs, frames=48, cspace=True, animation=True, log=print):
+def build_report(run_dir, bin_dirs, frames=48, cspace=True, animation=True, draft=False, log=print):
     t0 = time.monotonic()
+    if draft:
+        plots.DPI = 50
     run = Run(run_dir)  # validates everything before anything is written
     render = find_tool("arm_render", bin_dirs)
     cspace_tool = find_tool("arm_cspace", bin_dirs) if cspace else None
@@ -291,11 +297,13 @@ def build_report(run_dir, bin_dirs, frames=48, cspace=True, animation=True, log=
     os.makedirs(tmp)
     try:
         images, extras = {}, {}
-        jobs = [start([render, run.path, "--view", "iso,top,side", "--size", RENDER_SIZE, "--ghosts", "7",
-                       "-o", os.path.join(tmp, "{view}.png")])]
+        still = DRAFT_RENDER if draft else ["--size", RENDER_SIZE]
+        jobs = [start([render, run.path, "--view", "iso,top,side", "--ghosts", "7",
+                       "-o", os.path.join(tmp, "{view}.png")] + still)]
         if animation:
-            jobs.append(start([render, run.path, "--view", "iso", "--size", ANIM_SIZE, "--ss", "2",
-                               "--frames", os.path.join(tmp, "frames"), "--count", str(frames)]))
+            anim = DRAFT_ANIM if draft else ["--size", ANIM_SIZE, "--ss", "2"]
+            jobs.append(start([render, run.path, "--view", "iso", "--frames", os.path.join(tmp, "frames"),
+                               "--count", str(frames)] + anim))
         cs_dir = os.path.join(tmp, "cspace")
         cs_job = None
         if cspace_tool:
@@ -309,8 +317,8 @@ def build_report(run_dir, bin_dirs, frames=48, cspace=True, animation=True, log=
             info = finish(cs_job).strip()
             extras["cspace_note"] = info.splitlines()[-1] if info else ""
             meta, blocked = plots.read_cspace(cs_dir)
-            cs3 = start([render, "--cspace", cs_dir, "--size", RENDER_SIZE, "-o", os.path.join(tmp, "cspace_raw.png"),
-                         "--camera-json", os.path.join(tmp, "cspace_camera.json")])
+            cs3 = start([render, "--cspace", cs_dir, "-o", os.path.join(tmp, "cspace_raw.png"),
+                         "--camera-json", os.path.join(tmp, "cspace_camera.json")] + still)
             plots.plot_cspace_projections(meta, blocked, os.path.join(tmp, "cspace_projections.png"))
             images["cspace_projections"] = "report/cspace_projections.png"
             finish(cs3)
@@ -427,6 +435,7 @@ def main(argv, bin_dirs=()):
     ap.add_argument("--frames", type=int, default=48, help="animation frames (default 48)")
     ap.add_argument("--no-cspace", action="store_true", help="skip the C-space views")
     ap.add_argument("--no-animation", action="store_true", help="skip the animation")
+    ap.add_argument("--draft", action="store_true", help="small, fast pictures (tests, quick looks)")
     args = ap.parse_args(argv)
     if args.frames < 2:
         ap.error("--frames must be at least 2")
@@ -436,7 +445,7 @@ def main(argv, bin_dirs=()):
         else:
             for d in args.dirs:
                 build_report(d, bin_dirs, frames=args.frames, cspace=not args.no_cspace,
-                             animation=not args.no_animation)
+                             animation=not args.no_animation, draft=args.draft)
     except (RunDirError, ToolError) as e:
         print("arm_report: %s" % e, file=sys.stderr)
         return 1
