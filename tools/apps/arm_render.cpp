@@ -364,6 +364,12 @@ int run(const Options& o) {
         scene = render::build_arm_scene(spec, bounds);
         samples = bounds.samples;
     }
+    if (o.info) {
+        size_t tris = 0;
+        for (const auto& it : scene.items) tris += it.tris.vertex_count() / 3;
+        std::cout << "scene " << scene.items.size() << " items, " << tris << " triangles, "
+                  << scene.points.pos.size() / 3 << " points\n";
+    }
 
     if (!o.frames_dir.empty()) {
         if (!in.is_run || in.traj.empty())

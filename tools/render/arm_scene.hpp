@@ -130,12 +130,12 @@ inline void add_arm(TriBatch* b, const armsim::ArmModel& arm, const armsim::Join
     const Rgba link = override_colour ? *override_colour : pal.link;
     const Rgba joint = override_colour ? *override_colour : pal.joint;
     const Rgba tip = override_colour ? *override_colour : pal.tip;
-    add_capsule(b, p.p0, p.p1, r, link, 24);
-    add_capsule(b, p.p1, p.p2, r, link, 24);
-    add_capsule(b, p.p2, p.pf, r, link, 24);
-    add_sphere(b, p.p1, r * 1.6, joint, 24, 12);
-    add_sphere(b, p.p2, r * 1.6, joint, 24, 12);
-    add_sphere(b, p.pf, r * 1.3, tip, 24, 12);
+    add_capsule(b, p.p0, p.p1, r, link, 20);
+    add_capsule(b, p.p1, p.p2, r, link, 20);
+    add_capsule(b, p.p2, p.pf, r, link, 20);
+    add_sphere(b, p.p1, r * 1.6, joint, 20, 10);
+    add_sphere(b, p.p2, r * 1.6, joint, 20, 10);
+    add_sphere(b, p.pf, r * 1.3, tip, 20, 10);
 }
 }  // namespace detail
 

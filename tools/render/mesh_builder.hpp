@@ -107,12 +107,34 @@ inline void add_disc(TriBatch* b, const Eigen::Vector3d& c, const Eigen::Vector3
     }
 }
 
-/** Capsule: cylinder a-b of radius r with hemispherical (here: full sphere) ends. */
+/** Hemisphere of radius r at c bulging towards `dir` (unit). */
+inline void add_hemisphere(TriBatch* b, const Eigen::Vector3d& c, const Eigen::Vector3d& dir, double r,
+                           const Rgba& col, int slices = 24, int stacks = 6) {
+    Eigen::Vector3d u, v;
+    orthonormal_basis(dir, &u, &v);
+    auto n = [&](int i, int j) {
+        const double th = 0.5 * M_PI * j / stacks, ph = 2.0 * M_PI * i / slices;
+        return Eigen::Vector3d(std::cos(th) * dir + std::sin(th) * (std::cos(ph) * u + std::sin(ph) * v));
+    };
+    for (int j = 0; j < stacks; ++j)
+        for (int i = 0; i < slices; ++i) {
+            const Eigen::Vector3d n00 = n(i, j), n10 = n(i + 1, j), n01 = n(i, j + 1), n11 = n(i + 1, j + 1);
+            if (j != 0) b->tri(c + r * n00, c + r * n01, c + r * n10, n00, n01, n10, col);
+            b->tri(c + r * n10, c + r * n01, c + r * n11, n10, n01, n11, col);
+        }
+}
+
+/** Capsule: cylinder a-b of radius r with hemispherical ends. */
 inline void add_capsule(TriBatch* b, const Eigen::Vector3d& a, const Eigen::Vector3d& e, double r, const Rgba& col,
                         int slices = 32) {
+    const Eigen::Vector3d d = e - a;
+    if (d.norm() < 1e-12) {
+        add_sphere(b, a, r, col, slices, slices / 2);
+        return;
+    }
     add_cylinder_side(b, a, e, r, col, slices);
-    add_sphere(b, a, r, col, slices, slices / 2);
-    add_sphere(b, e, r, col, slices, slices / 2);
+    add_hemisphere(b, e, d.normalized(), r, col, slices, slices / 4);
+    add_hemisphere(b, a, -d.normalized(), r, col, slices, slices / 4);
 }
 
 /** Closed axis-aligned box. */
@@ -132,7 +154,7 @@ inline void add_box(TriBatch* b, const Eigen::Vector3d& lo, const Eigen::Vector3
  * does not twist, and spheres at the two ends.
  */
 inline void add_tube(TriBatch* b, const std::vector<Eigen::Vector3d>& pts, double r, const Rgba& col,
-                     int slices = 12) {
+                     int slices = 12, bool round_ends = true) {
     if (pts.size() < 2) {
         if (pts.size() == 1) add_sphere(b, pts[0], r, col, slices, slices / 2);
         return;
@@ -177,8 +199,13 @@ inline void add_tube(TriBatch* b, const std::vector<Eigen::Vector3d>& pts, doubl
         }
         prev = cur;
     }
-    add_sphere(b, p.front(), r, col, slices, slices / 2);
-    add_sphere(b, p.back(), r, col, slices, slices / 2);
+    if (round_ends) {
+        add_sphere(b, p.front(), r, col, slices, slices / 2);
+        add_sphere(b, p.back(), r, col, slices, slices / 2);
+    } else {
+        add_disc(b, p.front(), p.front() - p[1], r, col, slices);
+        add_disc(b, p.back(), p.back() - p[p.size() - 2], r, col, slices);
+    }
 }
 
 /** Dashed tube: dash and gap lengths in metres along the polyline. */
@@ -204,7 +231,9 @@ inline void add_dashed_tube(TriBatch* b, const std::vector<Eigen::Vector3d>& pts
             a = m;
             if (phase >= (on ? dash : gap) - 1e-12) {
                 if (on) {
-                    add_tube(b, seg, r, col, slices);
+                    // Flat caps: a dash is a few pixels long, round ends would
+                    // triple its triangles for nothing visible.
+                    add_tube(b, seg, r, col, slices, false);
                     seg.clear();
                 }
                 on = !on;
@@ -212,7 +241,7 @@ inline void add_dashed_tube(TriBatch* b, const std::vector<Eigen::Vector3d>& pts
             }
         }
     }
-    if (seg.size() >= 2) add_tube(b, seg, r, col, slices);
+    if (seg.size() >= 2) add_tube(b, seg, r, col, slices, false);
 }
 
 }  // namespace render
