@@ -95,6 +95,8 @@ def main():
     ap.add_argument("--replan", action="store_true", help="switch to a second plan at waypoint 4")
     ap.add_argument("--omit", action="append", default=[], help="leave this file out")
     ap.add_argument("--name", default="synthetic_one_sphere")
+    ap.add_argument("--no-path", action="store_true",
+                    help="a run where the planner found no path: nothing planned, nothing moved")
     args = ap.parse_args()
 
     root = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
@@ -193,6 +195,13 @@ def main():
     if not goal:
         result["error"] = "goal not reached within %.1f s" % args.duration
 
+    if args.no_path:
+        rows, tel, plans = [], [], [[]]
+        result.update({"status": "no_path", "reached_goal": False, "collision": False, "waypoints_reached": 0,
+                       "waypoints_total": 0, "sim_time_s": 0.0, "max_tracking_error_deg": 0.0,
+                       "max_path_deviation_deg": 0.0, "error": "planner: no path between start and goal"})
+        result.pop("min_clearance_m")
+
     def write(name, text):
         if name in args.omit:
             return
@@ -202,12 +211,12 @@ def main():
     write("scenario.json", json.dumps(scenario, indent=2) + "\n")
     write("result.json", json.dumps(result, indent=2) + "\n")
     write("trajectory.csv", "t_s,waypoint_index,ref_alpha_deg,ref_sigma_deg,ref_eta_deg,"
-          "meas_alpha_deg,meas_sigma_deg,meas_eta_deg,volt_alpha_V,volt_sigma_V,volt_eta_V\n" + "\n".join(rows) + "\n")
+          "meas_alpha_deg,meas_sigma_deg,meas_eta_deg,volt_alpha_V,volt_sigma_V,volt_eta_V\n" + "".join(r + "\n" for r in rows))
     write("telemetry.csv", "t_s,mode,err_alpha_deg,err_sigma_deg,err_eta_deg,kp_alpha,kp_sigma,kp_eta,"
-          "ki_alpha,ki_sigma,ki_eta,kd_alpha,kd_sigma,kd_eta,clearance_m\n" + "\n".join(tel) + "\n")
+          "ki_alpha,ki_sigma,ki_eta,kd_alpha,kd_sigma,kd_eta,clearance_m\n" + "".join(r + "\n" for r in tel))
     if len(plans) == 1:
         wtxt = "index,alpha_deg,sigma_deg,eta_deg\n" + "".join(
-            "%d,%.4f,%.4f,%.4f\n" % (i, *q) for i, q in enumerate(PLAN))
+            "%d,%.4f,%.4f,%.4f\n" % (i, *q) for i, q in enumerate(plans[0]))
     else:
         wtxt = "plan_id,index,alpha_deg,sigma_deg,eta_deg\n" + "".join(
             "%d,%d,%.4f,%.4f,%.4f\n" % (pid, i, *q) for pid, pl in enumerate(plans) for i, q in enumerate(pl))

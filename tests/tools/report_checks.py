@@ -93,6 +93,21 @@ def test_failed_run_is_marked_fail_with_its_error(tmp):
     assert re.search(r"reached goal</th><td class=\"v bad\">no<", html), "reached_goal row not marked bad"
 
 
+def test_run_without_a_path_reports_no_path_with_the_cspace_map(tmp):
+    run = synthetic(tmp, "nopath", "--no-path")
+    sh([tool("arm_report"), run] + FAST)
+    page = os.path.join(run, "report.html")
+    with open(page) as f:
+        html = f.read()
+    assert 'class="badge no_path">NO PATH<' in html
+    assert "No motion was recorded" in html
+    srcs = {os.path.basename(s) for s in links_of(page).srcs}
+    assert {"iso.png", "cspace_3d.png", "cspace_projections.png"} <= srcs, srcs
+    assert "joints.png" not in srcs and "animation.gif" not in srcs
+    for s in links_of(page).srcs:
+        assert os.path.getsize(os.path.join(run, s)) > 0
+
+
 def test_missing_file_is_refused_naming_it_and_nothing_is_written(tmp):
     for missing in ("telemetry.csv", "trajectory.csv", "scenario.json", "result.json", "waypoints.csv"):
         run = synthetic(tmp, "m_" + missing.split(".")[0], "--omit", missing)
@@ -170,6 +185,7 @@ if __name__ == "__main__":
         test_report_links_only_existing_non_empty_images,
         test_summary_shows_pass_and_the_reproducing_command,
         test_failed_run_is_marked_fail_with_its_error,
+        test_run_without_a_path_reports_no_path_with_the_cspace_map,
         test_missing_file_is_refused_naming_it_and_nothing_is_written,
         test_bad_value_is_refused_with_file_line_and_column,
         test_a_new_report_replaces_the_old_one_whole,

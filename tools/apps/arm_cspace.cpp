@@ -86,6 +86,9 @@ int run(const std::string& input, const std::string& out_dir, double spacing) {
     } else {
         if (!plans.empty() && !plans.front().empty()) start = plans.front().front();
         if (!plans.empty() && !plans.back().empty()) goal = plans.back().back();
+        // Nothing planned (no_path): mark the scenario's own endpoints if given as joints.
+        if (!start && !sc.start.is_position) start = sc.start.q;
+        if (!goal && !sc.goal.is_position) goal = sc.goal.q;
     }
 
     const armsim::CSpaceMap& map = planner.map();

@@ -401,7 +401,7 @@ def write_all(run, out_dir, cspace_dir=None):
     """Every plot of the run into out_dir; returns the file names written."""
     os.makedirs(out_dir, exist_ok=True)
     written = []
-    for name, fn in ALL_PLOTS:
+    for name, fn in (ALL_PLOTS if run.has_motion else ()):
         fn(run, os.path.join(out_dir, name))
         written.append(name)
     if cspace_dir:

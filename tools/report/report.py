@@ -109,7 +109,7 @@ header { display: flex; align-items: center; gap: 18px; flex-wrap: wrap; }
 h1 { font-size: 26px; margin: 0; }
 h2 { font-size: 19px; margin: 34px 0 10px; padding-bottom: 4px; border-bottom: 1px solid var(--line); }
 .badge { font-weight: 700; font-size: 18px; padding: 4px 16px; border-radius: 6px; color: white; }
-.pass { background: var(--ok); } .fail { background: var(--bad); }
+.pass { background: var(--ok); } .fail { background: var(--bad); } .no_path { background: #e67700; }
 .sub { color: var(--mute); margin: 4px 0 0; }
 .card { background: white; border: 1px solid var(--line); border-radius: 8px; padding: 14px; }
 table.summary { border-collapse: collapse; width: 100%; }
@@ -138,6 +138,8 @@ LEGEND = (
     ("#343a40", "planned tip path (dashed), waypoints"), ("#d6336c", "executed tip path"),
     ("#e599b7", "executed elbow path"), ("#2f9e44", "start"), ("#7048e8", "goal"),
 )
+
+BADGE = {"pass": "PASS", "fail": "FAIL", "no_path": "NO PATH"}
 
 SUMMARY_FIELDS = (
     # key, label, unit, check(value, result) -> True ok / False bad / None neutral
@@ -212,8 +214,8 @@ def figure(src, caption, alt=None):
 
 def report_html(run, images, extras):
     r = run.result
-    passed = run.passed()
-    badge = '<span class="badge %s">%s</span>' % ("pass" if passed else "fail", "PASS" if passed else "FAIL")
+    verdict = run.verdict()
+    badge = '<span class="badge %s">%s</span>' % (verdict, BADGE[verdict])
     sub = []
     if "sim_time_s" in r:
         sub.append("%s s simulated" % fmt(r["sim_time_s"]))
@@ -259,6 +261,9 @@ def report_html(run, images, extras):
                               "of cells blocked along the hidden joint, outline = blocked for some value of it."))
 
     out.append("<h2>Joints over time</h2>")
+    if not run.has_motion:
+        out.append('<p class="error">No motion was recorded (trajectory.csv / telemetry.csv have fewer than two '
+                   'samples), so there are no time plots.</p>')
     for key, cap in (("joints", "Per joint: the commanded waypoint (steps), the shaped reference the PID tracks and "
                       "the measured angle. Dotted verticals mark waypoint switches."),
                      ("tracking_error", "Tracking error (reference minus measured) with the waypoint tolerance "
@@ -300,6 +305,7 @@ def build_report(run_dir, bin_dirs, frames=48, cspace=True, animation=True, draf
         still = DRAFT_RENDER if draft else ["--size", RENDER_SIZE]
         jobs = [start([render, run.path, "--view", "iso,top,side", "--ghosts", "7",
                        "-o", os.path.join(tmp, "{view}.png")] + still)]
+        animation = animation and run.has_motion
         if animation:
             anim = DRAFT_ANIM if draft else ["--size", ANIM_SIZE, "--ss", "2"]
             jobs.append(start([render, run.path, "--view", "iso", "--frames", os.path.join(tmp, "frames"),
@@ -385,7 +391,7 @@ def build_index(dirs, out_path=None, log=print):
         out_path = os.path.join(base, "index.html")
     base = os.path.dirname(os.path.abspath(out_path))
     rows = []
-    n_pass = 0
+    n_pass = n_nopath = 0
     for rd in runs:
         try:
             with open(os.path.join(rd, "result.json")) as f:
@@ -395,7 +401,10 @@ def build_index(dirs, out_path=None, log=print):
         passed = (r.get("status") == "reached_goal" and r.get("reached_goal") is True and r.get("collision") is False
                   and isinstance(r.get("min_clearance_m"), (int, float)) and r["min_clearance_m"] > 0
                   and r.get("waypoints_reached", 0) == r.get("waypoints_total", 0))
+        verdict = "pass" if passed else ("no_path" if r.get("status") == "no_path" and r.get("collision") is not True
+                                         else "fail")
         n_pass += passed
+        n_nopath += verdict == "no_path"
         rel = os.path.relpath(rd, base)
         has_report = os.path.exists(os.path.join(rd, "report.html"))
         thumb = os.path.join(rd, "report", "thumb.png")
@@ -406,15 +415,16 @@ def build_index(dirs, out_path=None, log=print):
         mc = r.get("min_clearance_m")
         rows.append("<tr><td>%s</td><td>%s</td><td><span class=\"badge %s\">%s</span></td><td>%s</td><td>%s</td>"
                     "<td>%s</td><td>%s</td><td>%s</td><td>%s</td></tr>" % (
-                        img, link, "pass" if passed else "fail", "PASS" if passed else "FAIL", esc(r.get("status")),
+                        img, link, verdict, BADGE[verdict], esc(r.get("status")),
                         "%.1f mm" % (mc * 1000) if isinstance(mc, (int, float)) else "&mdash;",
                         fmt(r.get("max_tracking_error_deg"), "deg"),
                         "%s / %s" % (esc(r.get("waypoints_reached", "?")), esc(r.get("waypoints_total", "?"))),
                         fmt(r.get("sim_time_s"), "s"), fmt(r.get("wall_time_s"), "s")))
     page = ['<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>armsil runs</title>',
             "<style>%s</style></head><body><main>" % CSS,
-            "<header><h1>armsil runs</h1><span class=\"badge %s\">%d / %d pass</span></header>" % (
-                "pass" if n_pass == len(runs) else "fail", n_pass, len(runs)),
+            "<header><h1>armsil runs</h1><span class=\"badge %s\">%d / %d pass</span>%s</header>" % (
+                "pass" if n_pass + n_nopath == len(runs) else "fail", n_pass, len(runs),
+                ' <span class="badge no_path">%d no path</span>' % n_nopath if n_nopath else ""),
             '<table class="index"><tr><th></th><th>scenario</th><th></th><th>status</th><th>min clearance</th>'
             "<th>max tracking error</th><th>waypoints</th><th>sim time</th><th>wall time</th></tr>",
             "\n".join(rows), "</table></main></body></html>\n"]

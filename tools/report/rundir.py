@@ -92,9 +92,6 @@ def read_csv(path, required, text_columns=TEXT_COLUMNS):
             i = int(np.argmax(~np.isfinite(arr)))
             raise RunDirError("%s:%d: column '%s': expected a finite number, got '%s'" % (path, i + 2, h, vals[i]))
         out[h] = arr
-    n = len(next(iter(cols.values()))) if cols else 0
-    if n == 0:
-        raise RunDirError("%s: no data rows" % path)
     return out
 
 
@@ -139,6 +136,7 @@ class Run:
         self.traj = read_csv(self.file("trajectory.csv"), TRAJECTORY_COLUMNS)
         self.tel = read_csv(self.file("telemetry.csv"), TELEMETRY_COLUMNS)
         self.plans = self._read_plans()
+        self.has_motion = self.traj["t_s"].size >= 2 and self.tel["t_s"].size >= 2
         self.name = str(self.result.get("scenario") or self.scenario.get("name") or os.path.basename(self.path))
         params = arm_params()
         arm = self.scenario.get("arm") if isinstance(self.scenario.get("arm"), dict) else {}
@@ -159,6 +157,8 @@ class Run:
 
     def _read_plans(self):
         w = read_csv(self.file("waypoints.csv"), ("alpha_deg", "sigma_deg", "eta_deg"))
+        if w["alpha_deg"].size == 0:
+            return []  # nothing was planned (e.g. status no_path)
         q = np.stack([w["alpha_deg"], w["sigma_deg"], w["eta_deg"]], axis=1)
         if "plan_id" not in w:
             return [q]
@@ -199,6 +199,8 @@ class Run:
         marks the switch to the next plan of waypoints.csv."""
         idx = self.traj["waypoint_index"].astype(int)
         out = np.full((idx.size, 3), np.nan)
+        if not self.plans:
+            return out
         plan = 0
         for i in range(idx.size):
             if i > 0 and idx[i] < idx[i - 1] and plan + 1 < len(self.plans):
@@ -213,6 +215,16 @@ class Run:
         idx = self.traj["waypoint_index"]
         t = self.traj["t_s"]
         return t[1:][np.diff(idx) != 0]
+
+    def verdict(self):
+        """'pass', 'fail', or 'no_path' (the planner proved there is no path and
+        nothing moved into collision: the right answer for a scene built to
+        have none, such as the 0.48 m gap test)."""
+        if self.passed():
+            return "pass"
+        if self.result.get("status") == "no_path" and self.result.get("collision") is not True:
+            return "no_path"
+        return "fail"
 
     def passed(self):
         """Pass at a glance: goal reached, every waypoint reached, no collision, clearance > 0."""
