@@ -1,0 +1,166 @@
+/**
+ * @file fw_node.h
+ * @brief The firmware's in-the-loop application layer: the unchanged servo
+ *        core (armfw/servo.h) plus the lockstep rules, independent of the
+ *        transport.
+ *
+ * A transport (hal_lcm.c for SIL over LCM; a UART HAL on a target) decodes
+ * wire messages into the plain structs below, calls the fw_node_on_*()
+ * functions, and sends what they return.  Nothing here allocates, uses
+ * floating point or calls the OS, so the same file can run on the
+ * controller.  The messages mirror lcm_types/ field for field; the wire is
+ * already Q16.16, so conversion is a copy.
+ *
+ * Rules (docs/runs.md, "Lockstep protocol"):
+ *  - one sensor message = exactly one servo_step(); the tick number decides:
+ *    the next tick steps, the tick just stepped is answered again from the
+ *    cached reply (the plant re-sent it because a reply was lost), an older
+ *    tick is ignored; a gap (ticks skipped) steps and counts the skipped
+ *    ticks in missed_ticks;
+ *  - a plan that arrives before the first sensor message is kept and loaded
+ *    right after the first step, so in a lockstep run a plan always takes
+ *    effect between the same two ticks however the processes were scheduled;
+ *  - a plan whose plan_id is already running is acknowledged and ignored
+ *    (the planner re-sends until it sees the acknowledgement);
+ *  - the planner's heartbeat carries the SIM time it was sent at; when the
+ *    tick being stepped is more than heartbeat_timeout_ticks past the newest
+ *    heartbeat, the servo faults (ARMFW_FAULT_HEARTBEAT) and holds its pose.
+ */
+#ifndef ARMSIL_FW_NODE_H
+#define ARMSIL_FW_NODE_H
+
+#include <stdint.h>
+
+#include "armfw/servo.h"
+
+/** Default heartbeat timeout: 500 ticks (0.5 s at 1 kHz). */
+#define FW_NODE_HEARTBEAT_TIMEOUT_TICKS_DEFAULT 500
+
+/** sensor_t */
+typedef struct {
+    int64_t utime;
+    int64_t tick;
+    int32_t encoder_counts[ARM_NUM_JOINTS];
+} fw_sensor_msg_t;
+
+/** actuator_t */
+typedef struct {
+    int64_t utime;
+    int64_t tick;
+    int32_t voltage_q16[ARM_NUM_JOINTS];
+    int8_t mode;
+} fw_actuator_msg_t;
+
+/** status_t */
+typedef struct {
+    int64_t utime;
+    int64_t tick;
+    int8_t mode;
+    int32_t plan_id;
+    int16_t waypoint_index;
+    int16_t waypoint_count;
+    int32_t reference_q16[ARM_NUM_JOINTS];
+    int32_t measured_q16[ARM_NUM_JOINTS];
+    int32_t error_q16[ARM_NUM_JOINTS];
+    int32_t voltage_q16[ARM_NUM_JOINTS];
+    int32_t kp_q16[ARM_NUM_JOINTS];
+    int32_t ki_q16[ARM_NUM_JOINTS];
+    int32_t kd_q16[ARM_NUM_JOINTS];
+    int32_t fault_flags;
+    int32_t last_error;
+    int32_t rejected_plans;
+    int32_t rejected_messages;
+    int32_t missed_ticks;
+} fw_status_msg_t;
+
+/** plan_t, with room for a full waypoint queue. */
+typedef struct {
+    int64_t utime;
+    int32_t plan_id;
+    int8_t shaping;
+    int32_t tolerance_q16;
+    int32_t max_velocity_q16[ARM_NUM_JOINTS];
+    int32_t max_accel_q16[ARM_NUM_JOINTS];
+    uint32_t count; /**< [1, TRACKER_CAPACITY]; longer plans never get this far */
+    int32_t waypoints_q16[TRACKER_CAPACITY][ARM_NUM_JOINTS];
+} fw_plan_msg_t;
+
+/** Configuration. */
+typedef struct {
+    servo_cfg_t servo;
+    int32_t heartbeat_timeout_ticks; /**< > 0; 0 disables the heartbeat watchdog */
+} fw_node_cfg_t;
+
+/** Node state (caller-owned; fields private). */
+typedef struct {
+    servo_t servo;
+    uint32_t tick_us;
+    int32_t heartbeat_timeout_ticks;
+    int64_t last_tick;       /* -1 before the first sensor message */
+    int64_t last_utime;
+    int64_t heartbeat_tick;  /* sim tick of the newest heartbeat */
+    int32_t missed_ticks;
+    uint8_t have_pending;
+    fw_plan_msg_t pending;
+    fw_actuator_msg_t last_act;
+    fw_status_msg_t last_status;
+} fw_node_t;
+
+/** What fw_node_on_sensor() did. */
+enum fw_sensor_result {
+    FW_SENSOR_STEPPED = 0, /**< one servo step; *act and *st are the new reply */
+    FW_SENSOR_REPEAT = 1,  /**< the tick just stepped, again: *act and *st are the cached reply */
+    FW_SENSOR_STALE = 2    /**< an older tick: ignored, nothing to send */
+};
+
+/** What fw_node_on_plan() did (or a negative armfw_status code: refused). */
+enum fw_plan_result {
+    FW_PLAN_LOADED = 0,    /**< now running; *ack to be sent */
+    FW_PLAN_DEFERRED = 1,  /**< kept until the first sensor message; nothing to send */
+    FW_PLAN_DUPLICATE = 2  /**< already running; *ack to be sent */
+};
+
+/** Defaults: servo_default_cfg() and FW_NODE_HEARTBEAT_TIMEOUT_TICKS_DEFAULT. */
+void fw_node_default_cfg(fw_node_cfg_t *cfg);
+
+/**
+ * @retval ARMFW_OK       done
+ * @retval ARMFW_E_NULL   a pointer is NULL
+ * @retval ARMFW_E_CONFIG heartbeat_timeout_ticks < 0
+ * @return otherwise the codes of servo_init()
+ */
+int fw_node_init(fw_node_t *n, const fw_node_cfg_t *cfg);
+
+/**
+ * A sensor message (see the file comment).  Returns enum fw_sensor_result.
+ * After FW_SENSOR_STEPPED the caller sends *st and *act, then calls
+ * fw_node_take_pending_plan().
+ */
+int fw_node_on_sensor(fw_node_t *n, const fw_sensor_msg_t *in, fw_actuator_msg_t *act,
+                      fw_status_msg_t *st);
+
+/**
+ * After a step: load a plan that arrived before the first sensor message.
+ * @return 1 and *ack filled (to be sent) if there was one, else 0.
+ */
+int fw_node_take_pending_plan(fw_node_t *n, fw_status_msg_t *ack);
+
+/**
+ * A decoded plan.  @return enum fw_plan_result, or the negative code of
+ * servo_load_plan() (counted in rejected_plans, motion unchanged; *ack
+ * filled to be sent).  *ack is filled except for FW_PLAN_DEFERRED.
+ */
+int fw_node_on_plan(fw_node_t *n, const fw_plan_msg_t *plan, fw_status_msg_t *ack);
+
+/** A planner heartbeat stamped with sim time `utime` (us). */
+void fw_node_on_heartbeat(fw_node_t *n, int64_t utime);
+
+/** An input the transport refused (undecodable, truncated, too long): counted
+ *  via servo_reject_message(); *ack filled with the status to send.
+ *  @return 1 if *ack should be sent (a tick has been stepped), else 0. */
+int fw_node_reject(fw_node_t *n, int code, fw_status_msg_t *ack);
+
+/** Status as of the last step (utime/tick of that step; -1 before any). */
+void fw_node_status(const fw_node_t *n, fw_status_msg_t *st);
+
+#endif /* ARMSIL_FW_NODE_H */

@@ -1,0 +1,53 @@
+/**
+ * @file hal_lcm.h
+ * @brief The firmware's LCM HAL: LCM-encoded bytes in, fw_node calls,
+ *        LCM-encoded bytes out.
+ *
+ * It does not own the bus: the caller hands it each received message
+ * (channel + raw bytes) and gives it a publish callback.  arm_firmware
+ * (main_lcm.c) connects it to a real LCM bus; the single-process batch mode
+ * connects it to the in-process bus, so both run exactly this code on
+ * exactly the same bytes.
+ *
+ * Input checks before anything reaches the servo (each refusal is counted
+ * through fw_node_reject(), i.e. in status_t.rejected_messages, and answered
+ * with a status_t):
+ *  - wrong fingerprint (the message is not the type the channel carries);
+ *  - truncated or over-long buffer (its length does not match its count
+ *    fields), checked before the generated decoder runs;
+ *  - a plan longer than the waypoint queue (ARMFW_E_PLAN_TOO_LONG).
+ * Plans that decode are validated by the servo itself (angles, tolerance,
+ * shaping, limits; counted in rejected_plans).  The arm keeps its motion in
+ * every case.
+ */
+#ifndef ARMSIL_HAL_LCM_H
+#define ARMSIL_HAL_LCM_H
+
+#include <stdint.h>
+
+#include "fw_node.h"
+
+/** Send one encoded message on `channel`. */
+typedef void (*hal_lcm_publish_fn)(void *ctx, const char *channel, const void *data, int size);
+
+/** Largest encoded status_t / actuator_t (fixed-size messages). */
+#define HAL_LCM_MAX_FIXED_MSG 256
+
+typedef struct {
+    fw_node_t node;
+    hal_lcm_publish_fn publish;
+    void *ctx;
+    fw_plan_msg_t plan; /* decode buffer (3 KB: kept off the stack) */
+    uint8_t act_buf[HAL_LCM_MAX_FIXED_MSG];
+    uint8_t st_buf[HAL_LCM_MAX_FIXED_MSG];
+    uint64_t received;  /* messages handed in */
+    uint64_t published; /* messages sent */
+} hal_lcm_t;
+
+/** @return the codes of fw_node_init(). */
+int hal_lcm_init(hal_lcm_t *h, const fw_node_cfg_t *cfg, hal_lcm_publish_fn publish, void *ctx);
+
+/** One received message (any channel; those the firmware does not read are ignored). */
+void hal_lcm_receive(hal_lcm_t *h, const char *channel, const void *data, int size);
+
+#endif /* ARMSIL_HAL_LCM_H */

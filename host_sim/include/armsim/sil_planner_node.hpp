@@ -1,0 +1,81 @@
+/**
+ * @file sil_planner_node.hpp
+ * @brief The planner node: plans, streams plan_t to the firmware, answers
+ *        with plan_reply_t, re-plans on obstacle changes, and heartbeats.
+ *
+ * Protocol (docs/runs.md):
+ *  - at start it plans from the scenario's start pose and publishes plan_t;
+ *    it re-sends the plan every ack_timeout_s until a status_t shows the
+ *    firmware running that plan_id, then publishes plan_reply_t with
+ *    request_id = 0 (the obstacle revision it answers);
+ *  - on an obstacles_t with a newer revision it re-plans from the measured
+ *    pose of the newest status_t (the plant is waiting, so that is the pose
+ *    of the tick before the change), and answers with request_id = revision;
+ *    when no path exists it sends a one-waypoint plan that holds the arm
+ *    where it is, and answers with the failure status;
+ *  - every status_t whose tick is a multiple of heartbeat_period_ticks is
+ *    answered by a heartbeat: the last plan_reply_t again, with utime set to
+ *    that status's sim time.  The firmware faults when heartbeats stop for
+ *    longer than its timeout (in ticks of sim time).
+ */
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "armsil/plan_reply_t.hpp"
+#include "armsil/plan_t.hpp"
+#include "armsil/status_t.hpp"
+#include "armsim/sil_node.hpp"
+#include "armsim/sil_setup.hpp"
+
+namespace armsim::sil {
+
+struct PlannerNodeOptions {
+    int heartbeat_period_ticks = 100;
+    double ack_timeout_s = 0.2;       ///< wall time before a plan is re-sent
+    int ack_max_sends = 50;           ///< then the planner answers STATUS_BAD_REQUEST
+    int queue_capacity = 256;         ///< firmware waypoint queue; longer plans are refused here
+};
+
+class PlannerNode : public SilNode {
+public:
+    PlannerNode(const SilSetup& setup, PlanFn plan, PlannerNodeOptions opt);
+
+    std::vector<std::string> channels() const override;
+    void start(Transport& t) override;
+    void on_message(Transport& t, const std::string& channel, const uint8_t* data,
+                    size_t size) override;
+    double next_deadline() const override { return deadline_; }
+    void on_deadline(Transport& t) override;
+    /** The planner serves until it is stopped (never finishes by itself). */
+    bool finished() const override { return false; }
+
+    /** Plans computed so far (for tests). */
+    int plans_made() const { return next_plan_id_ - 1; }
+
+private:
+    void plan_and_send(Transport& t, const ObstacleSet& obs, const JointVec& start, int32_t revision);
+    void send_reply(Transport& t);
+
+    const SilSetup& setup_;
+    PlanFn plan_;
+    PlannerNodeOptions opt_;
+
+    int32_t next_plan_id_ = 1;
+    int32_t revision_ = 0;
+    bool have_status_ = false;
+    armsil::status_t latest_{};
+    int64_t last_heartbeat_tick_ = -1;
+
+    bool awaiting_ack_ = false;
+    std::vector<uint8_t> plan_bytes_;
+    armsil::plan_t plan_msg_;
+    int sends_ = 0;
+    double deadline_;
+    armsil::plan_reply_t reply_{};   // answer being acknowledged / last answer (heartbeat body)
+    bool have_reply_ = false;
+};
+
+}  // namespace armsim::sil

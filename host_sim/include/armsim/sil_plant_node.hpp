@@ -1,0 +1,130 @@
+/**
+ * @file sil_plant_node.hpp
+ * @brief The plant node: the simulated arm, the time master of a SIL run.
+ *
+ * Lockstep (default): the plant publishes sensor_t for tick T and steps the
+ * arm one control tick only when the firmware's actuator_t AND status_t for
+ * tick T have arrived.  Around that loop it enforces the run's rules
+ * (docs/runs.md, "Lockstep protocol"):
+ *  - start-up: tick 0 is re-sent every startup_resend_s until the firmware
+ *    answers, at most startup_max_sends times;
+ *  - lost reply: sensor T is re-sent after reply_timeout_s, at most
+ *    reply_max_resends times, then the run fails naming tick T;
+ *  - plan handshake: after tick 0, and after every obstacle event it
+ *    publishes, the plant waits for the planner's plan_reply_t for that
+ *    obstacle revision (sent only once the firmware acknowledged the plan), so
+ *    a plan always takes effect between the same two ticks;
+ *  - heartbeat gate: before every tick T that is a multiple of K =
+ *    heartbeat_period_ticks, the plant waits until it has seen a planner
+ *    heartbeat stamped with a sim time >= (T - K) ticks, so the firmware's
+ *    sim-time heartbeat timeout can only fire when the planner is really gone
+ *    (after heartbeat_wait_s of wall time the gate is dropped for the rest of
+ *    the run and the firmware's own timeout takes over).
+ * Free-running: the plant steps on its own clock at `speed` x real time with
+ * the latest voltages received, and never waits.
+ *
+ * The run ends when the final plan's goal is held, at the sim timeout, after
+ * the firmware has been in FAULT mode for fault_hold_s, when the planner
+ * reports a failure, or when the firmware stops answering.
+ */
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "armsil/actuator_t.hpp"
+#include "armsil/plan_reply_t.hpp"
+#include "armsil/plan_t.hpp"
+#include "armsil/status_t.hpp"
+#include "armsim/sil_node.hpp"
+#include "armsim/sil_record.hpp"
+#include "armsim/sil_setup.hpp"
+
+namespace armsim::sil {
+
+/** Protocol limits of the plant node (wall-clock values in seconds). */
+struct PlantNodeOptions {
+    bool lockstep = true;
+    double speed = 1.0;                 ///< free-running pace, x real time
+    int heartbeat_period_ticks = 100;   ///< K of the heartbeat gate (0 disables the gate)
+    double startup_resend_s = 0.05;
+    int startup_max_sends = 200;        ///< tick 0 sent at most this often (10 s)
+    double reply_timeout_s = 0.25;
+    int reply_max_resends = 4;          ///< then the run fails (1.25 s without an answer)
+    double plan_timeout_s = 300.0;      ///< planner answer to an obstacle revision
+    double heartbeat_wait_s = 2.0;      ///< wall time the gate waits for the planner
+    double fault_hold_s = 2.5;          ///< sim time recorded in FAULT mode before the run ends
+    double settle_s = 0.0;              ///< sim time recorded after the goal is held
+};
+
+class PlantNode : public SilNode {
+public:
+    /** @param plant the simulated arm, positioned at setup.start. */
+    PlantNode(const SilSetup& setup, std::unique_ptr<PlantModel> plant, PlantNodeOptions opt);
+
+    std::vector<std::string> channels() const override;
+    void start(Transport& t) override;
+    void on_message(Transport& t, const std::string& channel, const uint8_t* data,
+                    size_t size) override;
+    double next_deadline() const override { return deadline_; }
+    void on_deadline(Transport& t) override;
+    bool finished() const override { return phase_ == Phase::kDone; }
+
+    /** The run so far (complete once finished()). */
+    const RunRecord& record() const { return rec_; }
+    RunRecord& record() { return rec_; }
+    /** Stop now with this status/error (e.g. Ctrl-C, a peer process died). */
+    void abort(const std::string& status, const std::string& error);
+
+private:
+    enum class Phase { kStartup, kAwaitReply, kAwaitPlan, kAwaitHeartbeat, kFreeRun, kDone };
+
+    void publish_sensor(Transport& t);
+    void tick_complete(Transport& t);
+    void advance(Transport& t);          // events, gates, next sensor
+    void finish(const std::string& status, const std::string& error);
+    void on_reply(Transport& t, const uint8_t* data, size_t size);
+    void free_run_tick(Transport& t);
+    void take_plan_reply(Transport& t, const armsil::plan_reply_t& r);
+    bool goal_held(const armsil::status_t& st) const;
+
+    const SilSetup& setup_;
+    std::unique_ptr<PlantModel> plant_;
+    PlantNodeOptions opt_;
+    RunRecord rec_;
+
+    Phase phase_ = Phase::kStartup;
+    double deadline_;
+    int64_t tick_ = 0;
+    int sends_ = 0;                      // sends of the current sensor message
+    double sent_at_ = 0.0;
+    double first_sent_at_ = 0.0;
+    std::vector<uint8_t> sensor_bytes_;
+    bool have_act_ = false, have_status_ = false;
+    armsil::actuator_t act_{};
+    armsil::status_t status_{};
+
+    // Plans seen on ARM_PLAN, by id, until the planner's reply says which one was accepted.
+    std::map<int32_t, armsil::plan_t> plans_seen_;
+    std::map<int32_t, armsil::plan_reply_t> replies_;  // by revision (request_id), first answer
+    int32_t awaited_revision_ = 0;
+    bool plan_wait_ = false;             // a plan answer is due before the next tick
+    Transport* tp_ = nullptr;
+    int32_t revision_ = 0;               // latest obstacle revision published
+    int32_t current_plan_id_ = 0;        // plan the firmware should be running
+    int64_t latest_heartbeat_utime_ = -1;
+    bool gate_enabled_ = true;
+    size_t next_event_ = 0;
+    ObstacleSet planner_view_;
+    int64_t fault_since_ = -1;
+    int64_t goal_since_ = -1;
+    double loop_start_ = 0.0;
+    int64_t free_run_origin_tick_ = 0;
+    double free_run_start_ = 0.0;
+};
+
+}  // namespace armsim::sil

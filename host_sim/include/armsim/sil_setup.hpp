@@ -1,0 +1,96 @@
+/**
+ * @file sil_setup.hpp
+ * @brief Everything a SIL run needs to know, independent of how it is run:
+ *        the arm, the start pose, the obstacles (planner view and ground
+ *        truth), timed obstacle events, the tracking settings, and the two
+ *        seams to the simulation (PlantModel) and to the planner (PlanFn).
+ *
+ * sil_setup_from_scenario() (sil_scenario.hpp) builds one from a scenario
+ * file; tests may build one by hand.
+ */
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "armsim/arm_model.hpp"
+#include "armsim/eigen_types.hpp"
+#include "armsim/obstacles.hpp"
+
+namespace armsim::sil {
+
+/** Reference shaping, the plan_t SHAPING_* values. */
+enum class Shaping : int8_t { kLowpass = 0, kLinear = 1, kStep = 2 };
+
+/** Shapes that appear at a simulated time (the scenario's "sil.events"). */
+struct SilEvent {
+    double t_s = 0.0;          ///< sim time (s) at which the shapes appear, >= 0
+    ObstacleSet add;           ///< added to both the planner's view and the truth
+    std::string description;   ///< for people, e.g. "add_sphere r=0.1 at (0.4, 0, 0.3)"
+};
+
+/** A run's inputs. Angles in rad, lengths in m, times in s of simulated time. */
+struct SilSetup {
+    std::string name;                 ///< scenario name (run directory name)
+    std::string file;                 ///< scenario file path ("" if built in code)
+    std::string file_text;            ///< exact bytes of the scenario file (copied to the run dir)
+    ArmModel arm;
+    JointVec start = JointVec::Zero();  ///< initial joint angles of the plant (rad)
+    ObstacleSet planner_obstacles;    ///< what the planner is told (may be LIDAR points)
+    ObstacleSet truth_obstacles;      ///< the real world, for the independent checker
+    std::vector<SilEvent> events;     ///< sorted by t_s
+
+    double tolerance_rad = 2.0 * kRadPerDeg;   ///< waypoint switch tolerance
+    Shaping shaping = Shaping::kLowpass;
+    JointVec max_velocity = JointVec::Constant(1.0);   ///< rad/s (linear shaping)
+    JointVec max_accel = JointVec::Constant(2.0);      ///< rad/s^2 (linear shaping)
+    double timeout_s = 60.0;          ///< sim time after which the run fails
+    int64_t tick_us = 1000;           ///< control period (us), 1 kHz default
+    uint64_t seed = 1;                ///< seeds every RNG of the run
+
+    // Independent checker (collision_check.hpp ArmCheckOptions).
+    double base_column_radius_m = 0.0;
+    double base_column_height_m = 0.0;
+    bool self_collision = true;
+
+    double tick_s() const { return static_cast<double>(tick_us) * 1e-6; }
+};
+
+/**
+ * The simulated arm as the plant node drives it: voltages in for one control
+ * tick, encoder counts out.  Implementations must be deterministic.
+ */
+class PlantModel {
+public:
+    virtual ~PlantModel() = default;
+    /** Advance one control tick of `dt` seconds holding motor voltages `volts` (V). */
+    virtual void step(const JointVec& volts, double dt) = 0;
+    /** Encoder counts now, in the sensor_t convention (alpha wrapped to
+     *  [-N/2, N/2)); non-const because a noisy encoder draws random numbers. */
+    virtual std::array<int32_t, 3> encoder_counts() = 0;
+    /** True joint angles now (rad), for the independent checker. */
+    virtual JointVec q() const = 0;
+};
+
+/** Builds the plant for a run (the default uses armsim::Plant, sil_scenario.hpp). */
+using PlantFactory = std::function<std::unique_ptr<PlantModel>(const SilSetup&)>;
+
+/** What one planning call produced. */
+struct PlanOutcome {
+    int8_t status = 0;                 ///< plan_reply_t STATUS_*
+    std::string message;               ///< reason, for people
+    std::vector<JointVec> waypoints;   ///< rad, first = start (may be dropped), last = goal
+    double map_time_ms = 0.0;
+    double plan_time_ms = 0.0;
+    int32_t expanded_nodes = 0;
+    double path_length_rad = 0.0;
+};
+
+/** Plan from `start` (rad) to the scenario's goal through `obstacles` (planner view). */
+using PlanFn = std::function<PlanOutcome(const ObstacleSet& obstacles, const JointVec& start)>;
+
+}  // namespace armsim::sil

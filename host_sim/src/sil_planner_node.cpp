@@ -1,0 +1,132 @@
+#include "armsim/sil_planner_node.hpp"
+
+#include <limits>
+#include <stdexcept>
+
+#include "armsil/obstacles_t.hpp"
+#include "armsim/sil_protocol.hpp"
+
+namespace armsim::sil {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}
+
+PlannerNode::PlannerNode(const SilSetup& setup, PlanFn plan, PlannerNodeOptions opt)
+    : setup_(setup), plan_(std::move(plan)), opt_(opt), deadline_(kInf) {
+    if (!plan_) throw std::invalid_argument("PlannerNode: no planning function");
+}
+
+std::vector<std::string> PlannerNode::channels() const { return {kChStatus, kChObstacles}; }
+
+void PlannerNode::start(Transport& t) { plan_and_send(t, setup_.planner_obstacles, setup_.start, 0); }
+
+void PlannerNode::plan_and_send(Transport& t, const ObstacleSet& obs, const JointVec& start,
+                                int32_t revision) {
+    PlanOutcome out = plan_(obs, start);
+    if (out.status == armsil::plan_reply_t::STATUS_SOLVED) {
+        if (out.waypoints.empty()) {
+            out.status = armsil::plan_reply_t::STATUS_BAD_REQUEST;
+            out.message = "planner returned no waypoints";
+        } else if (static_cast<int>(out.waypoints.size()) > opt_.queue_capacity) {
+            out.status = armsil::plan_reply_t::STATUS_BAD_REQUEST;
+            out.message = "plan has " + std::to_string(out.waypoints.size()) +
+                          " waypoints, the firmware queue holds " +
+                          std::to_string(opt_.queue_capacity);
+        }
+    }
+    // Without a path the arm must not go on along the old plan (the obstacle
+    // may be on it): a one-waypoint plan holds it where it is.
+    if (out.status != armsil::plan_reply_t::STATUS_SOLVED) out.waypoints = {start};
+
+    plan_msg_ = armsil::plan_t();
+    plan_msg_.utime = have_status_ ? latest_.utime : 0;
+    plan_msg_.plan_id = next_plan_id_++;
+    plan_msg_.shaping = static_cast<int8_t>(setup_.shaping);
+    plan_msg_.tolerance_q16 = to_q16(setup_.tolerance_rad);
+    joints_to_q16(setup_.max_velocity, plan_msg_.max_velocity_q16);
+    joints_to_q16(setup_.max_accel, plan_msg_.max_accel_q16);
+    plan_msg_.count = static_cast<int16_t>(out.waypoints.size());
+    for (const auto& w : out.waypoints) {
+        int32_t q[3];
+        joints_to_q16(w, q);
+        plan_msg_.waypoints_q16.push_back({q[0], q[1], q[2]});
+    }
+    plan_bytes_ = encode(plan_msg_);
+
+    reply_ = armsil::plan_reply_t();
+    reply_.request_id = revision;
+    reply_.plan_id = plan_msg_.plan_id;
+    reply_.status = out.status;
+    reply_.message = out.message;
+    reply_.map_time_ms = out.map_time_ms;
+    reply_.plan_time_ms = out.plan_time_ms;
+    reply_.expanded_nodes = out.expanded_nodes;
+    reply_.path_length_rad = out.path_length_rad;
+    reply_.waypoint_count = plan_msg_.count;
+
+    t.publish(kChPlan, plan_bytes_);
+    awaiting_ack_ = true;
+    sends_ = 1;
+    deadline_ = t.now() + opt_.ack_timeout_s;
+}
+
+void PlannerNode::send_reply(Transport& t) {
+    reply_.utime = have_status_ ? latest_.utime : 0;
+    t.publish(kChPlanReply, encode(reply_));
+    have_reply_ = true;
+    if (have_status_) last_heartbeat_tick_ = latest_.tick;
+}
+
+void PlannerNode::on_message(Transport& t, const std::string& channel, const uint8_t* data,
+                             size_t size) {
+    if (channel == kChStatus) {
+        armsil::status_t s;
+        if (!decode(data, size, &s)) return;
+        latest_ = s;
+        have_status_ = true;
+        if (awaiting_ack_) {
+            if (s.plan_id == plan_msg_.plan_id) {
+                awaiting_ack_ = false;
+                deadline_ = kInf;
+                send_reply(t);
+            }
+            return;
+        }
+        const int k = opt_.heartbeat_period_ticks;
+        if (have_reply_ && k > 0 && s.tick % k == 0 && s.tick != last_heartbeat_tick_) {
+            reply_.utime = s.utime;
+            t.publish(kChPlanReply, encode(reply_));
+            last_heartbeat_tick_ = s.tick;
+        }
+    } else if (channel == kChObstacles) {
+        armsil::obstacles_t m;
+        if (!decode(data, size, &m) || m.revision <= revision_) return;
+        revision_ = m.revision;
+        const JointVec start = have_status_ ? joints_from_q16(latest_.measured_q16) : setup_.start;
+        plan_and_send(t, obstacles_from_msg(m), start, m.revision);
+    }
+}
+
+void PlannerNode::on_deadline(Transport& t) {
+    if (!awaiting_ack_) {
+        deadline_ = kInf;
+        return;
+    }
+    if (sends_ < opt_.ack_max_sends) {
+        t.publish(kChPlan, plan_bytes_);
+        ++sends_;
+        deadline_ = t.now() + opt_.ack_timeout_s;
+        return;
+    }
+    awaiting_ack_ = false;
+    deadline_ = kInf;
+    reply_.status = armsil::plan_reply_t::STATUS_BAD_REQUEST;
+    reply_.message = "the firmware did not acknowledge plan " + std::to_string(plan_msg_.plan_id) +
+                     " after " + std::to_string(sends_) + " sends" +
+                     (have_status_ ? " (its last_error is " + std::to_string(latest_.last_error) + ")"
+                                   : " (no status from the firmware at all)");
+    send_reply(t);
+}
+
+}  // namespace armsim::sil

@@ -1,0 +1,405 @@
+#include "armsim/sil_plant_node.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "armsil/obstacles_t.hpp"
+#include "armsil/sensor_t.hpp"
+#include "armsim/sil_protocol.hpp"
+
+namespace armsim::sil {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr size_t kMaxNotes = 50;
+constexpr size_t kMaxPlansSeen = 64;
+
+std::string fmt(const char* f, double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+std::string reply_status_name(int8_t s) {
+    switch (s) {
+        case armsil::plan_reply_t::STATUS_SOLVED: return "solved";
+        case armsil::plan_reply_t::STATUS_NO_PATH: return "no path";
+        case armsil::plan_reply_t::STATUS_START_IN_COLLISION: return "start in collision";
+        case armsil::plan_reply_t::STATUS_GOAL_IN_COLLISION: return "goal in collision";
+        case armsil::plan_reply_t::STATUS_GOAL_OUT_OF_REACH: return "goal out of reach";
+        case armsil::plan_reply_t::STATUS_TIMEOUT: return "timeout";
+        case armsil::plan_reply_t::STATUS_BAD_REQUEST: return "bad request";
+        default: return "status " + std::to_string(s);
+    }
+}
+}  // namespace
+
+PlantNode::PlantNode(const SilSetup& setup, std::unique_ptr<PlantModel> plant,
+                     PlantNodeOptions opt)
+    : setup_(setup), plant_(std::move(plant)), opt_(opt), deadline_(kInf) {
+    if (!plant_) throw std::invalid_argument("PlantNode: no plant model");
+    planner_view_ = setup_.planner_obstacles;
+    gate_enabled_ = opt_.lockstep && opt_.heartbeat_period_ticks > 0;
+}
+
+std::vector<std::string> PlantNode::channels() const {
+    return {kChActuator, kChStatus, kChPlan, kChPlanReply};
+}
+
+void PlantNode::start(Transport& t) {
+    tp_ = &t;
+    loop_start_ = t.now();
+    tick_ = 0;
+    phase_ = Phase::kStartup;
+    publish_sensor(t);
+    deadline_ = t.now() + opt_.startup_resend_s;
+}
+
+void PlantNode::publish_sensor(Transport& t) {
+    armsil::sensor_t s;
+    s.utime = tick_ * setup_.tick_us;
+    s.tick = tick_;
+    const auto c = plant_->encoder_counts();
+    for (int j = 0; j < 3; ++j) s.encoder_counts[j] = c[static_cast<size_t>(j)];
+    sensor_bytes_ = encode(s);
+    t.publish(kChSensor, sensor_bytes_);
+    sends_ = 1;
+    sent_at_ = first_sent_at_ = t.now();
+    have_act_ = have_status_ = false;
+}
+
+void PlantNode::on_message(Transport& t, const std::string& channel, const uint8_t* data,
+                           size_t size) {
+    if (phase_ == Phase::kDone) return;
+    if (channel == kChActuator) {
+        armsil::actuator_t a;
+        if (!decode(data, size, &a)) return;  // not ours to count: the firmware counts inputs
+        if (phase_ == Phase::kFreeRun) {
+            if (a.tick <= tick_) act_ = a;
+            return;
+        }
+        if ((phase_ == Phase::kStartup || phase_ == Phase::kAwaitReply) && a.tick == tick_ &&
+            !have_act_) {
+            act_ = a;
+            have_act_ = true;
+            if (have_status_) tick_complete(t);
+        }
+    } else if (channel == kChStatus) {
+        armsil::status_t s;
+        if (!decode(data, size, &s)) return;
+        if (phase_ == Phase::kFreeRun) {
+            if (s.tick <= tick_) status_ = s;
+            return;
+        }
+        // The first status stamped with the awaited tick is the one the firmware
+        // published with that tick's step; later ones (plan acknowledgements)
+        // carry the same tick and are ignored here.
+        if ((phase_ == Phase::kStartup || phase_ == Phase::kAwaitReply) && s.tick == tick_ &&
+            !have_status_) {
+            status_ = s;
+            have_status_ = true;
+            if (have_act_) tick_complete(t);
+        }
+    } else if (channel == kChPlan) {
+        armsil::plan_t p;
+        if (!decode(data, size, &p)) return;
+        if (plans_seen_.size() >= kMaxPlansSeen) plans_seen_.erase(plans_seen_.begin());
+        plans_seen_[p.plan_id] = p;
+    } else if (channel == kChPlanReply) {
+        on_reply(t, data, size);
+    }
+}
+
+void PlantNode::on_reply(Transport& t, const uint8_t* data, size_t size) {
+    armsil::plan_reply_t r;
+    if (!decode(data, size, &r)) return;
+    latest_heartbeat_utime_ = std::max(latest_heartbeat_utime_, r.utime);
+    if (replies_.find(r.request_id) == replies_.end()) replies_[r.request_id] = r;
+    if (phase_ == Phase::kAwaitPlan && r.request_id == awaited_revision_) {
+        advance(t);
+    } else if (phase_ == Phase::kAwaitHeartbeat &&
+               latest_heartbeat_utime_ >= (tick_ - opt_.heartbeat_period_ticks) * setup_.tick_us) {
+        advance(t);
+    }
+}
+
+void PlantNode::take_plan_reply(Transport& t, const armsil::plan_reply_t& r) {
+    (void)t;
+    plan_wait_ = false;
+    if (r.status != armsil::plan_reply_t::STATUS_SOLVED) {
+        const std::string what = awaited_revision_ == 0
+                                     ? "initial plan"
+                                     : "re-plan for obstacle revision " +
+                                           std::to_string(awaited_revision_);
+        finish(r.status == armsil::plan_reply_t::STATUS_NO_PATH ? "no_path" : "planner_failed",
+               "planner: " + what + ": " + reply_status_name(r.status) +
+                   (r.message.empty() ? "" : " (" + r.message + ")"));
+        return;
+    }
+    const auto it = plans_seen_.find(r.plan_id);
+    if (it == plans_seen_.end()) {
+        finish("error", "planner answered with plan " + std::to_string(r.plan_id) +
+                            " but that plan never appeared on " + kChPlan);
+        return;
+    }
+    PlanLog pl;
+    pl.plan_id = r.plan_id;
+    pl.revision = r.request_id;
+    pl.first_tick = tick_;
+    pl.start = rec_.plans.empty() || rec_.ticks.empty()
+                   ? setup_.start
+                   : joints_from_q16(rec_.ticks.back().status.measured_q16);
+    for (const auto& w : it->second.waypoints_q16) {
+        const int32_t q[3] = {w[0], w[1], w[2]};
+        pl.waypoints.push_back(joints_from_q16(q));
+    }
+    pl.map_time_ms = r.map_time_ms;
+    pl.plan_time_ms = r.plan_time_ms;
+    pl.expanded_nodes = r.expanded_nodes;
+    pl.path_length_rad = r.path_length_rad;
+    rec_.plans.push_back(std::move(pl));
+    current_plan_id_ = r.plan_id;
+    goal_since_ = -1;
+}
+
+void PlantNode::tick_complete(Transport& t) {
+    if (sends_ == 1 && phase_ == Phase::kAwaitReply) {
+        rec_.lockstep_wall_s += t.now() - sent_at_;
+        ++rec_.lockstep_round_trips;
+    }
+    TickSample ts;
+    ts.status = status_;
+    for (int j = 0; j < 3; ++j) ts.volts_q16[j] = act_.voltage_q16[j];
+    ts.q_true = plant_->q();
+    rec_.ticks.push_back(ts);
+
+    const double dt = setup_.tick_s();
+    const double t_s = static_cast<double>(tick_) * dt;
+    if (status_.mode == armsil::status_t::MODE_FAULT) {
+        if (fault_since_ < 0) fault_since_ = tick_;
+        if (static_cast<double>(tick_ - fault_since_) * dt >= opt_.fault_hold_s) {
+            char b[200];
+            std::snprintf(b, sizeof b,
+                          "firmware in FAULT mode since t = %.3f s (fault_flags 0x%x, last_error %d)",
+                          static_cast<double>(fault_since_) * dt,
+                          static_cast<unsigned>(status_.fault_flags), status_.last_error);
+            finish("fault", b);
+            return;
+        }
+    } else {
+        fault_since_ = -1;
+    }
+    if (!plan_wait_ && goal_held(status_) && next_event_ >= setup_.events.size()) {
+        if (goal_since_ < 0) goal_since_ = tick_;
+        if (static_cast<double>(tick_ - goal_since_) * dt >= opt_.settle_s) {
+            finish("reached_goal", "");
+            return;
+        }
+    }
+    if (t_s >= setup_.timeout_s) {
+        finish("timeout", "goal not reached within the sim timeout of " +
+                              fmt("%.3f", setup_.timeout_s) + " s");
+        return;
+    }
+
+    plant_->step(joints_from_q16(act_.voltage_q16), dt);
+    ++tick_;
+    if (tick_ == 1) {
+        // The initial plan is loaded between ticks 0 and 1 (the firmware
+        // defers a plan until it has seen its first sensor message).
+        awaited_revision_ = 0;
+        plan_wait_ = true;
+    }
+    advance(t);
+}
+
+void PlantNode::advance(Transport& t) {
+    for (;;) {
+        if (phase_ == Phase::kDone) return;
+        if (plan_wait_) {
+            const auto it = replies_.find(awaited_revision_);
+            if (it == replies_.end()) {
+                if (phase_ != Phase::kAwaitPlan) {
+                    phase_ = Phase::kAwaitPlan;
+                    deadline_ = t.now() + opt_.plan_timeout_s;
+                }
+                return;
+            }
+            take_plan_reply(t, it->second);
+            continue;
+        }
+        if (next_event_ < setup_.events.size()) {
+            const SilEvent& ev = setup_.events[next_event_];
+            const int64_t ev_tick = std::max<int64_t>(
+                1, static_cast<int64_t>(std::ceil(ev.t_s / setup_.tick_s() - 1e-9)));
+            if (ev_tick <= tick_) {
+                append_obstacles(planner_view_, ev.add);
+                ++revision_;
+                t.publish(kChObstacles,
+                          encode(obstacles_to_msg(planner_view_, revision_, tick_ * setup_.tick_us)));
+                rec_.events.push_back(EventLog{revision_, tick_, ev.description});
+                ++next_event_;
+                if (opt_.lockstep) {
+                    awaited_revision_ = revision_;
+                    plan_wait_ = true;
+                }
+                continue;
+            }
+        }
+        if (!opt_.lockstep) {
+            if (phase_ != Phase::kFreeRun) {
+                phase_ = Phase::kFreeRun;
+                free_run_origin_tick_ = tick_;
+                free_run_start_ = t.now();
+            }
+            deadline_ = free_run_start_ + static_cast<double>(tick_ - free_run_origin_tick_) *
+                                          setup_.tick_s() / opt_.speed;
+            return;
+        }
+        const int k = opt_.heartbeat_period_ticks;
+        if (gate_enabled_ && k > 0 && tick_ % k == 0 &&
+            latest_heartbeat_utime_ < (tick_ - k) * setup_.tick_us) {
+            if (phase_ != Phase::kAwaitHeartbeat) {
+                phase_ = Phase::kAwaitHeartbeat;
+                deadline_ = t.now() + opt_.heartbeat_wait_s;
+            }
+            return;
+        }
+        publish_sensor(t);
+        phase_ = Phase::kAwaitReply;
+        deadline_ = t.now() + opt_.reply_timeout_s;
+        return;
+    }
+}
+
+void PlantNode::free_run_tick(Transport& t) {
+    TickSample ts;
+    ts.status = status_;
+    for (int j = 0; j < 3; ++j) ts.volts_q16[j] = act_.voltage_q16[j];
+    ts.q_true = plant_->q();
+    rec_.ticks.push_back(ts);
+    const double dt = setup_.tick_s();
+    if (status_.mode == armsil::status_t::MODE_FAULT) {
+        if (fault_since_ < 0) fault_since_ = tick_;
+        if (static_cast<double>(tick_ - fault_since_) * dt >= opt_.fault_hold_s) {
+            finish("fault", "firmware in FAULT mode since t = " +
+                                fmt("%.3f", static_cast<double>(fault_since_) * dt) + " s");
+            return;
+        }
+    } else {
+        fault_since_ = -1;
+    }
+    if (goal_held(status_) && next_event_ >= setup_.events.size()) {
+        finish("reached_goal", "");
+        return;
+    }
+    if (static_cast<double>(tick_) * dt >= setup_.timeout_s) {
+        finish("timeout", "goal not reached within the sim timeout of " +
+                              fmt("%.3f", setup_.timeout_s) + " s");
+        return;
+    }
+    plant_->step(joints_from_q16(act_.voltage_q16), dt);
+    ++tick_;
+    // Replies to re-plans are taken as they come; the arm does not wait.
+    const auto it = replies_.find(revision_);
+    if (revision_ > 0 && it != replies_.end() && it->second.plan_id != current_plan_id_) {
+        awaited_revision_ = revision_;
+        take_plan_reply(t, it->second);
+        if (phase_ == Phase::kDone) return;
+    }
+    advance(t);
+    if (phase_ == Phase::kFreeRun) {
+        armsil::sensor_t s;
+        s.utime = tick_ * setup_.tick_us;
+        s.tick = tick_;
+        const auto c = plant_->encoder_counts();
+        for (int j = 0; j < 3; ++j) s.encoder_counts[j] = c[static_cast<size_t>(j)];
+        t.publish(kChSensor, encode(s));
+    }
+}
+
+void PlantNode::on_deadline(Transport& t) {
+    const double tick_t = static_cast<double>(tick_) * setup_.tick_s();
+    switch (phase_) {
+        case Phase::kStartup:
+            if (sends_ < opt_.startup_max_sends) {
+                t.publish(kChSensor, sensor_bytes_);
+                ++sends_;
+                deadline_ = t.now() + opt_.startup_resend_s;
+            } else {
+                finish("no_reply", "the firmware never answered tick 0: " + std::string(kChSensor) +
+                                       " sent " + std::to_string(sends_) + " times over " +
+                                       fmt("%.2f", t.now() - first_sent_at_) + " s");
+            }
+            return;
+        case Phase::kAwaitReply:
+            if (sends_ <= opt_.reply_max_resends) {
+                t.publish(kChSensor, sensor_bytes_);
+                ++sends_;
+                ++rec_.sensor_resends;
+                if (rec_.notes.size() < kMaxNotes) {
+                    rec_.notes.push_back("re-sent " + std::string(kChSensor) + " for tick " +
+                                         std::to_string(tick_) + " (no " +
+                                         (have_act_ ? "" : "ARM_ACTUATOR ") +
+                                         (have_status_ ? "" : "ARM_STATUS ") + "yet)");
+                }
+                deadline_ = t.now() + opt_.reply_timeout_s;
+            } else {
+                std::string missing = have_act_ ? "" : "ARM_ACTUATOR";
+                if (!have_status_) missing += missing.empty() ? "ARM_STATUS" : " and ARM_STATUS";
+                finish("no_reply", "no reply from the firmware for tick " + std::to_string(tick_) +
+                                       " (t = " + fmt("%.3f", tick_t) + " s): " + kChSensor +
+                                       " sent " + std::to_string(sends_) + " times over " +
+                                       fmt("%.2f", t.now() - first_sent_at_) + " s, no " +
+                                       missing + " for that tick");
+            }
+            return;
+        case Phase::kAwaitPlan:
+            finish("planner_failed",
+                   (awaited_revision_ == 0
+                        ? std::string("no plan from the planner")
+                        : "no re-plan for obstacle revision " + std::to_string(awaited_revision_)) +
+                       " within " + fmt("%.0f", opt_.plan_timeout_s) + " s (waiting at tick " +
+                       std::to_string(tick_) + ")");
+            return;
+        case Phase::kAwaitHeartbeat:
+            gate_enabled_ = false;
+            if (rec_.notes.size() < kMaxNotes) {
+                rec_.notes.push_back(
+                    "planner heartbeat missing at tick " + std::to_string(tick_) +
+                    " (newest stamped t = " +
+                    fmt("%.3f", static_cast<double>(latest_heartbeat_utime_) * 1e-6) +
+                    " s) after " + fmt("%.1f", opt_.heartbeat_wait_s) +
+                    " s wall: heartbeat gate dropped, the firmware's own timeout applies");
+            }
+            phase_ = Phase::kAwaitReply;  // any phase but kAwaitHeartbeat
+            advance(t);
+            return;
+        case Phase::kFreeRun:
+            free_run_tick(t);
+            return;
+        case Phase::kDone:
+            return;
+    }
+}
+
+bool PlantNode::goal_held(const armsil::status_t& st) const {
+    return current_plan_id_ != 0 && st.plan_id == current_plan_id_ &&
+           st.mode == armsil::status_t::MODE_HOLDING;
+}
+
+void PlantNode::finish(const std::string& status, const std::string& error) {
+    if (phase_ == Phase::kDone) return;
+    rec_.status = status;
+    rec_.error = error;
+    if (tp_) rec_.wall_time_s = tp_->now() - loop_start_;
+    phase_ = Phase::kDone;
+    deadline_ = kInf;
+}
+
+void PlantNode::abort(const std::string& status, const std::string& error) { finish(status, error); }
+
+}  // namespace armsim::sil

@@ -1,0 +1,118 @@
+#include "armsim/sil_protocol.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <limits>
+
+namespace armsim::sil {
+
+int32_t to_q16(double x) {
+    const double v = std::nearbyint(x * kQ16One);
+    if (!(v == v)) return 0;  // NaN: the wire has no NaN; callers validate before
+    if (v >= static_cast<double>(std::numeric_limits<int32_t>::max())) {
+        return std::numeric_limits<int32_t>::max();
+    }
+    if (v <= static_cast<double>(std::numeric_limits<int32_t>::min())) {
+        return std::numeric_limits<int32_t>::min();
+    }
+    return static_cast<int32_t>(v);
+}
+
+void joints_to_q16(const JointVec& q, int32_t out[3]) {
+    for (int j = 0; j < 3; ++j) out[j] = to_q16(q[j]);
+}
+
+JointVec joints_from_q16(const int32_t in[3]) {
+    return JointVec(from_q16(in[0]), from_q16(in[1]), from_q16(in[2]));
+}
+
+armsil::obstacles_t obstacles_to_msg(const ObstacleSet& obs, int32_t revision, int64_t utime) {
+    armsil::obstacles_t m;
+    m.utime = utime;
+    m.revision = revision;
+    for (const auto& s : obs.spheres) {
+        m.spheres.push_back({s.centre.x(), s.centre.y(), s.centre.z(), s.radius});
+    }
+    for (const auto& b : obs.boxes) {
+        m.boxes.push_back({b.lo.x(), b.lo.y(), b.lo.z(), b.hi.x(), b.hi.y(), b.hi.z()});
+    }
+    for (const auto& mesh : obs.meshes) {
+        for (const auto& t : mesh.triangles) {
+            m.triangles.push_back({t.a.x(), t.a.y(), t.a.z(), t.b.x(), t.b.y(), t.b.z(), t.c.x(),
+                                   t.c.y(), t.c.z()});
+        }
+    }
+    for (const auto& p : obs.points) m.points.push_back({p.x(), p.y(), p.z()});
+    m.n_spheres = static_cast<int32_t>(m.spheres.size());
+    m.n_boxes = static_cast<int32_t>(m.boxes.size());
+    m.n_triangles = static_cast<int32_t>(m.triangles.size());
+    m.n_points = static_cast<int32_t>(m.points.size());
+    return m;
+}
+
+ObstacleSet obstacles_from_msg(const armsil::obstacles_t& m) {
+    ObstacleSet o;
+    for (const auto& s : m.spheres) o.spheres.push_back(Sphere{Vec3(s[0], s[1], s[2]), s[3]});
+    for (const auto& b : m.boxes) o.boxes.push_back(Box{Vec3(b[0], b[1], b[2]), Vec3(b[3], b[4], b[5])});
+    if (!m.triangles.empty()) {
+        Mesh mesh;
+        for (const auto& t : m.triangles) {
+            mesh.triangles.push_back(
+                Triangle{Vec3(t[0], t[1], t[2]), Vec3(t[3], t[4], t[5]), Vec3(t[6], t[7], t[8])});
+        }
+        o.meshes.push_back(std::move(mesh));
+    }
+    for (const auto& p : m.points) o.points.emplace_back(p[0], p[1], p[2]);
+    return o;
+}
+
+void append_obstacles(ObstacleSet& to, const ObstacleSet& add) {
+    to.spheres.insert(to.spheres.end(), add.spheres.begin(), add.spheres.end());
+    to.boxes.insert(to.boxes.end(), add.boxes.begin(), add.boxes.end());
+    to.meshes.insert(to.meshes.end(), add.meshes.begin(), add.meshes.end());
+    to.points.insert(to.points.end(), add.points.begin(), add.points.end());
+}
+
+std::string lcm_url_for_port(int port) {
+    return "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
+}
+
+namespace {
+
+// LCM's udpm provider binds INADDR_ANY:port with SO_REUSEADDR, so an
+// exclusive bind fails with EADDRINUSE exactly when some LCM bus (or any
+// other UDP socket) already listens on the port.
+bool udp_port_free(int port) {
+    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    if (fd < 0) return false;
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_ANY);
+    a.sin_port = htons(static_cast<uint16_t>(port));
+    const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+    ::close(fd);
+    return ok;
+}
+
+}  // namespace
+
+int choose_free_lcm_port(uint64_t salt) {
+    // splitmix64 spreads consecutive pids over the whole range.
+    uint64_t z = salt;
+    for (int attempt = 0; attempt < 64; ++attempt) {
+        z += 0x9E3779B97F4A7C15ull;
+        uint64_t r = z;
+        r = (r ^ (r >> 30)) * 0xBF58476D1CE4E5B9ull;
+        r = (r ^ (r >> 27)) * 0x94D049BB133111EBull;
+        r ^= r >> 31;
+        const int port = 20000 + static_cast<int>(r % 40000);
+        if (udp_port_free(port)) return port;
+    }
+    throw std::runtime_error("no free UDP port for a private LCM bus after 64 tries");
+}
+
+}  // namespace armsim::sil
