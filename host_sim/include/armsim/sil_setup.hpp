@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "armsim/arm_model.hpp"
+#include "armsim/collision_check.hpp"
 #include "armsim/eigen_types.hpp"
 #include "armsim/obstacles.hpp"
 
@@ -52,10 +53,9 @@ struct SilSetup {
     int64_t tick_us = 1000;           ///< control period (us), 1 kHz default
     uint64_t seed = 1;                ///< seeds every RNG of the run
 
-    // Independent checker (collision_check.hpp ArmCheckOptions).
-    double base_column_radius_m = 0.0;
-    double base_column_height_m = 0.0;
-    bool self_collision = true;
+    /// Independent checker settings (required clearance 0: "collision" means
+    /// touching or entering an obstacle, or link 3 touching link 1 / the base column).
+    ArmCheckOptions check;
 
     double tick_s() const { return static_cast<double>(tick_us) * 1e-6; }
 };
