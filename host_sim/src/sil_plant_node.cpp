@@ -1,6 +1,7 @@
 #include "armsim/sil_plant_node.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -16,6 +17,12 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr size_t kMaxNotes = 50;
 constexpr size_t kMaxPlansSeen = 64;
+
+// Wall-clock accounting uses the real clock even on the in-process bus,
+// whose Transport::now() is virtual.
+double real_now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 std::string fmt(const char* f, double v) {
     char b[64];
@@ -51,7 +58,7 @@ std::vector<std::string> PlantNode::channels() const {
 
 void PlantNode::start(Transport& t) {
     tp_ = &t;
-    loop_start_ = t.now();
+    loop_start_ = real_now();
     tick_ = 0;
     phase_ = Phase::kStartup;
     publish_sensor(t);
@@ -129,6 +136,12 @@ void PlantNode::on_reply(Transport& t, const uint8_t* data, size_t size) {
 void PlantNode::take_plan_reply(Transport& t, const armsil::plan_reply_t& r) {
     (void)t;
     plan_wait_ = false;
+    if (r.request_id == 0) {
+        // The tick loop proper starts once the initial plan is in: map
+        // building and planning are reported separately (plan_time_ms).
+        rec_.startup_wall_s = real_now() - loop_start_;
+        loop_start_ = real_now();
+    }
     if (r.status != armsil::plan_reply_t::STATUS_SOLVED) {
         const std::string what = awaited_revision_ == 0
                                      ? "initial plan"
@@ -395,7 +408,7 @@ void PlantNode::finish(const std::string& status, const std::string& error) {
     if (phase_ == Phase::kDone) return;
     rec_.status = status;
     rec_.error = error;
-    if (tp_) rec_.wall_time_s = tp_->now() - loop_start_;
+    rec_.wall_time_s = real_now() - loop_start_;
     phase_ = Phase::kDone;
     deadline_ = kInf;
 }

@@ -321,8 +321,7 @@ void write_file_atomic(const std::string& path, const std::string& text) {
     }
 }
 
-namespace {
-void mkdir_p(const std::string& dir) {
+void make_dirs(const std::string& dir) {
     std::string cur;
     for (size_t i = 0; i <= dir.size(); ++i) {
         if (i == dir.size() || dir[i] == '/') {
@@ -333,11 +332,10 @@ void mkdir_p(const std::string& dir) {
         if (i < dir.size()) cur += dir[i];
     }
 }
-}  // namespace
 
 void write_run_dir(const std::string& dir, const SilSetup& setup, const RunRecord& rec,
                    const SilResult& result) {
-    mkdir_p(dir);
+    make_dirs(dir);
     if (!setup.file_text.empty()) write_file_atomic(dir + "/scenario.json", setup.file_text);
     write_file_atomic(dir + "/trajectory.csv", trajectory_csv(setup, rec));
     write_file_atomic(dir + "/telemetry.csv", telemetry_csv(setup, rec));

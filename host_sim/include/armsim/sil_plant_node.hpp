@@ -77,6 +77,8 @@ public:
     /** The run so far (complete once finished()). */
     const RunRecord& record() const { return rec_; }
     RunRecord& record() { return rec_; }
+    /** Sim time (us) of the tick being worked on. */
+    int64_t sim_utime() const { return tick_ * setup_.tick_us; }
     /** Stop now with this status/error (e.g. Ctrl-C, a peer process died). */
     void abort(const std::string& status, const std::string& error);
 

@@ -58,7 +58,8 @@ struct RunRecord {
     std::string error;                ///< why it failed ("" on success)
     std::vector<std::string> notes;   ///< protocol incidents (heartbeat gaps, re-sends)
     int32_t sensor_resends = 0;       ///< ARM_SENSOR messages sent again (lost replies)
-    double wall_time_s = 0.0;         ///< wall time of the tick loop
+    double wall_time_s = 0.0;         ///< wall time of the tick loop (from the initial plan on)
+    double startup_wall_s = 0.0;      ///< wall time from tick 0 to the initial plan
     double lockstep_wall_s = 0.0;     ///< wall time spent waiting for firmware replies
     int64_t lockstep_round_trips = 0; ///< sensor -> actuator+status round trips timed
 };
@@ -126,6 +127,9 @@ void write_run_dir(const std::string& dir, const SilSetup& setup, const RunRecor
 
 /** Write one file atomically (temp + rename). @throws std::runtime_error. */
 void write_file_atomic(const std::string& path, const std::string& text);
+
+/** mkdir -p. @throws std::runtime_error naming the directory. */
+void make_dirs(const std::string& dir);
 
 /** Human-readable status_t mode name. */
 const char* mode_name(int8_t mode);

@@ -1,0 +1,82 @@
+// arm_planner: the planner node of a three-process SIL run (normally started by arm_sil).
+//
+//   arm_planner SCENARIO.json --lcm-url URL [--tolerance DEG] [--seed N] [--heartbeat-period K]
+//
+// Builds the C-space map, plans, streams plan_t to the firmware until it is
+// acknowledged, answers with plan_reply_t, re-plans on every new obstacles_t
+// revision from the arm's measured pose, and heartbeats (docs/runs.md).
+// Runs until SIGINT/SIGTERM.  Exit status: 0 when stopped, 2 bad input, 1 bus failure.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <string>
+
+#include "armsim/sil_firmware.hpp"
+#include "armsim/sil_lcm.hpp"
+#include "armsim/sil_planner_node.hpp"
+#include "armsim/sil_scenario.hpp"
+
+namespace {
+int usage() {
+    std::fprintf(stderr,
+                 "usage: arm_planner SCENARIO.json --lcm-url URL [--tolerance DEG] [--seed N] "
+                 "[--heartbeat-period K]\n");
+    return 2;
+}
+bool number(const char* flag, const char* v, double lo, double* out) {
+    char* end = nullptr;
+    const double x = v ? std::strtod(v, &end) : NAN;
+    if (!v || end == v || *end != '\0' || !std::isfinite(x) || x < lo) {
+        std::fprintf(stderr, "arm_planner: %s: expected a number >= %g, got '%s'\n", flag, lo,
+                     v ? v : "");
+        return false;
+    }
+    *out = x;
+    return true;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+    using namespace armsim::sil;
+    std::string scenario, url;
+    SilOverrides ov;
+    PlannerNodeOptions opt;
+    opt.queue_capacity = FirmwareNode::queue_capacity();
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
+        double x = 0;
+        if (a == "--lcm-url" && v) {
+            url = v, ++i;
+        } else if (a == "--tolerance") {
+            if (!number(a.c_str(), v, 1e-9, &x)) return 2;
+            ov.tolerance_deg = x, ++i;
+        } else if (a == "--seed") {
+            if (!number(a.c_str(), v, 0, &x)) return 2;
+            ov.seed = static_cast<uint64_t>(x), ++i;
+        } else if (a == "--heartbeat-period") {
+            if (!number(a.c_str(), v, 0, &x)) return 2;
+            opt.heartbeat_period_ticks = static_cast<int>(x), ++i;
+        } else if (a[0] != '-' && scenario.empty()) {
+            scenario = a;
+        } else {
+            std::fprintf(stderr, "arm_planner: unknown or incomplete argument '%s'\n", a.c_str());
+            return usage();
+        }
+    }
+    if (scenario.empty() || url.empty()) return usage();
+    try {
+        const armsim::Scenario sc = load_scenario_with_seed(scenario, ov.seed);
+        const SilSetup setup = sil_setup_from_scenario(sc, ov);
+        install_stop_signal_handlers();
+        LcmTransport bus(url);
+        PlannerNode node(setup, scenario_plan_fn(sc), opt);
+        bus.run(node);
+        std::fprintf(stderr, "arm_planner: stopped after %d plan(s)\n", node.plans_made());
+        return 0;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "arm_planner: %s\n", e.what());
+        return 2;
+    }
+}

@@ -1,0 +1,391 @@
+// arm_sil: run a scenario software-in-the-loop in one command.
+//
+//   arm_sil SCENARIO.json [--out DIR] [--single-process] [--tolerance DEG] [--seed N]
+//           [--timeout S] [--free-run SPEED] [--wall-timeout S] [--inject FAULT@S ...] [--quiet]
+//
+// Three-process mode (default): starts arm_plant, arm_firmware and
+// arm_planner (same directory as this program) in one process group on a
+// private LCM bus udpm://239.255.76.67:PORT?ttl=0 (PORT unique and checked
+// free), waits for the plant to finish the run, stops the others (SIGTERM,
+// then SIGKILL), and completes DIR/result.json.  Ctrl-C stops the run
+// cleanly (the plant still writes what it recorded).  --single-process runs
+// the same nodes in this process (sil_batch.hpp).
+// --inject FAULT@S (tests): FAULT is kill-planner, kill-firmware, plan-range,
+// plan-fingerprint, plan-truncated or plan-too-long, applied at sim time S (arm_inject).
+// --timeout is simulated time (default: the scenario's sil.timeout_s);
+// --wall-timeout stops a run that takes longer than that in wall time.
+// Outputs: docs/runs.md.  Exit status: 0 goal reached without collision,
+// 1 run failed, 2 bad input, 130 interrupted.
+#include <signal.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "armsim/process.hpp"
+#include "armsim/sil_batch.hpp"
+#include "armsim/sil_protocol.hpp"
+#include "armsim/sil_record.hpp"
+#include "armsim/sil_scenario.hpp"
+
+namespace {
+
+using namespace armsim;
+using namespace armsim::sil;
+
+volatile sig_atomic_t g_interrupt = 0;
+void on_signal(int) { g_interrupt = 1; }
+
+double mono_now() {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+int usage() {
+    std::fprintf(stderr,
+                 "usage: arm_sil SCENARIO.json [--out DIR] [--single-process] [--tolerance DEG] "
+                 "[--seed N] [--timeout S] [--free-run SPEED] [--wall-timeout S] "
+                 "[--inject FAULT@S ...] [--quiet]\n"
+                 "  FAULT: kill-planner kill-firmware plan-range plan-fingerprint plan-truncated "
+                 "plan-too-long\n");
+    return 2;
+}
+
+bool number(const std::string& flag, const char* v, double lo, double* out) {
+    char* end = nullptr;
+    const double x = v ? std::strtod(v, &end) : NAN;
+    if (!v || end == v || *end != '\0' || !std::isfinite(x) || x < lo) {
+        std::fprintf(stderr, "arm_sil: %s: expected a number >= %g, got '%s'\n", flag.c_str(), lo,
+                     v ? v : "");
+        return false;
+    }
+    *out = x;
+    return true;
+}
+
+bool file_exists(const std::string& p) {
+    struct stat st {};
+    return ::stat(p.c_str(), &st) == 0;
+}
+
+std::string read_text(const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::ostringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+std::string tail(const std::string& path, size_t lines) {
+    const std::string t = read_text(path);
+    size_t pos = t.size(), n = 0;
+    while (pos > 0 && n <= lines) {
+        --pos;
+        if (t[pos] == '\n') ++n;
+    }
+    return t.substr(pos == 0 ? 0 : pos + 1);
+}
+
+struct Inject {
+    std::string kind;
+    double at_s;
+};
+
+void print_summary(const nlohmann::json& r, const std::string& dir, const std::string& how) {
+    auto num = [&](const char* k) { return r.contains(k) && r[k].is_number() ? r[k].get<double>() : NAN; };
+    auto str = [&](const char* k) { return r.contains(k) && r[k].is_string() ? r[k].get<std::string>() : ""; };
+    std::printf("arm_sil: %s (%s)\n", str("scenario").c_str(), how.c_str());
+    std::printf("  status          %s%s%s\n", str("status").c_str(), str("error").empty() ? "" : ": ",
+                str("error").c_str());
+    const bool col = r.value("collision", false);
+    std::printf("  collision       %s (min clearance %.4f m at t = %.3f s, independent check)\n",
+                col ? "YES" : "no", num("min_clearance_m"), num("min_clearance_t_s"));
+    std::printf("  tracking        max error %.2f deg, max path deviation %.2f deg (tolerance %.2f deg, %s)\n",
+                num("max_tracking_error_deg"), num("max_path_deviation_deg"), num("tolerance_deg"),
+                str("shaping").c_str());
+    std::printf("  waypoints       %d / %d reached, %d re-plan(s)\n", r.value("waypoints_reached", 0),
+                r.value("waypoints_total", 0), r.value("replans", 0));
+    std::printf("  time            map %.0f ms, plan %.0f ms; %.2f s sim in %.2f s wall = %.1fx real time",
+                num("map_time_ms"), num("plan_time_ms"), num("sim_time_s"), num("wall_time_s"),
+                num("real_time_factor"));
+    if (num("round_trip_us") > 0) std::printf(", LCM round trip %.0f us/tick", num("round_trip_us"));
+    std::printf("\n");
+    if (r.value("rejected_plans", 0) || r.value("rejected_messages", 0) || r.value("fault_flags", 0)) {
+        std::printf("  firmware        rejected plans %d, rejected messages %d, last error %d, fault flags 0x%x\n",
+                    r.value("rejected_plans", 0), r.value("rejected_messages", 0),
+                    r.value("last_error", 0), static_cast<unsigned>(r.value("fault_flags", 0)));
+    }
+    std::printf("  outputs         %s/ (result.json trajectory.csv telemetry.csv waypoints.csv lcm.log)\n",
+                dir.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string scenario, out;
+    bool single = false, quiet = false;
+    double free_run = 0, wall_timeout = 0;
+    SilOverrides ov;
+    std::vector<Inject> injects;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
+        double x = 0;
+        if (a == "--out" && v) {
+            out = v, ++i;
+        } else if (a == "--single-process") {
+            single = true;
+        } else if (a == "--quiet") {
+            quiet = true;
+        } else if (a == "--tolerance") {
+            if (!number(a, v, 1e-9, &x)) return 2;
+            ov.tolerance_deg = x, ++i;
+        } else if (a == "--seed") {
+            if (!number(a, v, 0, &x)) return 2;
+            ov.seed = static_cast<uint64_t>(x), ++i;
+        } else if (a == "--timeout") {
+            if (!number(a, v, 1e-9, &x)) return 2;
+            ov.timeout_s = x, ++i;
+        } else if (a == "--free-run") {
+            if (!number(a, v, 1e-3, &x)) return 2;
+            free_run = x, ++i;
+        } else if (a == "--wall-timeout") {
+            if (!number(a, v, 1e-3, &x)) return 2;
+            wall_timeout = x, ++i;
+        } else if (a == "--inject" && v) {
+            const std::string s = v;
+            const size_t at = s.find('@');
+            double t = 0;
+            if (at == std::string::npos || !number("--inject " + s, s.c_str() + at + 1, 0, &t)) {
+                std::fprintf(stderr, "arm_sil: --inject: expected FAULT@SECONDS, got '%s'\n", v);
+                return 2;
+            }
+            const std::string k = s.substr(0, at);
+            if (k != "kill-planner" && k != "kill-firmware" && k != "plan-range" &&
+                k != "plan-fingerprint" && k != "plan-truncated" && k != "plan-too-long") {
+                std::fprintf(stderr, "arm_sil: --inject: unknown fault '%s'\n", k.c_str());
+                return usage();
+            }
+            injects.push_back(Inject{k, t});
+            ++i;
+        } else if (a[0] != '-' && scenario.empty()) {
+            scenario = a;
+        } else {
+            std::fprintf(stderr, "arm_sil: unknown or incomplete argument '%s'\n", a.c_str());
+            return usage();
+        }
+    }
+    if (scenario.empty()) return usage();
+    if (single && (!injects.empty() || free_run > 0)) {
+        std::fprintf(stderr, "arm_sil: --inject and --free-run need the three-process mode\n");
+        return 2;
+    }
+    std::string command;
+    for (int i = 0; i < argc; ++i) command += (i ? " " : "") + shell_quote(argv[i]);
+
+    // Validate everything before anything is started or written.
+    Scenario sc;
+    SilSetup setup;
+    try {
+        sc = load_scenario_with_seed(scenario, ov.seed);
+        setup = sil_setup_from_scenario(sc, ov);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "arm_sil: %s\n", e.what());
+        return 2;
+    }
+    if (out.empty()) out = "runs/" + setup.name;
+    try {
+        make_dirs(out);
+        make_dirs(out + "/logs");
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "arm_sil: %s\n", e.what());
+        return 2;
+    }
+    for (const char* f : {"result.json", "trajectory.csv", "telemetry.csv", "waypoints.csv",
+                          "lcm.log", "scenario.json", "logs/arm_plant.log", "logs/arm_firmware.log",
+                          "logs/arm_planner.log", "logs/arm_inject.log"}) {
+        ::unlink((out + "/" + f).c_str());
+    }
+
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+
+    if (single) {
+        try {
+            SilOptions opt;
+            opt.out_dir = out;
+            opt.command = command;
+            opt.overrides = ov;
+            const SilResult r = run_sil_batch(setup, scenario_plan_fn(sc), opt);
+            if (!quiet) print_summary(nlohmann::json::parse(result_json(r)), out, "single-process");
+            return r.reached_goal && !r.collision ? 0 : 1;
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "arm_sil: %s\n", e.what());
+            return 1;
+        }
+    }
+
+    // ---- three processes on a private bus --------------------------------
+    const std::string bin = executable_dir();
+    for (const char* b : {"arm_plant", "arm_firmware", "arm_planner"}) {
+        if (!file_exists(bin + "/" + b)) {
+            std::fprintf(stderr, "arm_sil: %s/%s not found (build it with make)\n", bin.c_str(), b);
+            return 2;
+        }
+    }
+    int port = 0;
+    try {
+        port = choose_free_lcm_port(static_cast<uint64_t>(getpid()) ^
+                                    (static_cast<uint64_t>(time(nullptr)) << 20));
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "arm_sil: %s\n", e.what());
+        return 1;
+    }
+    const std::string url = lcm_url_for_port(port);
+    std::vector<std::string> common;
+    if (ov.tolerance_deg) common.insert(common.end(), {"--tolerance", std::to_string(*ov.tolerance_deg)});
+    if (ov.seed) common.insert(common.end(), {"--seed", std::to_string(*ov.seed)});
+
+    const double t_start = mono_now();
+    ProcessGroup pg;
+    pid_t plant = 0, firmware = 0, planner = 0;
+    std::vector<std::string> incidents;
+    try {
+        std::vector<std::string> pa = {bin + "/arm_plant", scenario, "--lcm-url", url, "--out", out,
+                                       "--command", command};
+        pa.insert(pa.end(), common.begin(), common.end());
+        if (ov.timeout_s) pa.insert(pa.end(), {"--timeout", std::to_string(*ov.timeout_s)});
+        if (free_run > 0) pa.insert(pa.end(), {"--free-run", std::to_string(free_run)});
+        plant = pg.spawn("arm_plant", pa, out + "/logs/arm_plant.log");
+        firmware = pg.spawn("arm_firmware", {bin + "/arm_firmware", "--lcm-url", url},
+                            out + "/logs/arm_firmware.log");
+        std::vector<std::string> la = {bin + "/arm_planner", scenario, "--lcm-url", url};
+        la.insert(la.end(), common.begin(), common.end());
+        planner = pg.spawn("arm_planner", la, out + "/logs/arm_planner.log");
+        for (const auto& inj : injects) {
+            std::vector<std::string> ia = {bin + "/arm_inject", "--lcm-url", url, "--at",
+                                           std::to_string(inj.at_s)};
+            if (inj.kind == "kill-planner" || inj.kind == "kill-firmware") {
+                ia.insert(ia.end(), {"kill", "--pid",
+                                     std::to_string(inj.kind == "kill-planner" ? planner : firmware)});
+            } else {
+                ia.push_back(inj.kind);
+            }
+            pg.spawn("arm_inject", ia, out + "/logs/arm_inject.log");
+        }
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "arm_sil: %s\n", e.what());
+        pg.stop_all(1.0);
+        return 1;
+    }
+    if (!quiet) {
+        std::printf("arm_sil: %s: arm_plant %d, arm_firmware %d, arm_planner %d on %s\n",
+                    setup.name.c_str(), plant, firmware, planner, url.c_str());
+        std::fflush(stdout);
+    }
+
+    // Generous by default: the map may take seconds, the loop runs >= 10x real time.
+    if (wall_timeout <= 0) wall_timeout = 120.0 + 2.0 * setup.timeout_s;
+    bool interrupted = false, timed_out = false;
+    ChildExit plant_exit;
+    bool plant_done = false;
+    std::vector<ChildExit> exits;
+    double stop_sent = -1;
+    while (!plant_done) {
+        for (const auto& e : pg.poll()) {
+            exits.push_back(e);
+            if (e.pid == plant) {
+                plant_exit = e;
+                plant_done = true;
+            } else if (e.name != "arm_inject") {
+                incidents.push_back(e.name + " " + e.describe() + " during the run (t_wall = " +
+                                    std::to_string(mono_now() - t_start).substr(0, 6) + " s)");
+            }
+        }
+        if (plant_done) break;
+        if (stop_sent < 0 && (g_interrupt || mono_now() - t_start > wall_timeout)) {
+            interrupted = g_interrupt != 0;
+            timed_out = !interrupted;
+            pg.signal(plant, SIGTERM);  // the plant stops and writes what it has
+            stop_sent = mono_now();
+        }
+        if (stop_sent > 0 && mono_now() - stop_sent > 10.0) break;  // it did not stop: kill all
+        usleep(10000);
+    }
+    for (const auto& e : pg.stop_all(2.0)) {
+        exits.push_back(e);
+        if (e.pid == plant && !plant_done) {
+            plant_exit = e;
+            plant_done = true;
+        }
+    }
+
+    // ---- complete result.json -------------------------------------------------
+    nlohmann::ordered_json r;
+    const std::string rpath = out + "/result.json";
+    bool have_result = false;
+    if (file_exists(rpath)) {
+        try {
+            r = nlohmann::ordered_json::parse(read_text(rpath));
+            have_result = r.is_object();
+        } catch (const std::exception&) {
+            have_result = false;
+        }
+    }
+    if (!have_result) {
+        SilResult f;
+        f.status = "error";
+        f.scenario = setup.name;
+        f.seed = setup.seed;
+        f.tolerance_deg = setup.tolerance_rad * kDegPerRad;
+        f.mode = "three-process";
+        f.command = command;
+        f.error = "arm_plant " + plant_exit.describe() + " without writing result.json; see " + out +
+                  "/logs/arm_plant.log";
+        r = nlohmann::ordered_json::parse(result_json(f));
+    }
+    if (interrupted) {
+        r["status"] = "aborted";
+        r["reached_goal"] = false;
+        r["error"] = "interrupted (SIGINT/SIGTERM)";
+    } else if (timed_out) {
+        r["status"] = "failed";
+        r["reached_goal"] = false;
+        r["error"] = "wall-clock timeout: the run took longer than " + std::to_string(wall_timeout) + " s";
+    }
+    r["command"] = command;
+    r["lcm_url"] = url;
+    r["total_wall_time_s"] = mono_now() - t_start;
+    nlohmann::ordered_json procs = nlohmann::ordered_json::array();
+    for (const auto& e : exits) procs.push_back({{"name", e.name}, {"pid", e.pid}, {"exit", e.describe()}});
+    r["processes"] = procs;
+    if (!incidents.empty()) r["incidents"] = incidents;
+    try {
+        write_file_atomic(rpath, r.dump(2) + "\n");
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "arm_sil: %s\n", e.what());
+    }
+    if (!quiet) {
+        print_summary(nlohmann::json::parse(r.dump()), out, "three-process, " + url);
+        for (const auto& s : incidents) std::printf("  incident        %s\n", s.c_str());
+    }
+    const bool ok = r.value("reached_goal", false) && !r.value("collision", true);
+    if (!ok && !quiet) {
+        std::fprintf(stderr, "arm_sil: run failed; last lines of %s/logs/arm_plant.log:\n%s", out.c_str(),
+                     tail(out + "/logs/arm_plant.log", 5).c_str());
+    }
+    if (interrupted) return 130;
+    return ok ? 0 : 1;
+}

@@ -1,0 +1,71 @@
+#include "armsim/sil_batch.hpp"
+
+#include <lcm/eventlog.h>
+
+#include <cstring>
+#include <stdexcept>
+
+#include "armsim/sil_node.hpp"
+
+namespace armsim::sil {
+
+SilResult run_sil_batch(const SilSetup& setup, const PlanFn& plan, const SilOptions& opt,
+                        RunRecord* record) {
+    PlantNodeOptions popt = opt.plant;
+    popt.lockstep = true;
+    const PlantFactory factory = opt.plant_factory ? opt.plant_factory : PlantFactory(make_arm_plant);
+    PlantNode plant(setup, factory(setup), popt);
+    FirmwareNode firmware(opt.firmware);
+    PlannerNodeOptions plopt = opt.planner;
+    plopt.queue_capacity = FirmwareNode::queue_capacity();
+    PlannerNode planner(setup, plan, plopt);
+
+    InProcBus bus;
+    // Start order = the order the processes come up in arm_sil: plant
+    // (publishes tick 0), firmware, planner (plans, then publishes the plan).
+    bus.attach(&plant, true);
+    bus.attach(&firmware, false);
+    bus.attach(&planner, false);
+
+    lcm_eventlog_t* log = nullptr;
+    if (!opt.out_dir.empty()) {
+        make_dirs(opt.out_dir);
+        if (opt.write_lcm_log) {
+            const std::string path = opt.out_dir + "/lcm.log";
+            log = lcm_eventlog_create(path.c_str(), "w");
+            if (!log) throw std::runtime_error(path + ": cannot create LCM log");
+            bus.set_tap([&](double, const std::string& ch, const uint8_t* data, size_t size) {
+                lcm_eventlog_event_t ev{};
+                ev.timestamp = plant.sim_utime();
+                ev.channellen = static_cast<int32_t>(ch.size());
+                ev.datalen = static_cast<int32_t>(size);
+                ev.channel = const_cast<char*>(ch.c_str());
+                ev.data = const_cast<uint8_t*>(data);
+                lcm_eventlog_write_event(log, &ev);
+            });
+        }
+    }
+
+    try {
+        bus.run();
+    } catch (...) {
+        if (log) lcm_eventlog_destroy(log);
+        throw;
+    }
+    if (log) lcm_eventlog_destroy(log);
+
+    RunRecord& rec = plant.record();
+    SilResult r = evaluate_run(setup, rec);
+    r.mode = "single-process";
+    r.command = opt.command;
+    if (!opt.out_dir.empty()) write_run_dir(opt.out_dir, setup, rec, r);
+    if (record) *record = std::move(rec);
+    return r;
+}
+
+SilResult run_sil_batch(const Scenario& sc, const SilOptions& opt) {
+    const SilSetup setup = sil_setup_from_scenario(sc, opt.overrides);
+    return run_sil_batch(setup, scenario_plan_fn(sc), opt, nullptr);
+}
+
+}  // namespace armsim::sil

@@ -1,0 +1,206 @@
+#include "armsim/sil_scenario.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "armsil/plan_reply_t.hpp"
+#include "armsim/kinematics.hpp"
+#include "armsim/plant.hpp"
+#include "armsim/planner.hpp"
+
+namespace armsim::sil {
+
+namespace {
+
+std::string read_file(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw std::runtime_error(path + ": cannot read");
+    std::ostringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+std::string dir_of(const std::string& path) {
+    const size_t slash = path.rfind('/');
+    return slash == std::string::npos ? "." : path.substr(0, slash);
+}
+
+int8_t reply_status(PlanStatus s) {
+    switch (s) {
+        case PlanStatus::kSolved: return armsil::plan_reply_t::STATUS_SOLVED;
+        case PlanStatus::kNoPath: return armsil::plan_reply_t::STATUS_NO_PATH;
+        case PlanStatus::kStartInCollision: return armsil::plan_reply_t::STATUS_START_IN_COLLISION;
+        case PlanStatus::kGoalInCollision: return armsil::plan_reply_t::STATUS_GOAL_IN_COLLISION;
+        case PlanStatus::kGoalOutOfReach: return armsil::plan_reply_t::STATUS_GOAL_OUT_OF_REACH;
+        case PlanStatus::kTimeout: return armsil::plan_reply_t::STATUS_TIMEOUT;
+        case PlanStatus::kStartOutOfReach: break;
+    }
+    return armsil::plan_reply_t::STATUS_BAD_REQUEST;
+}
+
+bool in_ranges(const ArmModel& arm, const JointVec& q) {
+    for (int j = 0; j < 3; ++j) {
+        if (!std::isfinite(q[j]) || q[j] < arm.q_min[j] - 1e-9 || q[j] > arm.q_max[j] + 1e-9) {
+            return false;
+        }
+    }
+    return true;
+}
+
+// The plant needs one configuration before anything is planned.  For a
+// position start, use the one the planner itself resolves (so the plan the
+// planner node makes from these joints is the plan of the scenario); if the
+// planner cannot resolve it, fall back to the first IK solution and let the
+// planner node report why it cannot plan.
+JointVec resolve_start(const Scenario& sc) {
+    if (!sc.start.is_position) return sc.start.q;
+    const Planner planner(sc.planning_arm, sc.obstacles, sc.planner);
+    const PlanResult r = planner.plan(sc.start, sc.goal);
+    if (r.status != PlanStatus::kStartInCollision && r.status != PlanStatus::kStartOutOfReach &&
+        in_ranges(sc.arm, r.start_q)) {
+        return r.start_q;
+    }
+    const auto sols = inverse_kinematics(sc.arm, sc.start.p);
+    if (!sols.empty()) return sols.front();
+    throw std::runtime_error(sc.file + ": start.position_m: out of the arm's reach");
+}
+
+}  // namespace
+
+Scenario load_scenario_with_seed(const std::string& path, std::optional<uint64_t> seed) {
+    if (!seed) return load_scenario(path);
+    nlohmann::json doc;
+    try {
+        doc = nlohmann::json::parse(read_file(path));
+    } catch (const nlohmann::json::parse_error& e) {
+        throw std::runtime_error(path + ": not valid JSON: " + e.what());
+    }
+    if (!doc.is_object()) throw std::runtime_error(path + ": expected a JSON object");
+    doc["seed"] = *seed;
+    return scenario_from_json(doc, path, dir_of(path));
+}
+
+SilSetup sil_setup_from_scenario(const Scenario& sc, const SilOverrides& ov) {
+    SilSetup s;
+    s.name = sc.name;
+    s.file = sc.file;
+    if (!sc.file.empty()) s.file_text = read_file(sc.file);
+    s.arm = sc.arm;
+    s.planner_obstacles = sc.obstacles;
+    s.truth_obstacles = sc.obstacles_truth;
+    s.seed = ov.seed.value_or(sc.seed);
+
+    const SilSpec& sil = sc.sil;
+    double tol = sil.tolerance_deg;
+    if (ov.tolerance_deg) {
+        if (!(*ov.tolerance_deg > 0.0) || *ov.tolerance_deg > 90.0) {
+            throw std::runtime_error(sc.file + ": --tolerance: expected degrees in (0, 90], got " +
+                                     std::to_string(*ov.tolerance_deg));
+        }
+        tol = *ov.tolerance_deg;
+    }
+    s.tolerance_rad = tol * kRadPerDeg;
+    if (sil.shaping == "lowpass") {
+        s.shaping = Shaping::kLowpass;
+    } else if (sil.shaping == "linear") {
+        s.shaping = Shaping::kLinear;
+    } else if (sil.shaping == "step") {
+        s.shaping = Shaping::kStep;
+    } else {
+        throw std::runtime_error(sc.file + ": sil.shaping: expected lowpass, linear or step, got " +
+                                 sil.shaping);
+    }
+    // The firmware's filter pole is a compile-time constant (tracker.h);
+    // plan_t cannot carry another one.
+    if (std::fabs(sil.lowpass_pole_rad_s - ARM_SHAPING_POLE_PER_S) > 1e-6) {
+        throw std::runtime_error(sc.file + ": sil.lowpass_pole_rad_s: the firmware's low-pass pole is " +
+                                 std::to_string(ARM_SHAPING_POLE_PER_S) +
+                                 " 1/s (ARM_SHAPING_POLE_PER_S); got " +
+                                 std::to_string(sil.lowpass_pole_rad_s));
+    }
+    s.max_velocity = sil.max_velocity_dps * kRadPerDeg;
+    s.max_accel = sil.max_accel_dps2 * kRadPerDeg;
+    s.timeout_s = sil.timeout_s;
+    if (ov.timeout_s) {
+        if (!(*ov.timeout_s > 0.0)) {
+            throw std::runtime_error(sc.file + ": --timeout: expected seconds > 0, got " +
+                                     std::to_string(*ov.timeout_s));
+        }
+        s.timeout_s = *ov.timeout_s;
+    }
+    for (size_t i = 0; i < sil.events.size(); ++i) {
+        const auto& ev = sil.events[i];
+        if (ev.kind != armsim::SilEvent::Kind::kAddObstacles) {
+            throw std::runtime_error(sc.file + ": sil.events[" + std::to_string(i) +
+                                     "]: only events that add obstacles are supported by the SIL "
+                                     "runner");
+        }
+        SilEvent e;
+        e.t_s = ev.t_s;
+        e.add = ev.add;
+        std::ostringstream d;
+        d << "t = " << ev.t_s << " s: add " << ev.add.spheres.size() << " sphere(s), "
+          << ev.add.boxes.size() << " box(es), " << ev.add.meshes.size() << " mesh(es), "
+          << ev.add.points.size() << " point(s)";
+        e.description = d.str();
+        s.events.push_back(std::move(e));
+    }
+
+    s.check.required_clearance_m = 0.0;
+    s.check.self_collision = sc.planner.clearance.self.enabled;
+    s.check.base_column_radius_m = sc.planner.clearance.self.column_radius_m;
+    s.check.base_column_height_m = sc.planner.clearance.self.column_height_m;
+    s.arm.link_radius = sc.planner.clearance.link_radius_m;
+
+    s.start = resolve_start(sc);
+    return s;
+}
+
+PlanFn scenario_plan_fn(const Scenario& sc) {
+    const ArmModel arm = sc.planning_arm;
+    const PlannerConfig cfg = sc.planner;
+    const Endpoint goal = sc.goal;
+    return [arm, cfg, goal](const ObstacleSet& obs, const JointVec& start) {
+        using clock = std::chrono::steady_clock;
+        const auto t0 = clock::now();
+        const Planner planner(arm, obs, cfg);
+        const auto t1 = clock::now();
+        const PlanResult r = planner.plan(Endpoint::joints(start), goal);
+        const auto t2 = clock::now();
+        PlanOutcome out;
+        out.status = reply_status(r.status);
+        out.message = std::string(to_string(r.status)) + (r.detail.empty() ? "" : ": " + r.detail);
+        if (r.status == PlanStatus::kSolved) out.waypoints = r.waypoints;
+        out.map_time_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+        out.plan_time_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
+        out.expanded_nodes = static_cast<int32_t>(std::min<uint64_t>(r.expanded, INT32_MAX));
+        out.path_length_rad = r.path_length_rad;
+        return out;
+    };
+}
+
+namespace {
+class ArmPlant : public PlantModel {
+public:
+    ArmPlant(const SilSetup& setup, const PlantOptions& opt) : plant_(setup.arm, opt) {
+        plant_.reset(setup.start);
+    }
+    void step(const JointVec& volts, double dt) override { plant_.step_voltage(volts, dt); }
+    std::array<int32_t, 3> encoder_counts() override { return plant_.encoder_counts(); }
+    JointVec q() const override { return plant_.state().q; }
+
+private:
+    Plant plant_;
+};
+}  // namespace
+
+std::unique_ptr<PlantModel> make_arm_plant(const SilSetup& setup) {
+    PlantOptions opt;
+    opt.encoder.seed = setup.seed;
+    return std::make_unique<ArmPlant>(setup, opt);
+}
+
+}  // namespace armsim::sil
