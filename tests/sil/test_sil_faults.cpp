@@ -1,0 +1,242 @@
+// SIL fault behaviour, on the deterministic in-process bus: the same plant,
+// firmware (core + LCM HAL) and planner nodes as the three-process run, with
+// a process "dying" (its node stops answering) or a bad message injected at
+// an exact tick.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "armfw/status.h"
+#include "armsil/plan_t.hpp"
+#include "armsil/sensor_t.hpp"
+#include "armsil/status_t.hpp"
+#include "armsim/sil_batch.hpp"
+#include "armsim/sil_firmware.hpp"
+#include "armsim/sil_node.hpp"
+#include "armsim/sil_protocol.hpp"
+
+#include "armsil_test.h"  // last: CMocka's fail() macro clashes with <ios>
+
+using namespace armsim;
+using namespace armsim::sil;
+
+namespace {
+
+const char* const kScenario = "host_sim/scenarios/ch8_2_two_spheres.json";
+
+// A node that stops receiving (as if its process were killed) once a
+// message on `watch` carries a tick >= die_at.
+class Mortal : public SilNode {
+public:
+    Mortal(SilNode* inner, std::string watch, int64_t die_at)
+        : inner_(inner), watch_(std::move(watch)), die_at_(die_at) {}
+    std::vector<std::string> channels() const override { return inner_->channels(); }
+    void start(Transport& t) override { inner_->start(t); }
+    void on_message(Transport& t, const std::string& ch, const uint8_t* d, size_t n) override {
+        if (dead_) return;
+        if (ch == watch_) {
+            int64_t tick = -1;
+            armsil::sensor_t s;
+            armsil::status_t st;
+            if (ch == kChSensor && decode(d, n, &s)) tick = s.tick;
+            if (ch == kChStatus && decode(d, n, &st)) tick = st.tick;
+            if (tick >= die_at_) {
+                dead_ = true;
+                return;
+            }
+        }
+        inner_->on_message(t, ch, d, n);
+    }
+    double next_deadline() const override { return dead_ ? 1e300 : inner_->next_deadline(); }
+    void on_deadline(Transport& t) override {
+        if (!dead_) inner_->on_deadline(t);
+    }
+    bool finished() const override { return dead_ || inner_->finished(); }
+
+private:
+    SilNode* inner_;
+    std::string watch_;
+    int64_t die_at_;
+    bool dead_ = false;
+};
+
+// Publishes `bytes` on ARM_PLAN right after the status of tick `at`.
+class Injector : public SilNode {
+public:
+    Injector(int64_t at, std::vector<uint8_t> bytes) : at_(at), bytes_(std::move(bytes)) {}
+    std::vector<std::string> channels() const override { return {kChStatus}; }
+    void start(Transport&) override {}
+    void on_message(Transport& t, const std::string&, const uint8_t* d, size_t n) override {
+        armsil::status_t st;
+        if (done_ || !decode(d, n, &st) || st.tick < at_) return;
+        done_ = true;
+        t.publish(kChPlan, bytes_);
+    }
+    bool finished() const override { return false; }
+
+private:
+    int64_t at_;
+    std::vector<uint8_t> bytes_;
+    bool done_ = false;
+};
+
+struct World {
+    Scenario sc;
+    SilSetup setup;
+    std::unique_ptr<PlantNode> plant;
+    std::unique_ptr<FirmwareNode> fw;
+    std::unique_ptr<PlannerNode> planner;
+    InProcBus bus;
+    explicit World(double timeout_s = 0) {
+        sc = load_scenario(kScenario);
+        SilOverrides ov;
+        if (timeout_s > 0) ov.timeout_s = timeout_s;
+        setup = sil_setup_from_scenario(sc, ov);
+        plant = std::make_unique<PlantNode>(setup, make_arm_plant(setup), PlantNodeOptions{});
+        fw = std::make_unique<FirmwareNode>();
+        PlannerNodeOptions po;
+        po.queue_capacity = FirmwareNode::queue_capacity();
+        planner = std::make_unique<PlannerNode>(setup, scenario_plan_fn(sc), po);
+    }
+};
+
+std::string clean_trajectory() {
+    World w;
+    w.bus.attach(w.plant.get());
+    w.bus.attach(w.fw.get(), false);
+    w.bus.attach(w.planner.get(), false);
+    w.bus.run();
+    return trajectory_csv(w.setup, w.plant->record());
+}
+
+armsil::plan_t plan(int32_t id, int count, double sigma_deg) {
+    armsil::plan_t p;
+    p.utime = 0;
+    p.plan_id = id;
+    p.shaping = armsil::plan_t::SHAPING_LOWPASS;
+    p.tolerance_q16 = to_q16(2.0 * kRadPerDeg);
+    for (int j = 0; j < 3; ++j) {
+        p.max_velocity_q16[j] = to_q16(1.0);
+        p.max_accel_q16[j] = to_q16(2.0);
+    }
+    p.count = static_cast<int16_t>(count);
+    for (int i = 0; i < count; ++i) p.waypoints_q16.push_back({0, to_q16(sigma_deg * kRadPerDeg), 0});
+    return p;
+}
+
+// A bad plan at tick 1500: rejected and counted, and the motion is exactly
+// the motion of the run without it.
+void expect_rejected_and_motion_kept(const std::vector<uint8_t>& bad, bool counts_as_plan,
+                                     int expected_code) {
+    static const std::string clean = clean_trajectory();
+    World w;
+    Injector inj(1500, bad);
+    w.bus.attach(w.plant.get());
+    w.bus.attach(w.fw.get(), false);
+    w.bus.attach(w.planner.get(), false);
+    w.bus.attach(&inj, false);
+    w.bus.run();
+    const RunRecord& rec = w.plant->record();
+    const auto& last = rec.ticks.back().status;
+    std::printf("    rejected_plans %d rejected_messages %d last_error %d\n", last.rejected_plans,
+                last.rejected_messages, last.last_error);
+    assert_string_equal(rec.status.c_str(), "reached_goal");
+    assert_int_equal(last.rejected_plans, counts_as_plan ? 1 : 0);
+    assert_int_equal(last.rejected_messages, counts_as_plan ? 0 : 1);
+    assert_int_equal(last.last_error, expected_code);
+    assert_int_equal(last.plan_id, rec.plans.back().plan_id);
+    // Before the injection the counters were clean.
+    assert_int_equal(rec.ticks.at(1400).status.rejected_plans + rec.ticks.at(1400).status.rejected_messages, 0);
+    assert_true(trajectory_csv(w.setup, rec) == clean);
+}
+
+void test_plan_with_out_of_range_angle_is_rejected_and_motion_kept(void** state) {
+    (void)state;
+    expect_rejected_and_motion_kept(encode(plan(900001, 2, 200.0)), true, ARMFW_E_ANGLE_RANGE);
+}
+
+void test_message_with_wrong_fingerprint_is_rejected_and_motion_kept(void** state) {
+    (void)state;
+    armsil::sensor_t s;
+    s.utime = 0;
+    s.tick = 0;
+    s.encoder_counts[0] = s.encoder_counts[1] = s.encoder_counts[2] = 0;
+    expect_rejected_and_motion_kept(encode(s), false, ARMFW_E_MESSAGE);
+}
+
+void test_truncated_plan_is_rejected_and_motion_kept(void** state) {
+    (void)state;
+    std::vector<uint8_t> b = encode(plan(900002, 3, 10.0));
+    b.resize(b.size() - 5);
+    expect_rejected_and_motion_kept(b, false, ARMFW_E_MESSAGE);
+}
+
+void test_plan_longer_than_the_queue_is_rejected_and_motion_kept(void** state) {
+    (void)state;
+    expect_rejected_and_motion_kept(encode(plan(900003, FirmwareNode::queue_capacity() + 44, 10.0)),
+                                    false, ARMFW_E_PLAN_TOO_LONG);
+}
+
+void test_planner_death_makes_firmware_hold_its_pose_and_report_the_fault(void** state) {
+    (void)state;
+    World w;
+    const int64_t die_at = 2000;
+    Mortal planner(w.planner.get(), kChStatus, die_at);
+    w.bus.attach(w.plant.get());
+    w.bus.attach(w.fw.get(), false);
+    w.bus.attach(&planner, false);
+    w.bus.run();
+    const RunRecord& rec = w.plant->record();
+    assert_string_equal(rec.status.c_str(), "fault");
+    // Find the fault onset: within the firmware's timeout after the last heartbeat.
+    size_t onset = 0;
+    while (onset < rec.ticks.size() && rec.ticks[onset].status.mode != armsil::status_t::MODE_FAULT) ++onset;
+    assert_true(onset < rec.ticks.size());
+    const int64_t timeout = FirmwareNode::default_heartbeat_timeout_ticks();
+    assert_true(static_cast<int64_t>(onset) > die_at);
+    assert_true(static_cast<int64_t>(onset) <= die_at + timeout + 1);
+    const auto& st = rec.ticks.back().status;
+    assert_true((static_cast<uint32_t>(st.fault_flags) & ARMFW_FAULT_HEARTBEAT) != 0);
+    // The plant stays within 1 deg of the pose at the fault for 2 s of sim time.
+    const size_t hold = static_cast<size_t>(2.0 / w.setup.tick_s());
+    assert_true(rec.ticks.size() >= onset + hold);
+    const JointVec q0 = rec.ticks[onset].q_true;
+    double worst = 0;
+    for (size_t i = onset; i < onset + hold; ++i) {
+        worst = std::max(worst, (rec.ticks[i].q_true - q0).cwiseAbs().maxCoeff());
+    }
+    std::printf("    fault at tick %zu, largest joint motion over 2 s: %.4f deg\n", onset, worst * kDegPerRad);
+    assert_true(worst * kDegPerRad < 1.0);
+}
+
+void test_firmware_death_ends_the_run_with_an_error_naming_the_missing_tick(void** state) {
+    (void)state;
+    World w;
+    Mortal fw(w.fw.get(), kChSensor, 1234);
+    w.bus.attach(w.plant.get());
+    w.bus.attach(&fw, false);
+    w.bus.attach(w.planner.get(), false);
+    w.bus.run();  // returns: the plant gives up after its re-sends (no hang)
+    const RunRecord& rec = w.plant->record();
+    std::printf("    %s\n", rec.error.c_str());
+    assert_string_equal(rec.status.c_str(), "no_reply");
+    assert_non_null(std::strstr(rec.error.c_str(), "tick 1234"));
+    assert_int_equal(static_cast<int>(rec.ticks.size()), 1234);
+    assert_int_equal(rec.sensor_resends, PlantNodeOptions{}.reply_max_resends);
+}
+
+}  // namespace
+
+int main() {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_plan_with_out_of_range_angle_is_rejected_and_motion_kept),
+        cmocka_unit_test(test_message_with_wrong_fingerprint_is_rejected_and_motion_kept),
+        cmocka_unit_test(test_truncated_plan_is_rejected_and_motion_kept),
+        cmocka_unit_test(test_plan_longer_than_the_queue_is_rejected_and_motion_kept),
+        cmocka_unit_test(test_planner_death_makes_firmware_hold_its_pose_and_report_the_fault),
+        cmocka_unit_test(test_firmware_death_ends_the_run_with_an_error_naming_the_missing_tick),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
