@@ -76,6 +76,7 @@ void PlannerNode::send_reply(Transport& t) {
     t.publish(kChPlanReply, encode(reply_));
     have_reply_ = true;
     if (have_status_) last_heartbeat_tick_ = latest_.tick;
+    deadline_ = t.now() + opt_.heartbeat_repeat_s;
 }
 
 void PlannerNode::on_message(Transport& t, const std::string& channel, const uint8_t* data,
@@ -93,11 +94,15 @@ void PlannerNode::on_message(Transport& t, const std::string& channel, const uin
             }
             return;
         }
+        // A heartbeat for every multiple of K the ticks pass (not only on the
+        // status of that exact tick, which a loaded machine may drop).
         const int k = opt_.heartbeat_period_ticks;
-        if (have_reply_ && k > 0 && s.tick % k == 0 && s.tick != last_heartbeat_tick_) {
+        if (have_reply_ && k > 0 && s.tick >= 0 &&
+            (last_heartbeat_tick_ < 0 || s.tick / k > last_heartbeat_tick_ / k)) {
             reply_.utime = s.utime;
             t.publish(kChPlanReply, encode(reply_));
             last_heartbeat_tick_ = s.tick;
+            deadline_ = t.now() + opt_.heartbeat_repeat_s;
         }
     } else if (channel == kChObstacles) {
         armsil::obstacles_t m;
@@ -110,7 +115,14 @@ void PlannerNode::on_message(Transport& t, const std::string& channel, const uin
 
 void PlannerNode::on_deadline(Transport& t) {
     if (!awaiting_ack_) {
-        deadline_ = kInf;
+        // Nothing new from the firmware for a while (the plant may be waiting
+        // for exactly this message, or it was lost): say it again.
+        if (have_reply_ && opt_.heartbeat_repeat_s > 0) {
+            t.publish(kChPlanReply, encode(reply_));
+            deadline_ = t.now() + opt_.heartbeat_repeat_s;
+        } else {
+            deadline_ = kInf;
+        }
         return;
     }
     if (sends_ < opt_.ack_max_sends) {

@@ -13,9 +13,11 @@
  *    of the tick before the change), and answers with request_id = revision;
  *    when no path exists it sends a one-waypoint plan that holds the arm
  *    where it is, and answers with the failure status;
- *  - every status_t whose tick is a multiple of heartbeat_period_ticks is
- *    answered by a heartbeat: the last plan_reply_t again, with utime set to
- *    that status's sim time.  The firmware faults when heartbeats stop for
+ *  - the first status_t at or past every multiple of heartbeat_period_ticks
+ *    is answered by a heartbeat: the last plan_reply_t again, with utime set
+ *    to that status's sim time; and when heartbeat_repeat_s of wall time pass
+ *    without one, the last reply is repeated (a lost reply or heartbeat costs
+ *    that long, not the run).  The firmware faults when heartbeats stop for
  *    longer than its timeout (in ticks of sim time).
  */
 #pragma once
@@ -37,6 +39,9 @@ struct PlannerNodeOptions {
     double ack_timeout_s = 0.2;       ///< wall time before a plan is re-sent
     int ack_max_sends = 50;           ///< then the planner answers STATUS_BAD_REQUEST
     int queue_capacity = 256;         ///< firmware waypoint queue; longer plans are refused here
+    /// Wall time after which the last reply is sent again when no status
+    /// arrived meanwhile (covers a lost reply or heartbeat; 0 = never).
+    double heartbeat_repeat_s = 0.1;
 };
 
 class PlannerNode : public SilNode {

@@ -1,0 +1,250 @@
+// SIL, three-process mode: arm_sil starting arm_plant, arm_firmware and
+// arm_planner on a private udpm bus.  Same bytes as the single-process mode,
+// a replayable LCM log, no orphan processes, and the fault behaviour with
+// real processes killed and real bad messages on the wire (arm_inject).
+#include <lcm/eventlog.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "armfw/status.h"
+#include "armsim/process.hpp"
+
+#include "armsil_test.h"  // last: CMocka's fail() macro clashes with <ios>
+
+namespace {
+
+std::string build_dir() {
+    const char* b = getenv("ARMSIL_BUILD");
+    return b && *b ? b : "build";
+}
+
+std::string tmpdir() {
+    static std::string base;
+    if (base.empty()) {
+        char t[] = "/tmp/armsil_sil_test_XXXXXX";
+        const char* d = mkdtemp(t);
+        base = d ? d : "/tmp";
+    }
+    return base;
+}
+
+std::string slurp(const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::ostringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+double now_s() {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Runs arm_sil to completion (at most 240 s); returns its exit status (or
+// 128 + signal).  Sends SIGINT after interrupt_after_s if that is > 0.
+int arm_sil(const std::vector<std::string>& args, double interrupt_after_s = 0) {
+    std::vector<std::string> argv = {build_dir() + "/bin/arm_sil"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    armsim::ProcessGroup pg;
+    const pid_t pid = pg.spawn("arm_sil", argv, tmpdir() + "/arm_sil.log");
+    const double t0 = now_s();
+    bool interrupted = false;
+    while (now_s() - t0 < 240) {
+        for (const auto& e : pg.poll()) {
+            if (e.pid == pid) return e.signaled ? 128 + e.code : e.code;
+        }
+        if (interrupt_after_s > 0 && !interrupted && now_s() - t0 > interrupt_after_s) {
+            pg.signal(pid, SIGINT);
+            interrupted = true;
+        }
+        usleep(20000);
+    }
+    pg.stop_all(1.0);
+    return -1;
+}
+
+nlohmann::json result(const std::string& dir) { return nlohmann::json::parse(slurp(dir + "/result.json")); }
+
+// Every process arm_sil started has exited (none left behind).
+void expect_no_survivors(const nlohmann::json& r) {
+    assert_true(r.contains("processes"));
+    assert_true(r["processes"].size() >= 3);
+    for (const auto& p : r["processes"]) {
+        const pid_t pid = p["pid"].get<pid_t>();
+        errno = 0;
+        const bool alive = kill(pid, 0) == 0;
+        if (alive) std::printf("    still running: %s pid %d\n", p["name"].get<std::string>().c_str(), pid);
+        assert_false(alive);
+    }
+}
+
+struct Csv {
+    std::vector<std::string> header;
+    std::vector<std::vector<double>> rows;
+    size_t col(const std::string& name) const {
+        for (size_t i = 0; i < header.size(); ++i) {
+            if (header[i] == name) return i;
+        }
+        return header.size();
+    }
+};
+
+Csv read_csv(const std::string& path) {
+    Csv c;
+    std::istringstream in(slurp(path));
+    std::string line;
+    bool first = true;
+    while (std::getline(in, line)) {
+        std::vector<std::string> cells;
+        std::stringstream ss(line);
+        std::string cell;
+        while (std::getline(ss, cell, ',')) cells.push_back(cell);
+        if (first) {
+            c.header = cells;
+            first = false;
+            continue;
+        }
+        std::vector<double> v;
+        for (const auto& x : cells) v.push_back(std::strtod(x.c_str(), nullptr));
+        c.rows.push_back(v);
+    }
+    return c;
+}
+
+const std::string kHole = "host_sim/scenarios/ch8_5_hole.json";
+const std::string kTwo = "host_sim/scenarios/ch8_2_two_spheres.json";
+
+void test_three_processes_give_the_single_process_trajectory_bytes_and_a_full_log(void** state) {
+    (void)state;
+    const std::string a = tmpdir() + "/hole_3p", b = tmpdir() + "/hole_1p";
+    assert_int_equal(arm_sil({kHole, "--out", a, "--quiet"}), 0);
+    assert_int_equal(arm_sil({kHole, "--out", b, "--quiet", "--single-process"}), 0);
+    const std::string ta = slurp(a + "/trajectory.csv");
+    assert_true(ta.size() > 100000);
+    assert_true(ta == slurp(b + "/trajectory.csv"));
+    assert_true(slurp(a + "/telemetry.csv") == slurp(b + "/telemetry.csv"));
+    assert_true(slurp(a + "/scenario.json") == slurp(kHole));
+    const nlohmann::json r = result(a);
+    assert_string_equal(r["status"].get<std::string>().c_str(), "reached_goal");
+    assert_string_equal(r["mode"].get<std::string>().c_str(), "three-process");
+    assert_true(r["round_trip_us"].get<double>() > 0);
+    expect_no_survivors(r);
+
+    // The LCM log holds every channel of the run, one sensor message per tick.
+    lcm_eventlog_t* log = lcm_eventlog_create((a + "/lcm.log").c_str(), "r");
+    assert_non_null(log);
+    std::map<std::string, long> n;
+    while (lcm_eventlog_event_t* ev = lcm_eventlog_read_next_event(log)) {
+        ++n[std::string(ev->channel, static_cast<size_t>(ev->channellen))];
+        lcm_eventlog_free_event(ev);
+    }
+    lcm_eventlog_destroy(log);
+    for (const char* ch : {"ARM_SENSOR", "ARM_ACTUATOR", "ARM_STATUS", "ARM_PLAN", "ARM_PLAN_REPLY"}) {
+        std::printf("    %-15s %ld messages\n", ch, n[ch]);
+        assert_true(n[ch] > 0);
+    }
+    const long ticks = r["ticks"].get<long>();
+    assert_true(n["ARM_SENSOR"] >= ticks);
+    assert_true(n["ARM_ACTUATOR"] >= ticks);
+}
+
+void test_bad_messages_on_the_wire_are_rejected_counted_and_the_motion_is_kept(void** state) {
+    (void)state;
+    const std::string a = tmpdir() + "/two_bad", b = tmpdir() + "/two_clean";
+    assert_int_equal(arm_sil({kTwo, "--out", a, "--quiet", "--inject", "plan-range@1.0", "--inject",
+                              "plan-fingerprint@2.0", "--inject", "plan-truncated@3.0", "--inject",
+                              "plan-too-long@4.0"}),
+                     0);
+    assert_int_equal(arm_sil({kTwo, "--out", b, "--quiet", "--single-process"}), 0);
+    const nlohmann::json r = result(a);
+    std::printf("    rejected_plans %d rejected_messages %d\n", r["rejected_plans"].get<int>(),
+                r["rejected_messages"].get<int>());
+    assert_int_equal(r["rejected_plans"].get<int>(), 1);     // out-of-range angle: the servo
+    assert_int_equal(r["rejected_messages"].get<int>(), 3);  // fingerprint, truncated, too long: the HAL
+    assert_true(slurp(a + "/trajectory.csv") == slurp(b + "/trajectory.csv"));
+    expect_no_survivors(r);
+}
+
+void test_killed_planner_makes_the_firmware_hold_its_pose_and_report_the_fault(void** state) {
+    (void)state;
+    const std::string a = tmpdir() + "/two_planner_killed";
+    assert_int_equal(arm_sil({kTwo, "--out", a, "--quiet", "--inject", "kill-planner@1.5"}), 1);
+    const nlohmann::json r = result(a);
+    assert_string_equal(r["status"].get<std::string>().c_str(), "fault");
+    assert_true((r["fault_flags"].get<unsigned>() & ARMFW_FAULT_HEARTBEAT) != 0);
+    const Csv tel = read_csv(a + "/telemetry.csv");
+    const Csv tr = read_csv(a + "/trajectory.csv");
+    const size_t mode = tel.col("mode");
+    size_t onset = 0;
+    while (onset < tel.rows.size() && tel.rows[onset][mode] != 3) ++onset;
+    assert_true(onset > 1500 && onset < tel.rows.size());
+    assert_true(tr.rows.size() >= onset + 2000);
+    double worst = 0;
+    for (const char* j : {"meas_alpha_deg", "meas_sigma_deg", "meas_eta_deg"}) {
+        const size_t c = tr.col(j);
+        for (size_t i = onset; i < onset + 2000; ++i) {
+            worst = std::max(worst, std::fabs(tr.rows[i][c] - tr.rows[onset][c]));
+        }
+    }
+    std::printf("    fault at t = %.3f s; largest joint motion in the next 2 s: %.4f deg\n",
+                tel.rows[onset][0], worst);
+    assert_true(worst < 1.0);
+    expect_no_survivors(r);
+}
+
+void test_killed_firmware_ends_the_run_with_an_error_naming_the_missing_tick(void** state) {
+    (void)state;
+    const std::string a = tmpdir() + "/two_firmware_killed";
+    const double t0 = now_s();
+    assert_int_equal(arm_sil({kTwo, "--out", a, "--quiet", "--inject", "kill-firmware@1.0"}), 1);
+    const nlohmann::json r = result(a);
+    const std::string err = r["error"].get<std::string>();
+    std::printf("    %s (%.1f s)\n", err.c_str(), now_s() - t0);
+    assert_string_equal(r["status"].get<std::string>().c_str(), "no_reply");
+    const size_t at = err.find("for tick ");
+    assert_true(at != std::string::npos);
+    const long tick = std::strtol(err.c_str() + at + 9, nullptr, 10);
+    assert_int_equal(tick, r["ticks"].get<long>());  // the first tick without an answer
+    assert_true(tick >= 1000);
+    expect_no_survivors(r);
+}
+
+void test_interrupt_stops_every_process_and_still_writes_the_run(void** state) {
+    (void)state;
+    const std::string a = tmpdir() + "/two_interrupted";
+    // --free-run 1: paced to the wall clock, so the 20 s run is still going after 8 s.
+    assert_int_equal(arm_sil({kHole, "--out", a, "--quiet", "--free-run", "1"}, 8.0), 130);
+    const nlohmann::json r = result(a);
+    assert_string_equal(r["status"].get<std::string>().c_str(), "aborted");
+    assert_true(r["ticks"].get<long>() > 100);
+    expect_no_survivors(r);
+}
+
+}  // namespace
+
+int main() {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_three_processes_give_the_single_process_trajectory_bytes_and_a_full_log),
+        cmocka_unit_test(test_bad_messages_on_the_wire_are_rejected_counted_and_the_motion_is_kept),
+        cmocka_unit_test(test_killed_planner_makes_the_firmware_hold_its_pose_and_report_the_fault),
+        cmocka_unit_test(test_killed_firmware_ends_the_run_with_an_error_naming_the_missing_tick),
+        cmocka_unit_test(test_interrupt_stops_every_process_and_still_writes_the_run),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
