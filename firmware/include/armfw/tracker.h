@@ -28,8 +28,9 @@
  *
  * Alpha is circular: every segment goes the short way (179 -> -179 deg
  * moves +2 deg), so alpha's reference may leave [-pi, pi) continuously
- * (by less than pi); it is re-centred by 2 pi at segment starts, and all
- * errors on alpha are computed wrapped.
+ * (by less than pi) during a segment.  At the next segment start its value
+ * is re-expressed in [-pi, pi) (a step of FX_TWO_PI_Q16 in the number, none
+ * in the angle).  All errors on alpha are computed wrapped.
  *
  * Modes: ::TRACKER_MODE_IDLE before any plan (the first measured pose is
  * held), ::TRACKER_MODE_TRACKING, ::TRACKER_MODE_HOLDING (at the last
@@ -57,6 +58,9 @@ _Static_assert((TRACKER_CAPACITY & (TRACKER_CAPACITY - 1u)) == 0u, "capacity mus
 
 /** Bit j set: joint j is circular and wraps at +/-pi (alpha only). */
 #define TRACKER_WRAP_MASK 0x1u
+
+/** 1 if joint @p j is circular (its angles and errors wrap at +/-pi). */
+static inline int tracker_joint_wraps(int j) { return (int)((TRACKER_WRAP_MASK >> j) & 1u); }
 
 /** Largest switch tolerance accepted: pi/2. */
 #define TRACKER_TOL_MAX FX_HALF_PI_Q16
@@ -124,6 +128,7 @@ typedef struct {
     q16_t goal[ARM_NUM_JOINTS];   /* current waypoint (or hold pose), as given */
     q32_t target[ARM_NUM_JOINTS]; /* goal unwrapped next to the reference, Q32.32 */
     q32_t ref[ARM_NUM_JOINTS];    /* shaped reference, Q32.32 rad */
+    q32_t rate[ARM_NUM_JOINTS];   /* shaped reference change in the last tick, Q32.32 rad */
     tracker_line_t line;
     q16_t queue[TRACKER_CAPACITY][ARM_NUM_JOINTS];
 } tracker_t;
@@ -143,12 +148,13 @@ void tracker_reset(tracker_t *t);
 /**
  * Check a plan without touching any tracker.  Checks, in this order:
  * @retval ARMFW_OK              valid
- * @retval ARMFW_E_NULL          @p plan or its waypoints are NULL
+ * @retval ARMFW_E_NULL          @p plan is NULL
  * @retval ARMFW_E_PLAN_ID       plan_id <= 0
  * @retval ARMFW_E_SHAPING       unknown shaping
  * @retval ARMFW_E_TOLERANCE     tolerance <= 0 or > TRACKER_TOL_MAX
  * @retval ARMFW_E_PLAN_EMPTY    count == 0
  * @retval ARMFW_E_PLAN_TOO_LONG count > TRACKER_CAPACITY
+ * @retval ARMFW_E_NULL          the waypoints pointer is NULL
  * @retval ARMFW_E_LIMITS        (LINEAR) a velocity or acceleration limit outside its range
  * @retval ARMFW_E_ANGLE_RANGE   a waypoint outside the joint ranges of arm_params.h
  *                               (alpha accepted in [-pi, pi] inclusive)
@@ -169,11 +175,13 @@ int tracker_load(tracker_t *t, const tracker_plan_t *plan);
  * values, laid out as in tracker_plan_t) to the current plan @p plan_id.
  * All of them are appended, or none.  If the tracker was holding the last
  * waypoint it resumes tracking with the first appended one.
+ * Checks, in this order:
  * @retval ARMFW_OK             appended
- * @retval ARMFW_E_NULL         @p t or @p waypoints is NULL
+ * @retval ARMFW_E_NULL         @p t is NULL
  * @retval ARMFW_E_FAULT        the tracker is in fault mode
  * @retval ARMFW_E_PLAN_ID      no current plan, or @p plan_id is not its id
  * @retval ARMFW_E_PLAN_EMPTY   @p count == 0
+ * @retval ARMFW_E_NULL         @p waypoints is NULL
  * @retval ARMFW_E_QUEUE_FULL   more than TRACKER_CAPACITY waypoints would be pending
  * @retval ARMFW_E_ANGLE_RANGE  a waypoint outside the joint ranges
  */
@@ -217,5 +225,9 @@ static inline uint32_t tracker_waypoint_index(const tracker_t *t) { return t->he
 static inline uint32_t tracker_waypoint_count(const tracker_t *t) { return t->total; }
 /** Switch tolerance in use, Q16.16 rad. */
 static inline q16_t tracker_tolerance(const tracker_t *t) { return t->tolerance; }
+/** How far the shaping moved joint @p j's reference in the last tracker_step(),
+ *  Q32.32 rad per tick.  Steps (STEP shaping, holding a new pose after a
+ *  fault, re-expressing alpha) are not motion and count as 0. */
+static inline q32_t tracker_ref_rate(const tracker_t *t, int j) { return t->rate[j]; }
 
 #endif /* ARMFW_TRACKER_H */
