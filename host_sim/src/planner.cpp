@@ -110,7 +110,11 @@ std::vector<JointVec> Planner::make_waypoints(const std::vector<JointVec>& poly)
     std::vector<JointVec> m;
     for (const JointVec& p : poly) {
         if (!m.empty() && diff(m.back(), p).norm() < 1e-12) continue;
-        if (m.size() >= 2 && same_dir(diff(m[m.size() - 2], m.back()), diff(m.back(), p))) m.back() = p;
+        // A merged segment must stay under half a turn in alpha, or "the short
+        // way" between its ends would be the other way round the circle.
+        if (m.size() >= 2 && same_dir(diff(m[m.size() - 2], m.back()), diff(m.back(), p)) &&
+            std::fabs(diff(m[m.size() - 2], m.back())[0] + diff(m.back(), p)[0]) < 0.5 * kPi)
+            m.back() = p;
         else m.push_back(p);
     }
     if (!cfg_.shortcut || cfg_.method != MapMethod::kCertified || m.size() <= 2) return m;
