@@ -313,6 +313,12 @@ struct ClearanceCertifier::Impl {
             const double d = std::sqrt(seg_point_d2(a, b, s.centre)) - s.radius;
             best = std::min(best, d);
         }
+        return distance_others(a, b, best);
+    }
+
+    // Everything but the spheres (same contract as distance()).
+    double distance_others(const Vec3& a, const Vec3& b, double cap) const {
+        double best = cap;
         for (const Box& bx : boxes) {
             double t;
             const double d2 = seg_aabb_d2(a, b, bx.lo, bx.hi, &t);
@@ -455,7 +461,8 @@ bool ClearanceCertifier::self_ok(double sigma, double eta, double hs, double he)
     return true;
 }
 
-int ClearanceCertifier::link3_test(const JointVec& c, const JointVec& h) const {
+int ClearanceCertifier::link3_test(const JointVec& c, const JointVec& h, const SphereSubset* in,
+                                   SphereSubset* keep) const {
     const double l1 = arm_.length[0], l2 = arm_.length[1];
     const Frame f(c);
     const double w2 = l1 + l2 * f.cs, z2 = l2 * f.ss;
@@ -474,25 +481,51 @@ int ClearanceCertifier::link3_test(const JointVec& c, const JointVec& h) const {
         bnd[k] = (t * h[2] + rs * h[1]) * (1 + h[0]) + std::fabs(w) * h[0];
         pt[k] = f.at(w, z2 + t * f.sse);
     }
+    const std::vector<Sphere>& sph = impl_->spheres;
+    const bool all = in == nullptr || in->n < 0;
+    const int ns = all ? static_cast<int>(sph.size()) : in->n;
+    const bool track = keep != nullptr && ns <= SphereSubset::kMax;
+    bool relevant[SphereSubset::kMax];
+    if (track) std::fill(relevant, relevant + ns, false);
     bool all_ok = true;
     for (size_t k = 0; k + 1 < np; ++k) {
         const double b = std::max(bnd[k], bnd[k + 1]);
-        const double d = impl_->distance(pt[k], pt[k + 1], thr + b + 1e-9);
+        const double need = thr + b;
+        double d = impl_->distance_others(pt[k], pt[k + 1], need + 1e-9);
+        for (int j = 0; j < ns; ++j) {
+            const Sphere& s = sph[all ? j : in->idx[j]];
+            const double ds = std::sqrt(seg_point_d2(pt[k], pt[k + 1], s.centre)) - s.radius;
+            d = std::min(d, ds);
+            // A sphere farther than need from every piece cannot violate
+            // anywhere in this box, hence in none of its sub-boxes.
+            if (track && ds <= need) relevant[j] = true;
+        }
         if (d + b < thr) return -1;  // every configuration in the box violates
-        if (d <= thr + b) all_ok = false;
+        if (d <= need) all_ok = false;
+    }
+    if (keep) {
+        if (!track) {
+            keep->n = in ? in->n : -1;
+            if (in && in->n > 0) std::copy(in->idx, in->idx + in->n, keep->idx);
+        } else {
+            keep->n = 0;
+            for (int j = 0; j < ns; ++j)
+                if (relevant[j]) keep->idx[keep->n++] = static_cast<uint16_t>(all ? j : in->idx[j]);
+        }
     }
     return all_ok ? 1 : 0;
 }
 
-bool ClearanceCertifier::link3_ok(const JointVec& c, const JointVec& h, int depth) const {
-    const int r = link3_test(c, h);
+bool ClearanceCertifier::link3_ok(const JointVec& c, const JointVec& h, int depth, const SphereSubset* in) const {
+    SphereSubset keep;
+    const int r = link3_test(c, h, in, depth > 0 ? &keep : nullptr);
     if (r != 0) return r > 0;
     if (depth <= 0) return false;
     const JointVec hh = 0.5 * h;
     for (int k = 0; k < 8; ++k) {
         const JointVec cc(c[0] + ((k & 1) ? hh[0] : -hh[0]), c[1] + ((k & 2) ? hh[1] : -hh[1]),
                           c[2] + ((k & 4) ? hh[2] : -hh[2]));
-        if (!link3_ok(cc, hh, depth - 1)) return false;
+        if (!link3_ok(cc, hh, depth - 1, &keep)) return false;
     }
     return true;
 }
@@ -608,14 +641,16 @@ struct Builder {
 
     // Coarse-to-fine over an index block (inclusive ranges): one link-3 test
     // on the box covering all the block's cells decides the block, else split.
-    void block(int a0, int a1, int s0, int s1, int e0, int e1) {
+    void block(int a0, int a1, int s0, int s1, int e0, int e1,
+               const ClearanceCertifier::SphereSubset* in = nullptr) {
         if (!any_candidate(a0, a1, s0, s1, e0, e1)) return;
         const JointVec c(centre(0, a0, a1), centre(1, s0, s1), centre(2, e0, e1));
         const JointVec hw(0.5 * (a1 - a0) * g.spacing + h + tube, 0.5 * (s1 - s0) * g.spacing + h + tube,
                           0.5 * (e1 - e0) * g.spacing + h + tube);
         const bool leaf = a0 == a1 && s0 == s1 && e0 == e1;
         evals.fetch_add(1, std::memory_order_relaxed);
-        const int r = leaf ? (cert.link3_ok(c, hw, depth) ? 1 : -1) : cert.link3_test(c, hw);
+        ClearanceCertifier::SphereSubset keep;
+        const int r = leaf ? (cert.link3_ok(c, hw, depth, in) ? 1 : -1) : cert.link3_test(c, hw, in, &keep);
         if (r > 0) {
             fill(a0, a1, s0, s1, e0, e1);
             return;
@@ -627,7 +662,7 @@ struct Builder {
             const int ss0 = (k & 2) ? sm + 1 : s0, ss1 = (k & 2) ? s1 : sm;
             const int ee0 = (k & 4) ? em + 1 : e0, ee1 = (k & 4) ? e1 : em;
             if (aa0 > aa1 || ss0 > ss1 || ee0 > ee1) continue;
-            block(aa0, aa1, ss0, ss1, ee0, ee1);
+            block(aa0, aa1, ss0, ss1, ee0, ee1, &keep);
         }
     }
 };

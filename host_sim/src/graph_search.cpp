@@ -210,15 +210,40 @@ private:
     // Lazy-deletion binary heap: an improved label pushes a new entry and the
     // stale one is skipped when it surfaces.  This avoids the random writes of
     // a position index on every sift, which dominated the run time.
-    static bool later(const HeapEntry& x, const HeapEntry& y) { return x.key > y.key || (x.key == y.key && x.node > y.node); }
+    // Hand-written sifts: the std algorithms took the comparator through a
+    // function pointer and spent a fifth of the search in the call.  Keys are
+    // unique enough in practice; equal keys pop in heap order, which is
+    // deterministic because the search is sequential.
     void push(uint32_t node, uint64_t key) {
+        size_t i = heap_.size();
         heap_.push_back({key, node});
-        std::push_heap(heap_.begin(), heap_.end(), later);
+        HeapEntry* h = heap_.data();
+        while (i > 0) {
+            const size_t p = (i - 1) >> 1;
+            if (h[p].key <= key) break;
+            h[i] = h[p];
+            i = p;
+        }
+        h[i] = {key, node};
     }
     HeapEntry pop() {
-        std::pop_heap(heap_.begin(), heap_.end(), later);
-        const HeapEntry top = heap_.back();
+        HeapEntry* h = heap_.data();
+        const HeapEntry top = h[0];
+        const HeapEntry last = h[heap_.size() - 1];
         heap_.pop_back();
+        const size_t n = heap_.size();
+        if (n > 0) {
+            size_t i = 0;
+            for (;;) {
+                size_t c = 2 * i + 1;
+                if (c >= n) break;
+                if (c + 1 < n && h[c + 1].key < h[c].key) ++c;
+                if (h[c].key >= last.key) break;
+                h[i] = h[c];
+                i = c;
+            }
+            h[i] = last;
+        }
         return top;
     }
 

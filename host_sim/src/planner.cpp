@@ -149,7 +149,7 @@ std::vector<JointVec> Planner::make_waypoints(const std::vector<JointVec>& poly)
     return out;
 }
 
-PlanResult Planner::plan(const Endpoint& start, const Endpoint& goal) const {
+PlanResult Planner::plan(const Endpoint& start, const Endpoint& goal, PlannerKind kind) const {
     const auto t0 = std::chrono::steady_clock::now();
     PlanResult r;
     auto finish = [&](PlanStatus s, const std::string& why) {
@@ -207,7 +207,7 @@ PlanResult Planner::plan(const Endpoint& start, const Endpoint& goal) const {
             st = PlanStatus::kNoPath;
             why = "goal cannot be joined to a free grid node by a certified segment";
         } else {
-            sr = search_grid(map_, ns, ng, cfg_.planner, cfg_.weights, cfg_.limits);
+            sr = search_grid(map_, ns, ng, kind, cfg_.weights, cfg_.limits);
             r.expanded += sr.expanded;
             st = sr.status;
             why = st == PlanStatus::kSolved ? "" : (st == PlanStatus::kTimeout ? "search limit reached" : "start and goal are not connected in the free C-space");

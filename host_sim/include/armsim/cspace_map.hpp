@@ -161,13 +161,23 @@ public:
     bool link2_ok(double alpha, double sigma, double ha, double hs) const;
     /** Self-collision certificate for the (sigma, eta) box (alpha-invariant). */
     bool self_ok(double sigma, double eta, double hs, double he) const;
+    /** Spheres that can matter inside a box (n < 0: all of them). */
+    struct SphereSubset {
+        static constexpr int kMax = 512;
+        int n = -1;
+        uint16_t idx[kMax];
+    };
     /**
      * Link 3 test: 1 = certified, 0 = undecided, -1 = every configuration in
      * the box violates the clearance (so every cell inside is blocked).
+     * Only the spheres in `in` are looked at (all when null); `keep`, when
+     * given, receives those that come within the required clearance plus the
+     * bound somewhere on link 3, i.e. the only ones any sub-box can fail on.
      */
-    int link3_test(const JointVec& c, const JointVec& h) const;
+    int link3_test(const JointVec& c, const JointVec& h, const SphereSubset* in = nullptr,
+                   SphereSubset* keep = nullptr) const;
     /** Link 3 certificate with sub-box refinement. */
-    bool link3_ok(const JointVec& c, const JointVec& h, int depth) const;
+    bool link3_ok(const JointVec& c, const JointVec& h, int depth, const SphereSubset* in = nullptr) const;
 
     struct Impl;  // distance machinery (obstacles in the base frame)
 

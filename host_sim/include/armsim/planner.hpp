@@ -97,7 +97,10 @@ public:
      * used.  Each endpoint joins the grid through a certified straight segment
      * to a nearby free node.
      */
-    PlanResult plan(const Endpoint& start, const Endpoint& goal) const;
+    PlanResult plan(const Endpoint& start, const Endpoint& goal) const { return plan(start, goal, cfg_.planner); }
+
+    /** As plan(start, goal), with another search algorithm on the same map. */
+    PlanResult plan(const Endpoint& start, const Endpoint& goal, PlannerKind kind) const;
 
     const CSpaceMap& map() const { return map_; }
     const MapStats& map_stats() const { return stats_; }
