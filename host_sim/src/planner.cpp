@@ -110,7 +110,11 @@ std::vector<JointVec> Planner::make_waypoints(const std::vector<JointVec>& poly)
     std::vector<JointVec> m;
     for (const JointVec& p : poly) {
         if (!m.empty() && diff(m.back(), p).norm() < 1e-12) continue;
-        if (m.size() >= 2 && same_dir(diff(m[m.size() - 2], m.back()), diff(m.back(), p))) m.back() = p;
+        // A merged segment must stay under half a turn in alpha, or "the short
+        // way" between its ends would be the other way round the circle.
+        if (m.size() >= 2 && same_dir(diff(m[m.size() - 2], m.back()), diff(m.back(), p)) &&
+            std::fabs(diff(m[m.size() - 2], m.back())[0] + diff(m.back(), p)[0]) < 0.5 * kPi)
+            m.back() = p;
         else m.push_back(p);
     }
     if (!cfg_.shortcut || cfg_.method != MapMethod::kCertified || m.size() <= 2) return m;
@@ -145,7 +149,7 @@ std::vector<JointVec> Planner::make_waypoints(const std::vector<JointVec>& poly)
     return out;
 }
 
-PlanResult Planner::plan(const Endpoint& start, const Endpoint& goal) const {
+PlanResult Planner::plan(const Endpoint& start, const Endpoint& goal, PlannerKind kind) const {
     const auto t0 = std::chrono::steady_clock::now();
     PlanResult r;
     auto finish = [&](PlanStatus s, const std::string& why) {
@@ -203,7 +207,7 @@ PlanResult Planner::plan(const Endpoint& start, const Endpoint& goal) const {
             st = PlanStatus::kNoPath;
             why = "goal cannot be joined to a free grid node by a certified segment";
         } else {
-            sr = search_grid(map_, ns, ng, cfg_.planner, cfg_.weights, cfg_.limits);
+            sr = search_grid(map_, ns, ng, kind, cfg_.weights, cfg_.limits);
             r.expanded += sr.expanded;
             st = sr.status;
             why = st == PlanStatus::kSolved ? "" : (st == PlanStatus::kTimeout ? "search limit reached" : "start and goal are not connected in the free C-space");
