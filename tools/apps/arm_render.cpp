@@ -339,9 +339,10 @@ void write_camera_json(const std::string& path, const render::Camera& c, int w, 
     if (!f) throw std::runtime_error(path + ": write failed");
 }
 
-render::Camera camera_for(const Options& o, const std::string& view, const std::vector<Vec3>& samples) {
+render::Camera camera_for(const Options& o, const std::string& view, const std::vector<Vec3>& samples,
+                          double iso_azimuth_rad) {
     if (view == "custom") return *o.custom;
-    return render::named_view(view, samples, static_cast<double>(o.width) / o.height);
+    return render::named_view(view, samples, static_cast<double>(o.width) / o.height, 0.06, iso_azimuth_rad);
 }
 
 int run(const Options& o) {
@@ -354,6 +355,7 @@ int run(const Options& o) {
     Input in;
     render::ArmSceneSpec spec;
     render::Bounds bounds;
+    double az = -2.17;  // C-space view: from the front-left
     if (!o.cspace_dir.empty()) {
         const render::CSpaceExport cx = render::read_cspace_export(o.cspace_dir);
         scene = render::build_cspace_scene(cx, &samples);
@@ -363,6 +365,7 @@ int run(const Options& o) {
         bounds = render::scene_bounds(spec);
         scene = render::build_arm_scene(spec, bounds);
         samples = bounds.samples;
+        az = bounds.iso_azimuth_rad;
     }
     if (o.info) {
         size_t tris = 0;
@@ -375,7 +378,7 @@ int run(const Options& o) {
         if (!in.is_run || in.traj.empty())
             throw std::runtime_error(o.input + ": --frames needs a run directory with a trajectory");
         fs::create_directories(o.frames_dir);
-        const render::Camera cam = camera_for(o, o.views.front(), samples);
+        const render::Camera cam = camera_for(o, o.views.front(), samples, az);
         const double t0 = in.traj.t_s.front(), t1 = in.traj.t_s.back();
         for (int k = 0; k < o.count; ++k) {
             const double t = o.count == 1 ? t1 : t0 + (t1 - t0) * k / (o.count - 1);
@@ -395,7 +398,7 @@ int run(const Options& o) {
     }
 
     for (const auto& view : o.views) {
-        const render::Camera cam = camera_for(o, view, samples);
+        const render::Camera cam = camera_for(o, view, samples, az);
         if (o.bench > 0) {
             r.render(scene, cam, o.width, o.height, o.ss);  // warm-up: shader JIT, buffers
             const auto t0 = std::chrono::steady_clock::now();

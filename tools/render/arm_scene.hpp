@@ -73,6 +73,7 @@ struct Bounds {
     double radius = 1.0;
     double z_min = 0.0;
     std::vector<Vec3> samples;  ///< points on the content, for framing (named_view)
+    double iso_azimuth_rad = -2.17;  ///< camera azimuth for the iso view (see scene_bounds)
 };
 
 /**
@@ -187,6 +188,21 @@ inline Bounds scene_bounds(const ArmSceneSpec& s) {
     b.radius = std::max(0.2, 0.5 * box.diagonal().norm());
     b.z_min = box.min().z();
     b.samples = std::move(pts);
+    // The iso camera looks from behind the arm at the obstacles: from the
+    // side of the base opposite their centroid, turned 35 deg to the right,
+    // so the arm is in front of what it avoids.  Without obstacles, from
+    // behind the tip path.
+    Vec3 toward = Vec3::Zero();
+    for (const auto& sp : s.obstacles.spheres) toward += sp.centre - s.arm.base;
+    for (const auto& bx : s.obstacles.boxes) toward += 0.5 * (bx.lo + bx.hi) - s.arm.base;
+    for (const auto& m : s.obstacles.meshes)
+        if (!m.triangles.empty()) toward += m.triangles.front().a - s.arm.base;
+    if (!s.obstacles.points.empty()) toward += s.obstacles.points[s.obstacles.points.size() / 2] - s.arm.base;
+    if (std::hypot(toward.x(), toward.y()) < 1e-6)
+        for (size_t i = 0; i < s.executed.size(); i += estep)
+            toward += armsim::forward_kinematics(s.arm, s.executed[i]).pf - s.arm.base;
+    if (std::hypot(toward.x(), toward.y()) > 1e-6)
+        b.iso_azimuth_rad = std::atan2(toward.y(), toward.x()) + M_PI - 35.0 * M_PI / 180.0;
     return b;
 }
 

@@ -90,7 +90,8 @@ inline Eigen::Vector2d project_to_pixel(const Camera& c, int width, int height, 
 /**
  * A named view framing the points `content` (samples of the scene's visible
  * surfaces: sphere extremes, box corners, arm joints, path points):
- *   iso   from the front-left, above (the default; perspective)
+ *   iso   from above at azimuth `iso_azimuth_rad` (angle of the camera
+ *         from +X about +Z), 30 deg elevation, perspective (the default)
  *   top   looking straight down, +X to the right, +Y up (orthographic)
  *   side  from -Y, +X to the right, +Z up (orthographic)
  *   front from +X, looking back at the base, +Y to the left (orthographic)
@@ -99,12 +100,13 @@ inline Eigen::Vector2d project_to_pixel(const Camera& c, int width, int height, 
  * @throws std::runtime_error for an unknown name or no points.
  */
 inline Camera named_view(const std::string& name, const std::vector<Vec3>& content, double aspect,
-                         double margin = 0.06) {
+                         double margin = 0.06, double iso_azimuth_rad = -2.17) {
     if (content.empty()) throw std::runtime_error("view: nothing to frame");
     Camera c;
     Vec3 dir;
     if (name == "iso") {
-        dir = Vec3(-0.85, -1.25, 0.85).normalized();
+        const double el = 30.0 * M_PI / 180.0;
+        dir = Vec3(std::cos(el) * std::cos(iso_azimuth_rad), std::cos(el) * std::sin(iso_azimuth_rad), std::sin(el));
     } else if (name == "top") {
         dir = Vec3(0, 0, 1);
         c.up = Vec3(0, 1, 0);

@@ -105,6 +105,12 @@ def wrap180(x):
     return (np.asarray(x) + 180.0) % 360.0 - 180.0
 
 
+def _legend_above(ax, ncol, left=False):
+    """Legend in the strip above the panel, clear of the data."""
+    ax.legend(loc="lower left" if left else "lower right", bbox_to_anchor=(0, 1.0) if left else (1, 1.0),
+              ncol=ncol, borderaxespad=0.2)
+
+
 def _switch_lines(ax, run):
     for ts in run.switch_times():
         ax.axvline(ts, color="#ced4da", lw=0.7, ls=":", zorder=0)
@@ -135,7 +141,7 @@ def plot_joints(run, path):
             _switch_lines(ax, run)
             ax.set_ylabel("%s (deg)" % JOINT_LABEL[name])
             if j == 0:
-                ax.legend(loc="upper right", ncol=3)
+                _legend_above(ax, 3)
         axes[-1].set_xlabel("time (s)")
         axes[-1].set_xlim(t[0], t[-1])
         _finish(fig, path, "Joint angles: waypoint steps, shaped reference and measured angle")
@@ -163,7 +169,7 @@ def plot_tracking_error(run, path):
             _switch_lines(ax, run)
             ax.set_ylabel("%s error (deg)" % JOINT_LABEL[name])
             if j == 0:
-                ax.legend(loc="upper right", ncol=2)
+                _legend_above(ax, 2)
         axes[-1].set_xlabel("time (s)")
         axes[-1].set_xlim(t[0], t[-1])
         _finish(fig, path, "Tracking error per joint")
@@ -185,10 +191,10 @@ def plot_voltage(run, path):
                 ax.fill_between(t, -v_lim, v_lim, where=sat, color=LIMIT, alpha=0.08, step="mid", lw=0)
             ax.set_ylim(-v_lim * 1.15, v_lim * 1.15)
             ax.set_ylabel("%s (V)" % JOINT_LABEL[name])
-            ax.text(0.005, 0.04, "saturated %.1f %% of the time" % (100.0 * sat.mean()), transform=ax.transAxes,
-                    fontsize=8.5, color="#495057")
+            ax.set_title("at the limit %.1f %% of the time" % (100.0 * sat.mean()), loc="right", fontsize=8.5,
+                         color="#495057", fontweight="normal")
             if j == 0:
-                ax.legend(loc="upper right", ncol=2)
+                _legend_above(ax, 2, left=True)
         axes[-1].set_xlabel("time (s)")
         axes[-1].set_xlim(t[0], t[-1])
         _finish(fig, path, "Motor voltage per joint")
@@ -208,15 +214,15 @@ def plot_clearance(run, path):
         ax.fill_between(td, np.minimum(cd, 0), 0, color=LIMIT, alpha=0.25, lw=0)
         k = int(np.argmin(c))
         ax.plot(t[k], c[k], "o", ms=6, mfc="white", mec="black", zorder=5)
-        ax.annotate("min %.1f mm at %.2f s" % (c[k], t[k]), (t[k], c[k]), xytext=(8, 8), textcoords="offset points",
-                    fontsize=9)
+        ax.annotate("min %.1f mm at %.2f s" % (c[k], t[k]), (t[k], c[k]), xytext=(8, -16), textcoords="offset points",
+                    fontsize=9, bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.8))
         _switch_lines(ax, run)
         ax.set_xlabel("time (s)")
         ax.set_ylabel("clearance (mm)")
         ax.set_xlim(t[0], t[-1])
         lo = min(0.0, float(np.min(c))) - 5
         ax.set_ylim(lo, max(float(np.max(c)), 10.0) * 1.08)
-        ax.legend(loc="upper right", ncol=3)
+        _legend_above(ax, 3)
         _finish(fig, path, "Clearance between the arm and the obstacles")
 
 
@@ -232,7 +238,11 @@ def plot_gains(run, path):
                 ax.plot(td, gd, color=c, ls=ls, lw=1.5, label=label)
             _switch_lines(ax, run)
             ax.set_ylabel("%s gains" % JOINT_LABEL[name])
-            ax.legend(loc="upper right", ncol=3)
+            lo = min(float(np.min(run.tel["%s_%s" % (k, name)])) for k, _, _ in styles)
+            if lo >= 0:
+                ax.set_ylim(bottom=0)
+            if j == 0:
+                _legend_above(ax, 3)
         axes[-1].set_xlabel("time (s)")
         axes[-1].set_xlim(t[0], t[-1])
         _finish(fig, path, "PID gains in use (gain schedule)")
