@@ -58,7 +58,8 @@ def test_report_links_only_existing_non_empty_images(tmp):
     assert page in out, "arm_report did not print the report's path: %s" % out
     links = links_of(page)
     # The renders (3 views), the animation, the C-space views and the 5 plots.
-    want = {"iso.png", "top.png", "side.png", "animation.gif", "cspace_3d.png", "cspace_projections.png",
+    want = {"iso.png", "top.png", "side.png", "animation.gif", "cspace_3d.png", "cspace_zoom.png",
+            "cspace_projections.png",
             "joints.png", "tracking_error.png", "voltage.png", "clearance.png", "gains.png"}
     got = {os.path.basename(s) for s in links.srcs}
     assert want <= got, "report lacks %s" % sorted(want - got)

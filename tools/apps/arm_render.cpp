@@ -60,6 +60,7 @@ Frame sequence
 C-space
   --cspace DIR          render the C-space export in DIR (cspace.json written
                         by arm_cspace) in 3-D instead of the arm scene
+  --cspace-zoom         only the part of the map around the paths
 Other
   --info                print the GL renderer in use to stdout
   --bench N             render the first view N times and print ms per frame
@@ -134,6 +135,7 @@ struct Options {
     std::string frames_dir;
     int count = 60;
     std::string cspace_dir;
+    bool cspace_zoom = false;
     bool info = false;
     int bench = 0;
 };
@@ -203,6 +205,8 @@ Options parse_args(int argc, char** argv) {
             o.count = parse_int(a, val(), 1, 10000);
         } else if (a == "--cspace") {
             o.cspace_dir = val();
+        } else if (a == "--cspace-zoom") {
+            o.cspace_zoom = true;
         } else if (a == "--info") {
             o.info = true;
         } else if (a == "--bench") {
@@ -315,7 +319,8 @@ render::ArmSceneSpec make_spec(const Input& in, const Options& o) {
     return s;
 }
 
-void write_camera_json(const std::string& path, const render::Camera& c, int w, int h) {
+void write_camera_json(const std::string& path, const render::Camera& c, int w, int h,
+                       const nlohmann::json& extra = nlohmann::json::object()) {
     auto mat = [](const render::Mat4& m) {
         nlohmann::json rows = nlohmann::json::array();
         for (int r = 0; r < 4; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
@@ -333,6 +338,7 @@ void write_camera_json(const std::string& path, const render::Camera& c, int w, 
                         {"far", c.far_m},
                         {"view_matrix", mat(render::view_matrix(c))},
                         {"projection_matrix", mat(render::projection_matrix(c, static_cast<double>(w) / h))}};
+    j.update(extra);
     std::ofstream f(path);
     if (!f) throw std::runtime_error(path + ": cannot open for writing");
     f << j.dump(2) << "\n";
@@ -356,9 +362,19 @@ int run(const Options& o) {
     render::ArmSceneSpec spec;
     render::Bounds bounds;
     double az = -2.17;  // C-space view: from the front-left
+    nlohmann::json camera_extra = nlohmann::json::object();
     if (!o.cspace_dir.empty()) {
         const render::CSpaceExport cx = render::read_cspace_export(o.cspace_dir);
-        scene = render::build_cspace_scene(cx, &samples);
+        const render::CSpaceRegion reg =
+            o.cspace_zoom ? render::cspace_path_region(cx) : render::cspace_full_region(cx);
+        scene = render::build_cspace_scene(cx, reg, &samples);
+        Vec3 blo, bhi;
+        render::cspace_region_box_deg(cx, reg, &blo, &bhi);
+        camera_extra = {{"cspace_box_lo_deg", {blo.x(), blo.y(), blo.z()}},
+                        {"cspace_box_hi_deg", {bhi.x(), bhi.y(), bhi.z()}},
+                        {"cspace_tick_deg", reg.tick_deg},
+                        {"cspace_world_offset_deg", {reg.offset_deg.x(), reg.offset_deg.y(), reg.offset_deg.z()}},
+                        {"cspace_world_scale", {reg.scale.x(), reg.scale.y(), reg.scale.z()}}};
     } else {
         in = load_input(o.input);
         spec = make_spec(in, o);
@@ -411,7 +427,8 @@ int run(const Options& o) {
         }
         const render::Image img = r.render(scene, cam, o.width, o.height, o.ss);
         render::write_png(subst_view(o.out, view), img);
-        if (!o.camera_json.empty()) write_camera_json(subst_view(o.camera_json, view), cam, o.width, o.height);
+        if (!o.camera_json.empty())
+            write_camera_json(subst_view(o.camera_json, view), cam, o.width, o.height, camera_extra);
     }
     return 0;
 }

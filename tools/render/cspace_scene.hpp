@@ -107,7 +107,7 @@ inline CSpaceExport read_cspace_export(const std::string& dir) {
     return c;
 }
 
-/** World position of joint angles (deg) in the C-space picture. */
+/** World position of joint angles (deg) in the C-space picture (default: deg / 100). */
 inline Vec3 cspace_world(const Vec3& q_deg) { return q_deg / 100.0; }
 
 /**
@@ -147,31 +147,95 @@ inline std::vector<std::vector<Vec3>> split_at_alpha_wrap(const std::vector<Vec3
     return out;
 }
 
+/** The part of the grid a C-space picture shows: node ranges [lo, hi) per axis. */
+struct CSpaceRegion {
+    std::array<int, 3> lo{0, 0, 0};
+    std::array<int, 3> hi{0, 0, 0};
+    double tick_deg = 45.0;  ///< tick spacing of the box
+    /// World = (deg - offset_deg) * scale per axis.  The full map uses deg /
+    /// 100 (angles to scale); a zoomed region is stretched to a cube so a thin
+    /// slab of C-space stays readable.
+    Vec3 offset_deg{0, 0, 0};
+    Vec3 scale{0.01, 0.01, 0.01};
+    bool clip_faces = false;  ///< no faces on the region's own boundary (it cuts through obstacles)
+
+    Vec3 world(const Vec3& q_deg) const { return (q_deg - offset_deg).cwiseProduct(scale); }
+};
+
+/** The whole grid. */
+inline CSpaceRegion cspace_full_region(const CSpaceExport& c) {
+    CSpaceRegion r;
+    r.hi = c.n;
+    return r;
+}
+
 /**
- * The 3-D C-space picture.  Blocked cells are drawn as the faces between a
- * blocked and a free (or out-of-range) cell, on a display grid coarsened so
- * that it has at most max_cells cells (a display cell is blocked when at least
- * half of its map cells are).  `samples` receives points to frame the view by.
+ * The grid around the paths: their bounding box in joint space grown by a
+ * quarter of its size (at least 20 deg) on each side, clipped to the grid.
+ * A path that crosses alpha = +/-180 keeps the full alpha range.  Falls back
+ * to the full grid when there are no paths.
  */
-inline RenderScene build_cspace_scene(const CSpaceExport& c, std::vector<Vec3>* samples,
-                                      size_t max_cells = 700000) {
+inline CSpaceRegion cspace_path_region(const CSpaceExport& c) {
+    std::vector<Vec3> pts = c.executed_deg;
+    for (const auto& p : c.plans_deg) pts.insert(pts.end(), p.begin(), p.end());
+    if (c.start_deg) pts.push_back(*c.start_deg);
+    if (c.goal_deg) pts.push_back(*c.goal_deg);
+    CSpaceRegion r = cspace_full_region(c);
+    if (pts.empty()) return r;
+    Vec3 lo = pts[0], hi = pts[0];
+    bool crosses = false;
+    for (size_t i = 0; i < pts.size(); ++i) {
+        lo = lo.cwiseMin(pts[i]);
+        hi = hi.cwiseMax(pts[i]);
+        if (i > 0 && std::abs(pts[i].x() - pts[i - 1].x()) > 180.0) crosses = true;
+    }
+    double extent = 0;
+    for (int k = 0; k < 3; ++k) {
+        if (k == 0 && crosses) continue;
+        const double grow = std::max(20.0, 0.25 * (hi[k] - lo[k]));
+        r.lo[k] = std::max(0, static_cast<int>(std::floor((lo[k] - grow - c.lo_deg[k]) / c.spacing_deg)));
+        r.hi[k] = std::min(c.n[k], static_cast<int>(std::ceil((hi[k] + grow - c.lo_deg[k]) / c.spacing_deg)) + 1);
+        extent = std::max(extent, (r.hi[k] - r.lo[k]) * c.spacing_deg);
+    }
+    r.tick_deg = extent > 240 ? 45.0 : extent > 120 ? 30.0 : extent > 60 ? 15.0 : 5.0;
+    r.clip_faces = true;
+    for (int k = 0; k < 3; ++k) {
+        const double lo_deg = c.lo_deg[k] - c.spacing_deg / 2 + r.lo[k] * c.spacing_deg;
+        const double ext = std::max(c.spacing_deg, (r.hi[k] - r.lo[k]) * c.spacing_deg);
+        r.offset_deg[k] = lo_deg;
+        r.scale[k] = 2.4 / ext;
+    }
+    return r;
+}
+
+/**
+ * The 3-D C-space picture of `region`.  Blocked cells are drawn as the faces
+ * between a blocked and a free (or outside) cell, on a display grid coarsened
+ * so that it has at most max_cells cells (a display cell is blocked when at
+ * least half of its map cells are).  `samples` receives points to frame the
+ * view by (the region's corners).
+ */
+inline RenderScene build_cspace_scene(const CSpaceExport& c, const CSpaceRegion& region,
+                                      std::vector<Vec3>* samples, size_t max_cells = 700000) {
     RenderScene rs;
     rs.ground = false;
     rs.bg_top = hex(0xf8f9fb);
     rs.bg_bottom = hex(0xe3e7ec);
-    const size_t cells = c.blocked.size();
+    const std::array<int, 3> rn{region.hi[0] - region.lo[0], region.hi[1] - region.lo[1],
+                                region.hi[2] - region.lo[2]};
+    const size_t cells = static_cast<size_t>(rn[0]) * rn[1] * rn[2];
     int f = 1;
     while (cells / (static_cast<size_t>(f) * f * f) > max_cells) ++f;
-    const std::array<int, 3> m{(c.n[0] + f - 1) / f, (c.n[1] + f - 1) / f, (c.n[2] + f - 1) / f};
+    const std::array<int, 3> m{(rn[0] + f - 1) / f, (rn[1] + f - 1) / f, (rn[2] + f - 1) / f};
     std::vector<uint8_t> d(static_cast<size_t>(m[0]) * m[1] * m[2], 0);
     {
         std::vector<uint32_t> cnt(d.size(), 0), tot(d.size(), 0);
-        for (int ia = 0; ia < c.n[0]; ++ia)
-            for (int is = 0; is < c.n[1]; ++is)
-                for (int ie = 0; ie < c.n[2]; ++ie) {
+        for (int ia = 0; ia < rn[0]; ++ia)
+            for (int is = 0; is < rn[1]; ++is)
+                for (int ie = 0; ie < rn[2]; ++ie) {
                     const size_t k = (static_cast<size_t>(ia / f) * m[1] + is / f) * m[2] + ie / f;
                     ++tot[k];
-                    cnt[k] += c.is_blocked(ia, is, ie) ? 1 : 0;
+                    cnt[k] += c.is_blocked(ia + region.lo[0], is + region.lo[1], ie + region.lo[2]) ? 1 : 0;
                 }
         for (size_t k = 0; k < d.size(); ++k) d[k] = tot[k] > 0 && 2 * cnt[k] >= tot[k];
     }
@@ -179,11 +243,17 @@ inline RenderScene build_cspace_scene(const CSpaceExport& c, std::vector<Vec3>* 
         if (a < 0 || s < 0 || e < 0 || a >= m[0] || s >= m[1] || e >= m[2]) return false;
         return d[(static_cast<size_t>(a) * m[1] + s) * m[2] + e] != 0;
     };
-    const double cs = c.spacing_deg * f / 100.0;  // display cell edge, world units
+    auto outside = [&](int a, int s, int e) { return a < 0 || s < 0 || e < 0 || a >= m[0] || s >= m[1] || e >= m[2]; };
     // Node k's cell spans value +- spacing/2; a display cell spans f nodes.
-    const Vec3 origin = Vec3(c.lo_deg[0], c.lo_deg[1], c.lo_deg[2]) / 100.0 - Vec3::Constant(c.spacing_deg / 200.0);
+    const Vec3 origin_deg =
+        Vec3(c.lo_deg[0], c.lo_deg[1], c.lo_deg[2]) - Vec3::Constant(c.spacing_deg / 2) +
+        Vec3(region.lo[0], region.lo[1], region.lo[2]) * c.spacing_deg;
+    const Vec3 end_deg = origin_deg + Vec3(rn[0], rn[1], rn[2]) * c.spacing_deg;
+    const Vec3 origin = region.world(origin_deg);
     const Vec3 range_lo = origin;
-    const Vec3 range_hi = origin + Vec3(c.n[0], c.n[1], c.n[2]) * (c.spacing_deg / 100.0);
+    const Vec3 range_hi = region.world(end_deg);
+    const Vec3 cs = Vec3::Constant(c.spacing_deg * f).cwiseProduct(region.scale);  // display cell, world units
+    const double span = (range_hi - range_lo).maxCoeff();
 
     DrawItem vox;
     vox.transparent = true;
@@ -195,15 +265,16 @@ inline RenderScene build_cspace_scene(const CSpaceExport& c, std::vector<Vec3>* 
         for (int s = 0; s < m[1]; ++s)
             for (int e = 0; e < m[2]; ++e) {
                 if (!blocked(a, s, e)) continue;
-                const Vec3 lo = origin + Vec3(a, s, e) * cs;
-                const Vec3 hi = (lo + Vec3::Constant(cs)).cwiseMin(range_hi);
-                // Colour by eta: the voxels' height in the picture, a depth cue.
+                const Vec3 lo = origin + Vec3(a, s, e).cwiseProduct(cs);
+                const Vec3 hi = (lo + cs).cwiseMin(range_hi);
+                // Colour by eta, the voxels' height in the picture (a depth
+                // cue): coral (0xe8704a) at the bottom to amber (0xf0b43c) at the top.
                 const double t = ((lo.z() + hi.z()) * 0.5 - z_lo) / z_span;
-                // coral (0xe8704a) at the bottom to amber (0xf0b43c) at the top
                 const Rgba col{static_cast<float>(0.91 + 0.03 * t), static_cast<float>(0.44 + 0.27 * t),
                                static_cast<float>(0.29 - 0.05 * t), 0.30f};
                 for (const auto& dv : dirs) {
                     if (blocked(a + dv[0], s + dv[1], e + dv[2])) continue;
+                    if (region.clip_faces && outside(a + dv[0], s + dv[1], e + dv[2])) continue;
                     const Vec3 n(dv[0], dv[1], dv[2]);
                     // The face on side dv: fix that coordinate, span the other two.
                     Vec3 p[4];
@@ -223,11 +294,11 @@ inline RenderScene build_cspace_scene(const CSpaceExport& c, std::vector<Vec3>* 
     vox.centroid = 0.5 * (range_lo + range_hi);
     rs.items.push_back(std::move(vox));
 
-    // The range box with ticks every 45 deg, as thin dark tubes.
+    // The region's box with ticks every region.tick_deg, as thin dark tubes.
     {
         DrawItem box;
         box.casts_shadow = false;
-        const double r = 0.006;
+        const double r = 0.0017 * span;
         const Rgba ink = hex(0x495057);
         const Vec3 L = range_lo, H = range_hi;
         for (int i = 0; i < 12; ++i) {
@@ -241,41 +312,56 @@ inline RenderScene build_cspace_scene(const CSpaceExport& c, std::vector<Vec3>* 
             a1[axis] = H[axis];
             add_tube(&box.tris, {a0, a1}, r, ink, 8);
         }
+        const double tick = region.tick_deg;
         for (int axis = 0; axis < 3; ++axis) {
-            const double first = std::ceil(L[axis] * 100.0 / 45.0 - 1e-9) * 45.0;
-            for (double deg = first; deg <= H[axis] * 100.0 + 1e-9; deg += 45.0) {
+            const double first = std::ceil(origin_deg[axis] / tick - 1e-9) * tick;
+            for (double deg = first; deg <= end_deg[axis] + 1e-9; deg += tick) {
                 Vec3 p = L;
-                p[axis] = deg / 100.0;
+                p[axis] = (deg - region.offset_deg[axis]) * region.scale[axis];
                 const int u = (axis + 1) % 3;
                 Vec3 q = p;
-                q[u] -= 0.06;
+                q[u] -= 0.017 * span;
                 add_tube(&box.tris, {p, q}, r * 0.8, ink, 6);
             }
         }
         rs.items.push_back(std::move(box));
     }
 
-    // Paths.
+    // Paths, clipped to the region (pieces outside it are dropped).
     {
         DrawItem paths;
         paths.casts_shadow = false;
         paths.xray_alpha = 0.45f;
-        const double r = 0.018;
-        for (const auto& plan : c.plans_deg)
-            for (const auto& piece : split_at_alpha_wrap(plan, 1.0)) {
-                std::vector<Vec3> w;
-                for (const auto& q : piece) w.push_back(cspace_world(q));
-                add_dashed_tube(&paths.tris, w, r * 1.3, hex(0x212529), 0.08, 0.05, 10);
+        const double r = 0.005 * span;
+        auto inside = [&](const Vec3& w) {
+            return (w.array() >= range_lo.array() - 1e-9).all() && (w.array() <= range_hi.array() + 1e-9).all();
+        };
+        auto W = [&](const Vec3& q) { return region.world(q); };
+        auto clip = [&](const std::vector<Vec3>& piece) {
+            std::vector<std::vector<Vec3>> out(1);
+            for (const auto& q : piece) {
+                const Vec3 w = W(q);
+                if (inside(w)) {
+                    out.back().push_back(w);
+                } else if (!out.back().empty()) {
+                    out.emplace_back();
+                }
             }
+            return out;
+        };
         for (const auto& plan : c.plans_deg)
-            for (const auto& q : plan) add_sphere(&paths.tris, cspace_world(q), r * 2.2, hex(0x212529), 16, 8);
-        for (const auto& piece : split_at_alpha_wrap(c.executed_deg, 1.0)) {
-            std::vector<Vec3> w;
-            for (const auto& q : piece) w.push_back(cspace_world(q));
-            add_tube(&paths.tris, w, r, hex(0xd6336c), 10);
-        }
-        if (c.start_deg) add_sphere(&paths.tris, cspace_world(*c.start_deg), r * 4.0, hex(0x2f9e44), 24, 12);
-        if (c.goal_deg) add_sphere(&paths.tris, cspace_world(*c.goal_deg), r * 4.0, hex(0x7048e8), 24, 12);
+            for (const auto& piece : split_at_alpha_wrap(plan, 1.0))
+                for (const auto& w : clip(piece))
+                    add_dashed_tube(&paths.tris, w, r * 1.3, hex(0x212529), 0.022 * span, 0.014 * span, 10);
+        for (const auto& plan : c.plans_deg)
+            for (const auto& q : plan)
+                if (inside(W(q))) add_sphere(&paths.tris, W(q), r * 2.2, hex(0x212529), 16, 8);
+        for (const auto& piece : split_at_alpha_wrap(c.executed_deg, 1.0))
+            for (const auto& w : clip(piece)) add_tube(&paths.tris, w, r, hex(0xd6336c), 10);
+        if (c.start_deg && inside(W(*c.start_deg)))
+            add_sphere(&paths.tris, W(*c.start_deg), r * 4.0, hex(0x2f9e44), 24, 12);
+        if (c.goal_deg && inside(W(*c.goal_deg)))
+            add_sphere(&paths.tris, W(*c.goal_deg), r * 4.0, hex(0x7048e8), 24, 12);
         rs.items.push_back(std::move(paths));
     }
     if (samples) {
@@ -285,6 +371,14 @@ inline RenderScene build_cspace_scene(const CSpaceExport& c, std::vector<Vec3>* 
                                   (i & 4) ? range_hi.z() : range_lo.z());
     }
     return rs;
+}
+
+/** The box (deg) a region spans, as drawn: cell bounds, lo and hi per axis. */
+inline void cspace_region_box_deg(const CSpaceExport& c, const CSpaceRegion& r, Vec3* lo, Vec3* hi) {
+    for (int k = 0; k < 3; ++k) {
+        (*lo)[k] = c.lo_deg[k] - c.spacing_deg / 2 + r.lo[k] * c.spacing_deg;
+        (*hi)[k] = c.lo_deg[k] - c.spacing_deg / 2 + r.hi[k] * c.spacing_deg;
+    }
 }
 
 }  // namespace render

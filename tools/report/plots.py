@@ -359,14 +359,19 @@ def label_cspace_render(png_in, camera_json, meta, png_out):
     P = np.array(cam["projection_matrix"]) @ np.array(cam["view_matrix"])
     W, H = cam["width"], cam["height"]
 
+    w_off = np.array(cam.get("cspace_world_offset_deg", [0.0, 0.0, 0.0]), dtype=float)
+    w_scale = np.array(cam.get("cspace_world_scale", [0.01, 0.01, 0.01]), dtype=float)
+
     def px(p_deg):
-        w = np.append(np.asarray(p_deg, dtype=float) / 100.0, 1.0)
+        w = np.append((np.asarray(p_deg, dtype=float) - w_off) * w_scale, 1.0)
         c = P @ w
         return ((c[0] / c[3] + 1) * 0.5 * W, (1 - c[1] / c[3]) * 0.5 * H)
 
     s = meta["spacing_deg"]
-    lo = np.array(meta["lo_deg"], dtype=float) - s / 2
-    hi = lo + np.array(meta["n"], dtype=float) * s
+    lo = np.array(cam.get("cspace_box_lo_deg", np.array(meta["lo_deg"], dtype=float) - s / 2), dtype=float)
+    hi = np.array(cam.get("cspace_box_hi_deg", lo + np.array(meta["n"], dtype=float) * s), dtype=float)
+    tick = float(cam.get("cspace_tick_deg", 45.0))
+    ext = hi - lo  # label offsets are a fraction of each axis (the picture may stretch axes)
     fig = plt.figure(figsize=(W / 100.0, H / 100.0), dpi=100)
     ax = fig.add_axes((0, 0, 1, 1))
     ax.imshow(img)
@@ -375,20 +380,20 @@ def label_cspace_render(png_in, camera_json, meta, png_out):
     ax.axis("off")
     for axis in range(3):
         # Ticks lie on the edge starting at lo, offset along the next axis (as drawn by arm_render).
-        first = np.ceil(lo[axis] / 45.0 - 1e-9) * 45.0
+        first = np.ceil(lo[axis] / tick - 1e-9) * tick
         u = (axis + 1) % 3
-        for deg in np.arange(first, hi[axis] + 1e-9, 90.0):
-            if deg - lo[axis] < 20.0:
+        for deg in np.arange(first, hi[axis] + 1e-9, 2 * tick):
+            if deg - lo[axis] < 0.12 * (hi[axis] - lo[axis]):
                 continue  # the corner where three axes meet: labels would collide
             p = lo.copy()
             p[axis] = deg
-            p[u] -= 14.0
+            p[u] -= 0.045 * ext[u] * (np.max(ext * w_scale) / (ext[u] * w_scale[u]))
             x, y = px(p)
-            ax.text(x, y, "%d" % deg, fontsize=9, color="#495057", ha="center", va="center")
+            ax.text(x, y, "%g" % (deg + 0.0), fontsize=9, color="#495057", ha="center", va="center")
         # The axis name just beyond the far end of its tick row.
         end = lo.copy()
         end[axis] = hi[axis] + 0.12 * (hi[axis] - lo[axis])
-        end[u] -= 14.0
+        end[u] -= 0.045 * ext[u] * (np.max(ext * w_scale) / (ext[u] * w_scale[u]))
         x, y = px(end)
         ax.text(x, y, "%s (deg)" % JOINT_LABEL[JOINTS[axis]], fontsize=13, color="#212529", ha="center",
                 va="center", fontweight="bold")

@@ -256,6 +256,10 @@ def report_html(run, images, extras):
                               "(%s), as translucent voxels, with the planned (dashed) and executed joint-space "
                               "paths. alpha wraps at &plusmn;180&deg;: a path leaving one face re-enters at the "
                               "opposite one." % esc(extras.get("cspace_note", ""))))
+        if "cspace_zoom" in images:
+            out.append(figure(images["cspace_zoom"], "The same map around the paths only, each axis stretched "
+                              "to the same length; cut faces are left open so the obstacles' inner surfaces "
+                              "show."))
         if "cspace_projections" in images:
             out.append(figure(images["cspace_projections"], "The map seen along each joint axis: shade = fraction "
                               "of cells blocked along the hidden joint, outline = blocked for some value of it."))
@@ -323,16 +327,20 @@ def build_report(run_dir, bin_dirs, frames=48, cspace=True, animation=True, draf
             info = finish(cs_job).strip()
             extras["cspace_note"] = info.splitlines()[-1] if info else ""
             meta, blocked = plots.read_cspace(cs_dir)
-            cs3 = start([render, "--cspace", cs_dir, "-o", os.path.join(tmp, "cspace_raw.png"),
-                         "--camera-json", os.path.join(tmp, "cspace_camera.json")] + still)
+            cs_jobs = []
+            for tag, extra in (("cspace_3d", []), ("cspace_zoom", ["--cspace-zoom"])):
+                cs_jobs.append((tag, start([render, "--cspace", cs_dir, "-o", os.path.join(tmp, tag + "_raw.png"),
+                                            "--camera-json", os.path.join(tmp, tag + "_camera.json")]
+                                           + still + extra)))
             plots.plot_cspace_projections(meta, blocked, os.path.join(tmp, "cspace_projections.png"))
             images["cspace_projections"] = "report/cspace_projections.png"
-            finish(cs3)
-            plots.label_cspace_render(os.path.join(tmp, "cspace_raw.png"), os.path.join(tmp, "cspace_camera.json"),
-                                      meta, os.path.join(tmp, "cspace_3d.png"))
-            images["cspace_3d"] = "report/cspace_3d.png"
-            for f in ("cspace_raw.png", "cspace_camera.json"):
-                os.remove(os.path.join(tmp, f))
+            for tag, job in cs_jobs:
+                finish(job)
+                raw, camj = os.path.join(tmp, tag + "_raw.png"), os.path.join(tmp, tag + "_camera.json")
+                plots.label_cspace_render(raw, camj, meta, os.path.join(tmp, tag + ".png"))
+                images[tag] = "report/%s.png" % tag
+                os.remove(raw)
+                os.remove(camj)
             shutil.rmtree(cs_dir)
 
         for job in jobs:
