@@ -187,6 +187,23 @@ def test_frame_sequence_of_a_run(tmp):
     assert not np.array_equal(imgs[0], imgs[-1])
 
 
+def test_sphere_added_mid_run_appears_at_its_time(tmp):
+    run = os.path.join(tmp, "run")
+    sh([sys.executable, os.path.join(os.path.dirname(__file__), "make_synthetic_run.py"), run, "--rate", "50"])
+    with open(os.path.join(run, "scenario.json")) as f:
+        doc = json.load(f)
+    doc["obstacles"] = []
+    doc["sil"] = {"events": [{"t_s": 2.0, "add_sphere": {"centre": list(SPHERE_C), "radius": SPHERE_R}}]}
+    with open(os.path.join(run, "scenario.json"), "w") as f:
+        json.dump(doc, f)
+    x, y = px(SPHERE_C)
+    common = ["--no-arm", "--no-markers", "--no-planned", "--no-executed"]
+    before = classify(render(tmp, run, "before.png", common + ["--time", "1.0"]))
+    after = classify(render(tmp, run, "after.png", common + ["--time", "3.0"]))
+    assert (before == "O").sum() == 0, "the sphere is drawn before the event that adds it"
+    assert after[y, x] == "O", "the sphere added at t = 2 s is missing at t = 3 s"
+
+
 def test_cspace_voxels_appear_where_the_blocked_cells_project(tmp):
     # A hand-made export: one 20-degree block of blocked cells.
     d = os.path.join(tmp, "cs")
@@ -226,5 +243,6 @@ if __name__ == "__main__":
         test_camera_json_matches_the_independent_projection,
         test_bad_input_is_rejected_with_the_file_named,
         test_frame_sequence_of_a_run,
+        test_sphere_added_mid_run_appears_at_its_time,
         test_cspace_voxels_appear_where_the_blocked_cells_project,
     ])

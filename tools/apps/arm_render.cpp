@@ -278,7 +278,12 @@ Input load_input(const std::string& path) {
 render::ArmSceneSpec make_spec(const Input& in, const Options& o) {
     render::ArmSceneSpec s;
     s.arm = in.scenario.arm;
-    s.obstacles = o.planner_view ? in.scenario.planner : in.scenario.truth;
+    // Obstacles present at the time shown (shapes added by SIL events appear
+    // at their time); the planner's view is the initial one.
+    double t_shown = 1e300;
+    if (!in.traj.empty() && !o.pose && o.time) t_shown = *o.time;
+    if (in.traj.empty() && !o.time) t_shown = 0.0;
+    s.obstacles = o.planner_view ? in.scenario.planner : in.scenario.truth_at(t_shown);
     s.base_column_radius_m = in.scenario.column_radius_m;
     s.base_column_height_m = in.scenario.column_height_m;
     s.plans = in.plans;
@@ -401,6 +406,7 @@ int run(const Options& o) {
             const size_t idx = in.traj.index_at(t);
             render::ArmSceneSpec fs_spec = spec;
             fs_spec.pose = in.traj.meas[idx];
+            if (!o.planner_view) fs_spec.obstacles = in.scenario.truth_at(t);
             fs_spec.ghosts.clear();
             fs_spec.executed.assign(in.traj.meas.begin(), in.traj.meas.begin() + static_cast<long>(idx) + 1);
             const render::RenderScene fscene = render::build_arm_scene(fs_spec, bounds);

@@ -13,6 +13,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -34,6 +36,22 @@ struct ScenarioView {
     std::optional<armsim::Vec3> start_tip, goal_tip;
     double column_radius_m = 0.03;
     double column_height_m = 0.0;
+    /// Shapes the SIL run adds at a simulated time ("sil.events" add_sphere /
+    /// add_obstacle), in time order.  (remove_obstacle events are not drawn.)
+    std::vector<std::pair<double, armsim::ObstacleSet>> added;
+
+    /** The real shapes present at simulated time t. */
+    armsim::ObstacleSet truth_at(double t) const {
+        armsim::ObstacleSet o = truth;
+        for (const auto& [ts, set] : added) {
+            if (ts > t) break;
+            o.spheres.insert(o.spheres.end(), set.spheres.begin(), set.spheres.end());
+            o.boxes.insert(o.boxes.end(), set.boxes.begin(), set.boxes.end());
+            o.meshes.insert(o.meshes.end(), set.meshes.begin(), set.meshes.end());
+            o.points.insert(o.points.end(), set.points.begin(), set.points.end());
+        }
+        return o;
+    }
 };
 
 /** Read a whole JSON file. @throws naming the file and the parse error. */
@@ -76,6 +94,8 @@ inline ScenarioView load_scenario_view(const std::string& path) {
     };
     endpoint(sc.start, &v.start_q, &v.start_tip);
     endpoint(sc.goal, &v.goal_q, &v.goal_tip);
+    for (const auto& e : sc.sil.events)
+        if (e.kind == armsim::SilEvent::Kind::kAddObstacles) v.added.emplace_back(e.t_s, e.add);
     v.column_radius_m = sc.planner.clearance.self.column_radius_m;
     v.column_height_m = 0.0;  // drawn down to the ground: the mast it stands on
     return v;
