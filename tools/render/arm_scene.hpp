@@ -8,7 +8,7 @@
  *   obstacles      translucent coral            0xe8704a
  *   point clouds   dark coral dots              0xc4512b
  *   arm links      steel blue capsules          0x2f6db5, joints dark slate
- *   ghost poses    the arm, faint
+ *   ghost poses    the arm in pale blue (opaque, so depth order is exact)
  *   planned path   dark grey dashes, waypoints as dark beads
  *   executed path  magenta (tip) / pale magenta (elbow)
  *   start / goal   green / violet spheres at the tip positions
@@ -36,7 +36,7 @@ struct Palette {
     Rgba joint = hex(0x2b3440);
     Rgba tip = hex(0x1c3f6e);
     Rgba base = hex(0x868e96);
-    Rgba ghost = hex(0x2f6db5, 0.16f);
+    Rgba ghost = hex(0xb4c8e4);
     Rgba planned = hex(0x343a40);
     Rgba executed = hex(0xd6336c);
     Rgba executed_elbow = hex(0xe599b7);
@@ -125,9 +125,9 @@ inline void grow(Eigen::AlignedBox3d* b, const Vec3& p, double r = 0.0) {
 }
 
 inline void add_arm(TriBatch* b, const armsim::ArmModel& arm, const armsim::JointVec& q, const Palette& pal,
-                    const Rgba* override_colour) {
+                    const Rgba* override_colour, double radius_scale = 1.0) {
     const armsim::ArmPoints p = armsim::forward_kinematics(arm, q);
-    const double r = arm.link_radius;
+    const double r = arm.link_radius * radius_scale;
     const Rgba link = override_colour ? *override_colour : pal.link;
     const Rgba joint = override_colour ? *override_colour : pal.joint;
     const Rgba tip = override_colour ? *override_colour : pal.tip;
@@ -276,12 +276,17 @@ inline RenderScene build_arm_scene(const ArmSceneSpec& s, const Bounds& bounds) 
         rs.items.push_back(std::move(it));
     }
     for (const auto& q : s.ghosts) {
+        // A ghost where the solid arm is would hide it (equal depths).
+        if (s.show_arm && s.pose && (q - *s.pose).cwiseAbs().maxCoeff() < 1.0 * armsim::kRadPerDeg) continue;
+        // Opaque: translucent ghosts sorted against translucent obstacles by
+        // centroid came out in the wrong order (links in front of a sphere
+        // looked as if inside it); opaque ones are depth-tested exactly.
         DrawItem it;
-        it.transparent = true;
         it.casts_shadow = false;
         const armsim::ArmPoints p = armsim::forward_kinematics(s.arm, q);
         it.centroid = (p.p1 + p.p2 + p.pf) / 3.0;
-        detail::add_arm(&it.tris, s.arm, q, pal, &pal.ghost);
+        // Thinner than the arm: a stroboscopic trace, not a second arm.
+        detail::add_arm(&it.tris, s.arm, q, pal, &pal.ghost, 0.6);
         rs.items.push_back(std::move(it));
     }
 
