@@ -44,40 +44,37 @@ bool planner_from_string(const std::string& s, PlannerKind* out) {
 
 namespace {
 
-constexpr uint32_t kInf = std::numeric_limits<uint32_t>::max();
-constexpr int32_t kNever = -1, kClosed = -2;
+// A node's search word: label (31 bits, kInf = never reached) and one flag
+// bit (closed for Dijkstra/A*, queued for Bellman-Ford).  Four bytes a node
+// keep 1-deg searches in cache better than label + index did.
+constexpr uint32_t kInf = 0x7FFFFFFFu;
+constexpr uint32_t kFlag = 0x80000000u;
 
 // Per-node search state in 4096-node pages allocated on first touch: a
 // search near the start of a 25-million-node grid pays only for what it sees.
 class NodeStore {
 public:
-    struct Node {
-        uint32_t g;
-        int32_t pos;
-    };
     explicit NodeStore(size_t n) : pages_((n >> kShift) + 1) {}
-    Node& at(size_t i) { return page(i)[i & kMask]; }
-    uint32_t& g(size_t i) { return at(i).g; }
-    int32_t& pos(size_t i) { return at(i).pos; }
+    uint32_t& raw(size_t i) { return page(i)[i & kMask]; }
     uint32_t g_or_inf(size_t i) const {
-        const Node* p = pages_[i >> kShift].get();
-        return p ? p[i & kMask].g : kInf;
+        const uint32_t* p = pages_[i >> kShift].get();
+        return p ? (p[i & kMask] & kInf) : kInf;
     }
-    size_t bytes() const { return allocated_ * sizeof(Node) * (kMask + 1) + pages_.size() * sizeof(void*); }
+    size_t bytes() const { return allocated_ * sizeof(uint32_t) * (kMask + 1) + pages_.size() * sizeof(void*); }
 
 private:
     static constexpr int kShift = 12;
     static constexpr size_t kMask = (size_t{1} << kShift) - 1;
-    Node* page(size_t i) {
-        std::unique_ptr<Node[]>& p = pages_[i >> kShift];
+    uint32_t* page(size_t i) {
+        std::unique_ptr<uint32_t[]>& p = pages_[i >> kShift];
         if (!p) {
-            p.reset(new Node[kMask + 1]);
-            for (size_t k = 0; k <= kMask; ++k) p[k] = {kInf, kNever};
+            p.reset(new uint32_t[kMask + 1]);
+            std::fill(p.get(), p.get() + kMask + 1, kInf);
             ++allocated_;
         }
         return p.get();
     }
-    std::vector<std::unique_ptr<Node[]>> pages_;
+    std::vector<std::unique_ptr<uint32_t[]>> pages_;
     size_t allocated_ = 0;
 };
 
@@ -251,7 +248,7 @@ private:
                     bool* timed_out) {
         int c[3], nc[3];
         g_.coords(start, c);
-        st_.g(start) = 0;
+        st_.raw(start) = 0;
         push(static_cast<uint32_t>(start), key_of(astar ? heuristic(c) : 0, 0));
         while (!heap_.empty()) {
             if (over(lim, r->expanded)) {
@@ -261,12 +258,12 @@ private:
             r->peak_open = std::max(r->peak_open, heap_.size());
             const HeapEntry top = pop();
             const size_t u = top.node;
-            NodeStore::Node& nu = st_.at(u);
-            if (nu.pos == kClosed || (kInf - static_cast<uint32_t>(top.key)) != nu.g) continue;  // stale
-            nu.pos = kClosed;
+            uint32_t& ru = st_.raw(u);
+            if ((ru & kFlag) || (kInf - static_cast<uint32_t>(top.key)) != ru) continue;  // stale entry
+            ru |= kFlag;  // closed
             ++r->expanded;
             if (u == goal) return true;
-            const uint32_t gu = st_.g(u);
+            const uint32_t gu = ru & kInf;
             g_.coords(u, c);
             const bool in = interior(c);
             for (int k = 0; k < dirs_.count; ++k) {
@@ -283,10 +280,9 @@ private:
                     continue;
                 }
                 const uint32_t ng = gu + dirs_.cost[k];
-                NodeStore::Node& nv = st_.at(v);
-                if (ng >= nv.g) continue;
-                nv.g = ng;
-                nv.pos = kNever;  // (re)opened; reopening needs an inconsistent heuristic
+                uint32_t& rv = st_.raw(v);
+                if (ng >= (rv & kInf)) continue;
+                rv = ng;  // open (again, only ever with an inconsistent heuristic)
                 push(static_cast<uint32_t>(v), key_of(ng + (astar ? heuristic(nc) : 0), ng));
             }
         }
@@ -296,7 +292,7 @@ private:
     bool bfs(size_t start, size_t goal, const SearchLimits& lim, SearchResult* r, bool* timed_out) {
         std::deque<uint32_t> q;
         int c[3], nc[3];
-        st_.g(start) = 0;
+        st_.raw(start) = 0;
         q.push_back(static_cast<uint32_t>(start));
         while (!q.empty()) {
             if (over(lim, r->expanded)) {
@@ -308,12 +304,12 @@ private:
             q.pop_front();
             ++r->expanded;
             if (u == goal) return true;
-            const uint32_t du = st_.g(u);
+            const uint32_t du = st_.raw(u);
             g_.coords(u, c);
             for (int k = 0; k < dirs_.count; ++k) {
                 size_t v;
                 if (!neighbour(c, k, &v, nc)) continue;
-                uint32_t& dv = st_.g(v);
+                uint32_t& dv = st_.raw(v);
                 if (dv != kInf) continue;
                 dv = du + 1;
                 q.push_back(static_cast<uint32_t>(v));
@@ -325,8 +321,7 @@ private:
     bool bellman_ford(size_t start, size_t goal, const SearchLimits& lim, SearchResult* r, bool* timed_out) {
         std::deque<uint32_t> q;
         int c[3], nc[3];
-        st_.g(start) = 0;
-        st_.pos(start) = 1;  // in queue
+        st_.raw(start) = 0 | kFlag;  // label 0, queued
         q.push_back(static_cast<uint32_t>(start));
         while (!q.empty()) {
             if (over(lim, r->expanded)) {
@@ -336,9 +331,10 @@ private:
             r->peak_open = std::max(r->peak_open, q.size());
             const size_t u = q.front();
             q.pop_front();
-            st_.pos(u) = 0;
+            uint32_t& ru = st_.raw(u);
+            ru &= kInf;  // no longer queued
             ++r->expanded;
-            const uint32_t gu = st_.g(u);
+            const uint32_t gu = ru;
             // A label no smaller than the goal's cannot improve it (costs > 0).
             if (gu >= st_.g_or_inf(goal)) continue;
             g_.coords(u, c);
@@ -346,14 +342,11 @@ private:
                 size_t v;
                 if (!neighbour(c, k, &v, nc)) continue;
                 const uint32_t ng = gu + dirs_.cost[k];
-                uint32_t& gv = st_.g(v);
-                if (ng >= gv) continue;
-                gv = ng;
-                int32_t& pv = st_.pos(v);
-                if (pv != 1) {
-                    pv = 1;
-                    q.push_back(static_cast<uint32_t>(v));
-                }
+                uint32_t& rv = st_.raw(v);
+                if (ng >= (rv & kInf)) continue;
+                const bool queued = rv & kFlag;
+                rv = ng | kFlag;
+                if (!queued) q.push_back(static_cast<uint32_t>(v));
             }
         }
         return st_.g_or_inf(goal) != kInf;

@@ -80,7 +80,7 @@ static void test_dijkstra_and_astar_agree_on_cost_on_every_scenario(void** state
             // Same map, other search: plan through a Planner sharing nothing but inputs.
             const Planner q(sc.planning_arm, sc.obstacles, c2);
             const PlanResult r = q.plan(sc.start, sc.goal);
-            assert_int_equal(static_cast<int>(r.status), static_cast<int>(PlanStatus::kSolved));
+            assert_path_clear(sc, c2, r);
             cost[k] = r.grid_cost_rad;
             expanded[k] = r.expanded;
             ++k;
