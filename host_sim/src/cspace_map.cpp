@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -400,11 +401,38 @@ ClearanceCertifier::ClearanceCertifier(const ArmModel& arm, const ObstacleSet& o
 namespace {
 // Arm points in the base frame from angle sines/cosines, all in one place so
 // the map builder and the certifier agree.
+// The map asks for the same angles over and over (node values, and the same
+// sub-box offsets around them): a small per-thread cache keyed on the exact
+// bits of the angle returns the very values std::sin/std::cos gave, so the
+// results are unchanged, only cheaper.
+struct TrigCache {
+    struct Entry {
+        uint64_t key = ~uint64_t{0};
+        double s = 0, c = 0;
+    };
+    Entry e[1024];
+    void get(double a, double* sn, double* cs) {
+        uint64_t k;
+        std::memcpy(&k, &a, sizeof k);
+        Entry& x = e[(k ^ (k >> 29) ^ (k >> 41)) & 1023];
+        if (x.key != k) {
+            x.key = k;
+            x.s = std::sin(a);
+            x.c = std::cos(a);
+        }
+        *sn = x.s;
+        *cs = x.c;
+    }
+};
+thread_local TrigCache g_trig;
+
 struct Frame {
     double ca, sa, cs, ss, cse, sse;
-    explicit Frame(const JointVec& q)
-        : ca(std::cos(q[0])), sa(std::sin(q[0])), cs(std::cos(q[1])), ss(std::sin(q[1])),
-          cse(std::cos(q[1] + q[2])), sse(std::sin(q[1] + q[2])) {}
+    explicit Frame(const JointVec& q) {
+        g_trig.get(q[0], &sa, &ca);
+        g_trig.get(q[1], &ss, &cs);
+        g_trig.get(q[1] + q[2], &sse, &cse);
+    }
     Vec3 at(double w, double z) const { return Vec3(w * ca, w * sa, z); }
 };
 }  // namespace
@@ -469,7 +497,13 @@ int ClearanceCertifier::link3_test(const JointVec& c, const JointVec& h, const S
     const double thr = spec_.link_radius_m + spec_.margin.metric_m();
     // Largest cos(eta) over the box: the shoulder radius of a link-3 point
     // grows as the elbow straightens.
-    const double cmax = std::cos(std::clamp(std::fabs(wrap_angle(c[2])) - h[2], 0.0, kPi));
+    // cos(|eta| - He) = cos(eta) cos(He) + |sin(eta)| sin(He) from the sines
+    // already at hand; 1 when the box contains eta = 0.  The 1e-12 covers the
+    // rounding of the product form (a larger cmax only enlarges the bound).
+    const double ce = f.cse * f.cs + f.sse * f.ss, se = f.sse * f.cs - f.cse * f.ss;
+    double sh, ch;
+    g_trig.get(h[2], &sh, &ch);
+    const double cmax = ce >= ch ? 1.0 : std::min(1.0, ce * ch + std::fabs(se) * sh + 1e-12);
     const size_t np = pieces_.size();
     double bnd[17];
     Vec3 pt[17];
