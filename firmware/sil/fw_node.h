@@ -33,8 +33,9 @@
 
 #include "armfw/servo.h"
 
-/** Default heartbeat timeout: 500 ticks (0.5 s at 1 kHz). */
-#define FW_NODE_HEARTBEAT_TIMEOUT_TICKS_DEFAULT 500
+/** Default heartbeat timeout: 1000 ticks (1 s at 1 kHz); the SIL plant's
+ *  heartbeat gate (every 250 ticks) keeps the newest heartbeat within 500. */
+#define FW_NODE_HEARTBEAT_TIMEOUT_TICKS_DEFAULT 1000
 
 /** sensor_t */
 typedef struct {

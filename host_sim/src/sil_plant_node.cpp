@@ -277,10 +277,13 @@ void PlantNode::advance(Transport& t) {
             latest_heartbeat_utime_ < (tick_ - k) * setup_.tick_us) {
             if (phase_ != Phase::kAwaitHeartbeat) {
                 phase_ = Phase::kAwaitHeartbeat;
+                gate_since_ = real_now();
+                ++rec_.heartbeat_gate_waits;
                 deadline_ = t.now() + opt_.heartbeat_wait_s;
             }
             return;
         }
+        if (phase_ == Phase::kAwaitHeartbeat) rec_.heartbeat_gate_wall_s += real_now() - gate_since_;
         publish_sensor(t);
         phase_ = Phase::kAwaitReply;
         deadline_ = t.now() + opt_.reply_timeout_s;
@@ -388,6 +391,7 @@ void PlantNode::on_deadline(Transport& t) {
                     " s) after " + fmt("%.1f", opt_.heartbeat_wait_s) +
                     " s wall: heartbeat gate dropped, the firmware's own timeout applies");
             }
+            rec_.heartbeat_gate_wall_s += real_now() - gate_since_;
             phase_ = Phase::kAwaitReply;  // any phase but kAwaitHeartbeat
             advance(t);
             return;

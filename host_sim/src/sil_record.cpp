@@ -120,6 +120,8 @@ SilResult evaluate_run(const SilSetup& setup, const RunRecord& rec) {
     r.sim_time_s = static_cast<double>(rec.ticks.size()) * dt;
     r.wall_time_s = rec.wall_time_s;
     r.real_time_factor = rec.wall_time_s > 0 ? r.sim_time_s / rec.wall_time_s : 0.0;
+    r.heartbeat_gate_wall_s = rec.heartbeat_gate_wall_s;
+    r.startup_wall_s = rec.startup_wall_s;
     if (rec.lockstep_round_trips > 0) {
         r.round_trip_us = 1e6 * rec.lockstep_wall_s / static_cast<double>(rec.lockstep_round_trips);
     }
@@ -290,6 +292,8 @@ std::string result_json(const SilResult& r) {
     j["wall_time_s"] = r.wall_time_s;
     j["real_time_factor"] = r.real_time_factor;
     j["round_trip_us"] = r.round_trip_us;
+    j["heartbeat_gate_wall_s"] = r.heartbeat_gate_wall_s;
+    j["startup_wall_s"] = r.startup_wall_s;
     j["ticks"] = r.ticks;
     j["seed"] = r.seed;
     j["scenario"] = r.scenario;

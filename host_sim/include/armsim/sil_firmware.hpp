@@ -20,7 +20,7 @@ namespace armsim::sil {
 
 /** Configuration of the firmware node (defaults = arm_firmware's defaults). */
 struct FirmwareNodeOptions {
-    int32_t heartbeat_timeout_ticks = -1;  ///< -1: the firmware's default (500 ticks)
+    int32_t heartbeat_timeout_ticks = -1;  ///< -1: the firmware's default (1000 ticks)
     uint32_t tick_us = 0;                  ///< 0: the firmware's default (1 kHz)
 };
 

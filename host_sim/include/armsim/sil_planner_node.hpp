@@ -35,7 +35,7 @@
 namespace armsim::sil {
 
 struct PlannerNodeOptions {
-    int heartbeat_period_ticks = 100;
+    int heartbeat_period_ticks = 250;
     double ack_timeout_s = 0.2;       ///< wall time before a plan is re-sent
     int ack_max_sends = 50;           ///< then the planner answers STATUS_BAD_REQUEST
     int queue_capacity = 256;         ///< firmware waypoint queue; longer plans are refused here

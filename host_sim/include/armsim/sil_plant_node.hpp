@@ -50,7 +50,7 @@ namespace armsim::sil {
 struct PlantNodeOptions {
     bool lockstep = true;
     double speed = 1.0;                 ///< free-running pace, x real time
-    int heartbeat_period_ticks = 100;   ///< K of the heartbeat gate (0 disables the gate)
+    int heartbeat_period_ticks = 250;   ///< K of the heartbeat gate (0 disables the gate)
     double startup_resend_s = 0.05;
     int startup_max_sends = 200;        ///< tick 0 sent at most this often (10 s)
     double reply_timeout_s = 0.25;
@@ -127,6 +127,7 @@ private:
     double loop_start_ = 0.0;
     int64_t free_run_origin_tick_ = 0;
     double free_run_start_ = 0.0;
+    double gate_since_ = 0.0;
 };
 
 }  // namespace armsim::sil

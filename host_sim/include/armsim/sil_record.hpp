@@ -62,6 +62,8 @@ struct RunRecord {
     double startup_wall_s = 0.0;      ///< wall time from tick 0 to the initial plan
     double lockstep_wall_s = 0.0;     ///< wall time spent waiting for firmware replies
     int64_t lockstep_round_trips = 0; ///< sensor -> actuator+status round trips timed
+    int64_t heartbeat_gate_waits = 0; ///< ticks at which the plant had to wait for the planner
+    double heartbeat_gate_wall_s = 0.0;  ///< wall time spent in those waits
 };
 
 /** The judged outcome (result.json); field meanings in docs/runs.md. */
@@ -83,6 +85,8 @@ struct SilResult {
     double wall_time_s = 0.0;
     double real_time_factor = 0.0;
     double round_trip_us = 0.0;       ///< mean lockstep round trip (three-process only)
+    double heartbeat_gate_wall_s = 0.0;  ///< wall time the plant waited for planner heartbeats
+    double startup_wall_s = 0.0;      ///< wall time from tick 0 to the initial plan (map + plan)
     uint64_t seed = 0;
     std::string scenario;
     double tolerance_deg = 0.0;
