@@ -87,8 +87,16 @@ void expect_no_survivors(const nlohmann::json& r) {
     assert_true(r["processes"].size() >= 3);
     for (const auto& p : r["processes"]) {
         const pid_t pid = p["pid"].get<pid_t>();
-        errno = 0;
-        const bool alive = kill(pid, 0) == 0;
+        bool alive = kill(pid, 0) == 0;
+        if (alive) {  // a zombie is dead: only its new parent has not reaped it yet
+            FILE* f = std::fopen(("/proc/" + std::to_string(pid) + "/stat").c_str(), "r");
+            char st = 'X';
+            if (f) {
+                if (std::fscanf(f, "%*d %*s %c", &st) != 1) st = 'X';
+                std::fclose(f);
+            }
+            alive = st != 'Z' && st != 'X';
+        }
         if (alive) std::printf("    still running: %s pid %d\n", p["name"].get<std::string>().c_str(), pid);
         assert_false(alive);
     }

@@ -1,0 +1,163 @@
+/* The firmware's in-the-loop application layer (firmware/sil/fw_node.c):
+ * one step per new tick, repeats answered from the cache, deferred plans,
+ * the sim-time heartbeat watchdog.  fw_node.c is compiled into libarmsim
+ * (host_sim/src/sil_firmware.cpp) with C linkage, which is what this links. */
+#include "armsil_test.h"
+
+#include <string.h>
+
+#include "../../firmware/sil/fw_node.h"
+
+static fw_node_t node;
+
+static void init(int32_t hb_timeout)
+{
+    fw_node_cfg_t cfg;
+    fw_node_default_cfg(&cfg);
+    cfg.heartbeat_timeout_ticks = hb_timeout;
+    assert_int_equal(fw_node_init(&node, &cfg), ARMFW_OK);
+}
+
+static fw_sensor_msg_t sensor(int64_t tick, int32_t sigma_counts)
+{
+    fw_sensor_msg_t s;
+    s.tick = tick;
+    s.utime = tick * 1000;
+    s.encoder_counts[0] = 0;
+    s.encoder_counts[1] = sigma_counts;
+    s.encoder_counts[2] = 0;
+    return s;
+}
+
+static uint32_t servo_steps(void)
+{
+    servo_status_t st;
+    servo_get_status(&node.servo, &st);
+    return st.ticks;
+}
+
+static void plan(fw_plan_msg_t *p, int32_t id, int32_t sigma_q16)
+{
+    memset(p, 0, sizeof *p);
+    p->plan_id = id;
+    p->shaping = TRACKER_SHAPING_LOWPASS;
+    p->tolerance_q16 = 2287; /* 2 deg */
+    p->count = 1;
+    p->waypoints_q16[0][1] = sigma_q16;
+}
+
+static void test_repeated_tick_is_answered_from_the_cache_without_a_second_step(void **state)
+{
+    fw_sensor_msg_t s = sensor(0, 100);
+    fw_actuator_msg_t a1, a2;
+    fw_status_msg_t s1, s2;
+    (void)state;
+    init(0);
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a1, &s1), FW_SENSOR_STEPPED);
+    s = sensor(1, 120);
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a1, &s1), FW_SENSOR_STEPPED);
+    assert_int_equal(servo_steps(), 2);
+    /* The plant lost the reply and sends tick 1 again (even with other counts). */
+    s = sensor(1, 999);
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a2, &s2), FW_SENSOR_REPEAT);
+    assert_int_equal(servo_steps(), 2);
+    assert_memory_equal(&a1, &a2, sizeof a1);
+    assert_memory_equal(&s1, &s2, sizeof s1);
+}
+
+static void test_old_ticks_are_ignored_and_skipped_ticks_counted(void **state)
+{
+    fw_sensor_msg_t s = sensor(5, 0);
+    fw_actuator_msg_t a;
+    fw_status_msg_t st;
+    (void)state;
+    init(0);
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a, &st), FW_SENSOR_STEPPED);
+    s = sensor(9, 0); /* 6, 7, 8 never came */
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a, &st), FW_SENSOR_STEPPED);
+    assert_int_equal(st.missed_ticks, 3);
+    s = sensor(7, 0); /* late */
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a, &st), FW_SENSOR_STALE);
+    assert_int_equal(servo_steps(), 2);
+    fw_node_status(&node, &st);
+    assert_int_equal(st.missed_ticks, 4);
+    assert_int_equal(st.tick, 9);
+}
+
+static void test_plan_before_the_first_sensor_is_loaded_right_after_the_first_step(void **state)
+{
+    static fw_plan_msg_t p;
+    fw_sensor_msg_t s = sensor(0, 0);
+    fw_actuator_msg_t a;
+    fw_status_msg_t st, ack;
+    (void)state;
+    init(0);
+    plan(&p, 7, 20000);
+    assert_int_equal(fw_node_on_plan(&node, &p, &ack), FW_PLAN_DEFERRED);
+    assert_int_equal(fw_node_take_pending_plan(&node, &ack), 0); /* no step yet */
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a, &st), FW_SENSOR_STEPPED);
+    assert_int_equal(st.plan_id, 0); /* tick 0 ran without it */
+    assert_int_equal(fw_node_take_pending_plan(&node, &ack), 1);
+    assert_int_equal(ack.plan_id, 7);
+    assert_int_equal(ack.tick, 0);
+    assert_int_equal(fw_node_take_pending_plan(&node, &ack), 0);
+}
+
+static void test_resent_plan_is_acknowledged_without_counting_a_rejection(void **state)
+{
+    static fw_plan_msg_t p;
+    fw_sensor_msg_t s = sensor(0, 0);
+    fw_actuator_msg_t a;
+    fw_status_msg_t st, ack;
+    (void)state;
+    init(0);
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a, &st), FW_SENSOR_STEPPED);
+    plan(&p, 3, 20000);
+    assert_int_equal(fw_node_on_plan(&node, &p, &ack), FW_PLAN_LOADED);
+    assert_int_equal(fw_node_on_plan(&node, &p, &ack), FW_PLAN_DUPLICATE);
+    assert_int_equal(ack.plan_id, 3);
+    assert_int_equal(ack.rejected_plans, 0);
+    assert_int_equal(ack.rejected_messages, 0);
+}
+
+static void test_watchdog_faults_when_heartbeats_stop_for_longer_than_the_timeout(void **state)
+{
+    fw_actuator_msg_t a;
+    fw_status_msg_t st;
+    int64_t t;
+    (void)state;
+    init(100);
+    for (t = 0; t <= 300; ++t) {
+        fw_sensor_msg_t s = sensor(t, 0);
+        if (t % 50 == 0) {
+            fw_node_on_heartbeat(&node, t * 1000); /* alive: every 50 ticks */
+        }
+        (void)fw_node_on_sensor(&node, &s, &a, &st);
+        assert_int_not_equal(st.mode, TRACKER_MODE_FAULT);
+    }
+    /* The last heartbeat was stamped at tick 300; tick 400 is still fine, 401 is not. */
+    for (t = 301; t <= 400; ++t) {
+        fw_sensor_msg_t s = sensor(t, 0);
+        (void)fw_node_on_sensor(&node, &s, &a, &st);
+        assert_int_not_equal(st.mode, TRACKER_MODE_FAULT);
+    }
+    {
+        fw_sensor_msg_t s = sensor(401, 0);
+        (void)fw_node_on_sensor(&node, &s, &a, &st);
+        assert_int_equal(st.mode, TRACKER_MODE_FAULT);
+        assert_true(((uint32_t)st.fault_flags & ARMFW_FAULT_HEARTBEAT) != 0u);
+        assert_int_equal(a.mode, TRACKER_MODE_FAULT);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_repeated_tick_is_answered_from_the_cache_without_a_second_step),
+        cmocka_unit_test(test_old_ticks_are_ignored_and_skipped_ticks_counted),
+        cmocka_unit_test(test_plan_before_the_first_sensor_is_loaded_right_after_the_first_step),
+        cmocka_unit_test(test_resent_plan_is_acknowledged_without_counting_a_rejection),
+        cmocka_unit_test(test_watchdog_faults_when_heartbeats_stop_for_longer_than_the_timeout),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
