@@ -120,9 +120,10 @@ int main(int argc, char **argv)
     sigaction(SIGINT, &sa, 0);
     sigaction(SIGTERM, &sa, 0);
 
-    lcm_subscribe(lcm, "ARM_SENSOR", on_message, &hal);
-    lcm_subscribe(lcm, "ARM_PLAN", on_message, &hal);
-    lcm_subscribe(lcm, "ARM_PLAN_REPLY", on_message, &hal);
+    /* LCM drops messages beyond 30 queued per subscription by default. */
+    lcm_subscription_set_queue_capacity(lcm_subscribe(lcm, "ARM_SENSOR", on_message, &hal), 100000);
+    lcm_subscription_set_queue_capacity(lcm_subscribe(lcm, "ARM_PLAN", on_message, &hal), 100000);
+    lcm_subscription_set_queue_capacity(lcm_subscribe(lcm, "ARM_PLAN_REPLY", on_message, &hal), 100000);
 
     rc = 0;
     while (!g_stop) {

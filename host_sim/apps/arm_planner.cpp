@@ -73,7 +73,10 @@ int main(int argc, char** argv) {
         LcmTransport bus(url);
         PlannerNode node(setup, scenario_plan_fn(sc), opt);
         bus.run(node);
-        std::fprintf(stderr, "arm_planner: stopped after %d plan(s)\n", node.plans_made());
+        std::fprintf(stderr,
+                     "arm_planner: stopped after %d plan(s); %ld status messages in, %ld "
+                     "heartbeats and %ld repeats out\n",
+                     node.plans_made(), node.statuses(), node.heartbeats(), node.repeats());
         return 0;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "arm_planner: %s\n", e.what());

@@ -97,6 +97,10 @@ void LcmTransport::run(SilNode& node) {
             subs.push_back(lcm_subscribe(lcm_, ch.c_str(), &LcmTransport::on_raw, this));
         }
     }
+    // LCM drops a message when its subscription already queues 30 (the
+    // library default): a node that falls behind for 30 messages (10 ticks)
+    // would lose them.  Queue plenty; the lockstep bounds what is in flight.
+    for (auto* s : subs) lcm_subscription_set_queue_capacity(s, 100000);
     node.start(*this);
     const int fd = lcm_get_fileno(lcm_);
     while (!node.finished() && !stop_requested()) {

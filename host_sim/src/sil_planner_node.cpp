@@ -86,6 +86,7 @@ void PlannerNode::on_message(Transport& t, const std::string& channel, const uin
         if (!decode(data, size, &s)) return;
         latest_ = s;
         have_status_ = true;
+        ++statuses_;
         if (awaiting_ack_) {
             if (s.plan_id == plan_msg_.plan_id) {
                 awaiting_ack_ = false;
@@ -102,6 +103,7 @@ void PlannerNode::on_message(Transport& t, const std::string& channel, const uin
             reply_.utime = s.utime;
             t.publish(kChPlanReply, encode(reply_));
             last_heartbeat_tick_ = s.tick;
+            ++heartbeats_;
             deadline_ = t.now() + opt_.heartbeat_repeat_s;
         }
     } else if (channel == kChObstacles) {
@@ -119,6 +121,7 @@ void PlannerNode::on_deadline(Transport& t) {
         // for exactly this message, or it was lost): say it again.
         if (have_reply_ && opt_.heartbeat_repeat_s > 0) {
             t.publish(kChPlanReply, encode(reply_));
+            ++repeats_;
             deadline_ = t.now() + opt_.heartbeat_repeat_s;
         } else {
             deadline_ = kInf;

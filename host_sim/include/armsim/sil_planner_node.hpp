@@ -59,6 +59,10 @@ public:
 
     /** Plans computed so far (for tests). */
     int plans_made() const { return next_plan_id_ - 1; }
+    /** Status messages received, heartbeats sent, replies repeated on the wall-clock timer. */
+    long statuses() const { return statuses_; }
+    long heartbeats() const { return heartbeats_; }
+    long repeats() const { return repeats_; }
 
 private:
     void plan_and_send(Transport& t, const ObstacleSet& obs, const JointVec& start, int32_t revision);
@@ -81,6 +85,7 @@ private:
     double deadline_;
     armsil::plan_reply_t reply_{};   // answer being acknowledged / last answer (heartbeat body)
     bool have_reply_ = false;
+    long statuses_ = 0, heartbeats_ = 0, repeats_ = 0;
 };
 
 }  // namespace armsim::sil
