@@ -38,6 +38,7 @@ FirmwareNode::FirmwareNode(FirmwareNodeOptions opt) : impl_(std::make_unique<Imp
     fw_node_default_cfg(&cfg);
     if (opt.heartbeat_timeout_ticks >= 0) cfg.heartbeat_timeout_ticks = opt.heartbeat_timeout_ticks;
     if (opt.tick_us > 0) cfg.servo.tick_us = opt.tick_us;
+    if (opt.gain_table) cfg.servo.gain_table = static_cast<const gain_table_t*>(opt.gain_table);
     const int rc = hal_lcm_init(&impl_->hal, &cfg, &Impl::publish, impl_.get());
     if (rc != ARMFW_OK) {
         throw std::runtime_error("firmware node: init refused the configuration (code " +

@@ -22,6 +22,11 @@ namespace armsim::sil {
 struct FirmwareNodeOptions {
     int32_t heartbeat_timeout_ticks = -1;  ///< -1: the firmware's default (1000 ticks)
     uint32_t tick_us = 0;                  ///< 0: the firmware's default (1 kHz)
+    /// A `const gain_table_t*` (armfw/gain_schedule.h) to run instead of the
+    /// built-in schedule, e.g. a candidate from the gain tuner; it must
+    /// outlive the node.  nullptr: gain_table_default.  (void* because the
+    /// firmware's C headers are not C++ headers.)
+    const void* gain_table = nullptr;
 };
 
 class FirmwareNode : public SilNode {
