@@ -35,7 +35,7 @@
 namespace armsim::sil {
 
 struct PlannerNodeOptions {
-    int heartbeat_period_ticks = 100;
+    int heartbeat_period_ticks = 250;
     double ack_timeout_s = 0.2;       ///< wall time before a plan is re-sent
     int ack_max_sends = 50;           ///< then the planner answers STATUS_BAD_REQUEST
     int queue_capacity = 256;         ///< firmware waypoint queue; longer plans are refused here
@@ -59,6 +59,10 @@ public:
 
     /** Plans computed so far (for tests). */
     int plans_made() const { return next_plan_id_ - 1; }
+    /** Status messages received, heartbeats sent, replies repeated on the wall-clock timer. */
+    long statuses() const { return statuses_; }
+    long heartbeats() const { return heartbeats_; }
+    long repeats() const { return repeats_; }
 
 private:
     void plan_and_send(Transport& t, const ObstacleSet& obs, const JointVec& start, int32_t revision);
@@ -81,6 +85,7 @@ private:
     double deadline_;
     armsil::plan_reply_t reply_{};   // answer being acknowledged / last answer (heartbeat body)
     bool have_reply_ = false;
+    long statuses_ = 0, heartbeats_ = 0, repeats_ = 0;
 };
 
 }  // namespace armsim::sil
