@@ -111,6 +111,8 @@ h2 { font-size: 19px; margin: 34px 0 10px; padding-bottom: 4px; border-bottom: 1
 .badge { font-weight: 700; font-size: 18px; padding: 4px 16px; border-radius: 6px; color: white; }
 .pass { background: var(--ok); } .fail { background: var(--bad); } .no_path { background: #e67700; }
 .sub { color: var(--mute); margin: 4px 0 0; }
+.desc { max-width: 980px; margin: 8px 0 16px; }
+details summary { cursor: pointer; color: var(--mute); margin-top: 8px; }
 .card { background: white; border: 1px solid var(--line); border-radius: 8px; padding: 14px; }
 table.summary { border-collapse: collapse; width: 100%; }
 table.summary td, table.summary th { padding: 5px 10px; border-bottom: 1px solid var(--line); text-align: left; }
@@ -179,7 +181,9 @@ def fmt(v, unit=""):
 
 
 def summary_rows(result):
-    rows = []
+    """The headline fields as table rows, and every other field of
+    result.json for the collapsible 'all fields' table."""
+    rows, more = [], []
     seen = set()
     for key, label, unit, check in SUMMARY_FIELDS:
         if key not in result:
@@ -191,6 +195,9 @@ def summary_rows(result):
             seen.add("waypoints_total")
         elif key == "min_clearance_m" and isinstance(v, (int, float)):
             text = "%.1f mm" % (float(v) * 1000.0)
+            if isinstance(result.get("min_clearance_t_s"), (int, float)):
+                text += " at %.2f s" % result["min_clearance_t_s"]
+                seen.add("min_clearance_t_s")
         else:
             text = fmt(v, unit)
         cls = ""
@@ -198,13 +205,17 @@ def summary_rows(result):
             cls = "ok" if check(v, result) else "bad"
         rows.append('<tr><th>%s</th><td class="v %s">%s</td></tr>' % (esc(label), cls, text))
     for key in sorted(result):
-        if key in seen or key in ("command", "error", "scenario"):
+        if key in seen or key in ("command", "scenario"):
             continue
         v = result[key]
-        if isinstance(v, (dict, list)):
-            v = json.dumps(v)
-        rows.append('<tr><th>%s</th><td class="v">%s</td></tr>' % (esc(key), fmt(v)))
-    return "\n".join(rows)
+        if isinstance(v, list) and all(isinstance(x, str) for x in v):
+            text = "<br>".join(esc(x) for x in v) or "&mdash;"
+        elif isinstance(v, (dict, list)):
+            text = esc(json.dumps(v))
+        else:
+            text = fmt(v)
+        more.append('<tr><th>%s</th><td class="v">%s</td></tr>' % (esc(key), text))
+    return "\n".join(rows), "\n".join(more)
 
 
 def figure(src, caption, alt=None):
@@ -228,7 +239,9 @@ def report_html(run, images, extras):
            '<meta name="viewport" content="width=device-width, initial-scale=1">',
            "<title>%s &mdash; armsil run report</title><style>%s</style></head><body><main>" % (esc(run.name), CSS),
            "<header><h1>%s</h1>%s</header>" % (esc(run.name), badge),
-           '<p class="sub">%s%s</p>' % (esc(desc) + " &middot; " if desc else "", " &middot; ".join(sub))]
+           '<p class="sub">%s</p>' % " &middot; ".join(sub)]
+    if desc:
+        out.append('<p class="desc">%s</p>' % esc(desc))
     if r.get("error"):
         out.append('<p class="error"><b>error:</b> %s</p>' % esc(r["error"]))
 
@@ -236,7 +249,12 @@ def report_html(run, images, extras):
     if "iso" in images:
         out.append(figure(images["iso"], "The run in 3-D: the arm at the end of the run, faint poses along the way, "
                           "planned (dashed) and executed tip and elbow paths."))
-    out.append('</div><div class="card"><table class="summary">%s</table></div></div>' % summary_rows(r))
+    head_rows, more_rows = summary_rows(r)
+    out.append('</div><div class="card"><table class="summary">%s</table>' % head_rows)
+    if more_rows:
+        out.append('<details><summary>all fields of result.json</summary><table class="summary">%s</table>'
+                   "</details>" % more_rows)
+    out.append("</div></div>")
     out.append('<p class="legend">%s</p>' % "".join(
         '<span><i style="background:%s"></i>%s</span>' % (c, esc(t)) for c, t in LEGEND))
 
