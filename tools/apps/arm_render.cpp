@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -423,12 +424,19 @@ int run(const Options& o) {
         const render::Camera cam = camera_for(o, view, samples, az);
         if (o.bench > 0) {
             r.render(scene, cam, o.width, o.height, o.ss);  // warm-up: shader JIT, buffers
+            // Wall time and process CPU time (all llvmpipe threads): on a
+            // shared machine the CPU figure is the steadier one.
+            timespec c0{}, c1{};
+            clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
             const auto t0 = std::chrono::steady_clock::now();
             for (int k = 0; k < o.bench; ++k) r.render(scene, cam, o.width, o.height, o.ss);
             const double ms =
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / o.bench;
-            std::printf("render %dx%d ss%d view %s: %.1f ms/frame over %d frames (%s)\n", o.width, o.height, o.ss,
-                        view.c_str(), ms, o.bench, r.gl_renderer().c_str());
+            clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+            const double cpu_ms =
+                ((c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) * 1e-6) / o.bench;
+            std::printf("render %dx%d ss%d view %s: %.1f ms/frame wall, %.1f ms CPU, over %d frames (%s)\n",
+                        o.width, o.height, o.ss, view.c_str(), ms, cpu_ms, o.bench, r.gl_renderer().c_str());
             return 0;
         }
         const render::Image img = r.render(scene, cam, o.width, o.height, o.ss);

@@ -6,6 +6,7 @@
 //
 // OSMesa is linked into arm_render only, so this program times that binary
 // rather than linking the renderer itself.
+#include <sys/resource.h>
 #include <sys/wait.h>
 
 #include <array>
@@ -97,10 +98,16 @@ int main(int argc, char** argv) {
     // Whole reports, timed end to end (renders, animation, C-space, plots, HTML).
     for (const auto& r : runs) {
         int rc = 0;
+        rusage u0{}, u1{};
+        getrusage(RUSAGE_CHILDREN, &u0);
         const auto t0 = std::chrono::steady_clock::now();
         const std::string out = capture("env -u DISPLAY " + quote(report) + " " + quote(r) + " 2>&1", &rc);
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::printf("report %-40s %6.1f s wall (target < 20 s) %s\n", r.c_str(), s, rc == 0 ? "" : "FAILED");
+        getrusage(RUSAGE_CHILDREN, &u1);
+        auto secs = [](const timeval& a, const timeval& b) { return (b.tv_sec - a.tv_sec) + 1e-6 * (b.tv_usec - a.tv_usec); };
+        const double cpu = secs(u0.ru_utime, u1.ru_utime) + secs(u0.ru_stime, u1.ru_stime);
+        std::printf("report %-34s %6.1f s wall, %5.1f s CPU (all processes) (target < 20 s wall) %s\n",
+                    fs::path(r).filename().string().c_str(), s, cpu, rc == 0 ? "" : "FAILED");
         if (rc != 0) {
             std::printf("%s", out.c_str());
             status = 1;
