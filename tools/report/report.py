@@ -310,7 +310,7 @@ def report_html(run, images, extras):
 
 # ---- one report ------------------------------------------------------------
 
-def build_report(run_dir, bin_dirs, frames=48, cspace=True, animation=True, draft=False, log=print):
+def build_report(run_dir, bin_dirs, frames=40, cspace=True, animation=True, draft=False, log=print):
     t0 = time.monotonic()
     if draft:
         plots.DPI = 50
@@ -325,8 +325,12 @@ def build_report(run_dir, bin_dirs, frames=48, cspace=True, animation=True, draf
     try:
         images, extras = {}, {}
         still = DRAFT_RENDER if draft else ["--size", RENDER_SIZE]
-        jobs = [start([render, run.path, "--view", "iso,top,side", "--ghosts", "7",
-                       "-o", os.path.join(tmp, "{view}.png")] + still)]
+        # The hero picture with 3x3 supersampling; the orthographic views,
+        # shown half-width on the page, with 2x2 (half the cost).
+        jobs = [start([render, run.path, "--view", "iso", "--ghosts", "7",
+                       "-o", os.path.join(tmp, "{view}.png")] + still),
+                start([render, run.path, "--view", "top,side", "--ghosts", "7",
+                       "-o", os.path.join(tmp, "{view}.png")] + (still if draft else still + ["--ss", "2"]))]
         animation = animation and run.has_motion
         if animation:
             anim = DRAFT_ANIM if draft else ["--size", ANIM_SIZE, "--ss", "2"]
@@ -468,7 +472,7 @@ def main(argv, bin_dirs=()):
     ap.add_argument("dirs", nargs="+", metavar="DIR")
     ap.add_argument("--index", action="store_true", help="write an index page of the runs under DIR...")
     ap.add_argument("-o", "--out", help="index page path (default DIR/index.html)")
-    ap.add_argument("--frames", type=int, default=48, help="animation frames (default 48)")
+    ap.add_argument("--frames", type=int, default=40, help="animation frames (default 40)")
     ap.add_argument("--no-cspace", action="store_true", help="skip the C-space views")
     ap.add_argument("--no-animation", action="store_true", help="skip the animation")
     ap.add_argument("--draft", action="store_true", help="small, fast pictures (tests, quick looks)")
