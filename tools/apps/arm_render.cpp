@@ -378,7 +378,7 @@ int run(const Options& o) {
         render::cspace_region_box_deg(cx, reg, &blo, &bhi);
         camera_extra = {{"cspace_box_lo_deg", {blo.x(), blo.y(), blo.z()}},
                         {"cspace_box_hi_deg", {bhi.x(), bhi.y(), bhi.z()}},
-                        {"cspace_tick_deg", reg.tick_deg},
+                        {"cspace_tick_deg", {reg.tick_deg.x(), reg.tick_deg.y(), reg.tick_deg.z()}},
                         {"cspace_world_offset_deg", {reg.offset_deg.x(), reg.offset_deg.y(), reg.offset_deg.z()}},
                         {"cspace_world_scale", {reg.scale.x(), reg.scale.y(), reg.scale.z()}}};
     } else {

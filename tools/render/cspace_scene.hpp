@@ -151,7 +151,7 @@ inline std::vector<std::vector<Vec3>> split_at_alpha_wrap(const std::vector<Vec3
 struct CSpaceRegion {
     std::array<int, 3> lo{0, 0, 0};
     std::array<int, 3> hi{0, 0, 0};
-    double tick_deg = 45.0;  ///< tick spacing of the box
+    Vec3 tick_deg{45.0, 45.0, 45.0};  ///< tick spacing of the box, per axis
     /// World = (deg - offset_deg) * scale per axis.  The full map uses deg /
     /// 100 (angles to scale); a zoomed region is stretched to a cube so a thin
     /// slab of C-space stays readable.
@@ -189,15 +189,20 @@ inline CSpaceRegion cspace_path_region(const CSpaceExport& c) {
         hi = hi.cwiseMax(pts[i]);
         if (i > 0 && std::abs(pts[i].x() - pts[i - 1].x()) > 180.0) crosses = true;
     }
-    double extent = 0;
     for (int k = 0; k < 3; ++k) {
         if (k == 0 && crosses) continue;
         const double grow = std::max(20.0, 0.25 * (hi[k] - lo[k]));
         r.lo[k] = std::max(0, static_cast<int>(std::floor((lo[k] - grow - c.lo_deg[k]) / c.spacing_deg)));
         r.hi[k] = std::min(c.n[k], static_cast<int>(std::ceil((hi[k] + grow - c.lo_deg[k]) / c.spacing_deg)) + 1);
-        extent = std::max(extent, (r.hi[k] - r.lo[k]) * c.spacing_deg);
     }
-    r.tick_deg = extent > 240 ? 45.0 : extent > 120 ? 30.0 : extent > 60 ? 15.0 : 5.0;
+    for (int k = 0; k < 3; ++k) {
+        // The finest of these steps that gives at most 8 ticks on the axis.
+        const double extent = (r.hi[k] - r.lo[k]) * c.spacing_deg;
+        for (double t : {1.0, 2.0, 5.0, 10.0, 15.0, 30.0, 45.0, 90.0}) {
+            r.tick_deg[k] = t;
+            if (extent / t <= 8.0) break;
+        }
+    }
     r.clip_faces = true;
     for (int k = 0; k < 3; ++k) {
         const double lo_deg = c.lo_deg[k] - c.spacing_deg / 2 + r.lo[k] * c.spacing_deg;
@@ -312,8 +317,8 @@ inline RenderScene build_cspace_scene(const CSpaceExport& c, const CSpaceRegion&
             a1[axis] = H[axis];
             add_tube(&box.tris, {a0, a1}, r, ink, 8);
         }
-        const double tick = region.tick_deg;
         for (int axis = 0; axis < 3; ++axis) {
+            const double tick = region.tick_deg[axis];
             const double first = std::ceil(origin_deg[axis] / tick - 1e-9) * tick;
             for (double deg = first; deg <= end_deg[axis] + 1e-9; deg += tick) {
                 Vec3 p = L;

@@ -370,7 +370,7 @@ def label_cspace_render(png_in, camera_json, meta, png_out):
     s = meta["spacing_deg"]
     lo = np.array(cam.get("cspace_box_lo_deg", np.array(meta["lo_deg"], dtype=float) - s / 2), dtype=float)
     hi = np.array(cam.get("cspace_box_hi_deg", lo + np.array(meta["n"], dtype=float) * s), dtype=float)
-    tick = float(cam.get("cspace_tick_deg", 45.0))
+    ticks = np.broadcast_to(np.array(cam.get("cspace_tick_deg", 45.0), dtype=float), (3,))
     ext = hi - lo  # label offsets are a fraction of each axis (the picture may stretch axes)
     fig = plt.figure(figsize=(W / 100.0, H / 100.0), dpi=100)
     ax = fig.add_axes((0, 0, 1, 1))
@@ -380,6 +380,7 @@ def label_cspace_render(png_in, camera_json, meta, png_out):
     ax.axis("off")
     for axis in range(3):
         # Ticks lie on the edge starting at lo, offset along the next axis (as drawn by arm_render).
+        tick = ticks[axis]
         first = np.ceil(lo[axis] / tick - 1e-9) * tick
         u = (axis + 1) % 3
         for deg in np.arange(first, hi[axis] + 1e-9, 2 * tick):
