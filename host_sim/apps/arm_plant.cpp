@@ -24,7 +24,7 @@ namespace {
 int usage() {
     std::fprintf(stderr,
                  "usage: arm_plant SCENARIO.json --lcm-url URL --out DIR [--tolerance DEG] "
-                 "[--seed N] [--timeout S] [--free-run SPEED] [--heartbeat-period K] "
+                 "[--seed N] [--timeout S] [--plant-substep S] [--free-run SPEED] [--heartbeat-period K] "
                  "[--reply-timeout S] [--command TEXT] [--no-log]\n");
     return 2;
 }
@@ -70,6 +70,9 @@ int main(int argc, char** argv) {
         } else if (a == "--timeout") {
             if (!number(a.c_str(), v, 1e-9, &x)) return 2;
             ov.timeout_s = x, ++i;
+        } else if (a == "--plant-substep") {
+            if (!number(a.c_str(), v, 1e-9, &x)) return 2;
+            ov.plant_substep_s = x, ++i;
         } else if (a == "--free-run") {
             if (!number(a.c_str(), v, 1e-3, &x)) return 2;
             popt.lockstep = false, popt.speed = x, ++i;

@@ -1,7 +1,8 @@
 // arm_sil: run a scenario software-in-the-loop in one command.
 //
 //   arm_sil SCENARIO.json [--out DIR] [--single-process] [--tolerance DEG] [--seed N]
-//           [--timeout S] [--free-run SPEED] [--wall-timeout S] [--inject FAULT@S ...] [--quiet]
+//           [--timeout S] [--plant-substep S] [--free-run SPEED] [--wall-timeout S]
+//           [--inject FAULT@S ...] [--quiet]
 //
 // Three-process mode (default): starts arm_plant, arm_firmware and
 // arm_planner (same directory as this program) in one process group on a
@@ -54,7 +55,7 @@ double mono_now() {
 int usage() {
     std::fprintf(stderr,
                  "usage: arm_sil SCENARIO.json [--out DIR] [--single-process] [--tolerance DEG] "
-                 "[--seed N] [--timeout S] [--free-run SPEED] [--wall-timeout S] "
+                 "[--seed N] [--timeout S] [--plant-substep S] [--free-run SPEED] [--wall-timeout S] "
                  "[--inject FAULT@S ...] [--quiet]\n"
                  "  FAULT: kill-planner kill-firmware plan-range plan-fingerprint plan-truncated "
                  "plan-too-long\n");
@@ -155,6 +156,9 @@ int main(int argc, char** argv) {
         } else if (a == "--timeout") {
             if (!number(a, v, 1e-9, &x)) return 2;
             ov.timeout_s = x, ++i;
+        } else if (a == "--plant-substep") {
+            if (!number(a, v, 1e-9, &x)) return 2;
+            ov.plant_substep_s = x, ++i;
         } else if (a == "--free-run") {
             if (!number(a, v, 1e-3, &x)) return 2;
             free_run = x, ++i;
@@ -255,7 +259,13 @@ int main(int argc, char** argv) {
     }
     const std::string url = lcm_url_for_port(port);
     std::vector<std::string> common;
-    if (ov.tolerance_deg) common.insert(common.end(), {"--tolerance", std::to_string(*ov.tolerance_deg)});
+    // Full precision: the children must run exactly the numbers given here.
+    auto exact = [](double v) {
+        char b[64];
+        std::snprintf(b, sizeof b, "%.17g", v);
+        return std::string(b);
+    };
+    if (ov.tolerance_deg) common.insert(common.end(), {"--tolerance", exact(*ov.tolerance_deg)});
     if (ov.seed) common.insert(common.end(), {"--seed", std::to_string(*ov.seed)});
 
     const double t_start = mono_now();
@@ -266,8 +276,9 @@ int main(int argc, char** argv) {
         std::vector<std::string> pa = {bin + "/arm_plant", scenario, "--lcm-url", url, "--out", out,
                                        "--command", command};
         pa.insert(pa.end(), common.begin(), common.end());
-        if (ov.timeout_s) pa.insert(pa.end(), {"--timeout", std::to_string(*ov.timeout_s)});
-        if (free_run > 0) pa.insert(pa.end(), {"--free-run", std::to_string(free_run)});
+        if (ov.timeout_s) pa.insert(pa.end(), {"--timeout", exact(*ov.timeout_s)});
+        if (ov.plant_substep_s) pa.insert(pa.end(), {"--plant-substep", exact(*ov.plant_substep_s)});
+        if (free_run > 0) pa.insert(pa.end(), {"--free-run", exact(free_run)});
         plant = pg.spawn("arm_plant", pa, out + "/logs/arm_plant.log");
         firmware = pg.spawn("arm_firmware", {bin + "/arm_firmware", "--lcm-url", url},
                             out + "/logs/arm_firmware.log");

@@ -12,7 +12,13 @@ void InProcBus::attach(SilNode* node, bool essential) {
 
 void InProcBus::publish(const std::string& channel, const void* data, size_t size) {
     const auto* p = static_cast<const uint8_t*>(data);
-    queue_.push_back(Message{channel, std::vector<uint8_t>(p, p + size)});
+    std::vector<uint8_t> b;
+    if (!spare_.empty()) {
+        b = std::move(spare_.back());
+        spare_.pop_back();
+    }
+    b.assign(p, p + size);
+    queue_.push_back(Message{channel, std::move(b)});
 }
 
 bool InProcBus::all_essential_finished() const {
@@ -39,6 +45,7 @@ void InProcBus::run(uint64_t max_messages) {
                 }
                 e.node->on_message(*this, m.channel, m.bytes.data(), m.bytes.size());
             }
+            spare_.push_back(std::move(m.bytes));
             continue;
         }
         // Nothing in flight: the run can only go on through a deadline.

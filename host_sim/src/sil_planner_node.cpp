@@ -10,7 +10,25 @@ namespace armsim::sil {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+int64_t be64(const uint8_t* p) {
+    uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
+    return static_cast<int64_t>(v);
 }
+
+// status_t is fixed-size; its first fields after the fingerprint are utime
+// and tick (LCM: big-endian, no padding).  Reading those two without a full
+// decode keeps the planner cheap on the every-tick status stream.
+bool peek_status(const uint8_t* d, size_t n, int64_t* utime, int64_t* tick) {
+    static const size_t kSize = static_cast<size_t>(armsil::status_t().getEncodedSize());
+    static const int64_t kHash = armsil::status_t::getHash();
+    if (n != kSize || be64(d) != kHash) return false;
+    *utime = be64(d + 8);
+    *tick = be64(d + 16);
+    return true;
+}
+}  // namespace
 
 PlannerNode::PlannerNode(const SilSetup& setup, PlanFn plan, PlannerNodeOptions opt)
     : setup_(setup), plan_(std::move(plan)), opt_(opt), deadline_(kInf) {
@@ -71,6 +89,14 @@ void PlannerNode::plan_and_send(Transport& t, const ObstacleSet& obs, const Join
     deadline_ = t.now() + opt_.ack_timeout_s;
 }
 
+const armsil::status_t& PlannerNode::latest() {
+    if (!latest_decoded_ && !latest_bytes_.empty()) {
+        decode(latest_bytes_.data(), latest_bytes_.size(), &latest_);
+        latest_decoded_ = true;
+    }
+    return latest_;
+}
+
 void PlannerNode::send_reply(Transport& t) {
     reply_.utime = have_status_ ? latest_.utime : 0;
     t.publish(kChPlanReply, encode(reply_));
@@ -82,12 +108,16 @@ void PlannerNode::send_reply(Transport& t) {
 void PlannerNode::on_message(Transport& t, const std::string& channel, const uint8_t* data,
                              size_t size) {
     if (channel == kChStatus) {
-        armsil::status_t s;
-        if (!decode(data, size, &s)) return;
-        latest_ = s;
+        int64_t utime = 0, tick = 0;
+        if (!peek_status(data, size, &utime, &tick)) return;
+        latest_bytes_.assign(data, data + size);
+        latest_decoded_ = false;
+        latest_.utime = utime;
+        latest_.tick = tick;
         have_status_ = true;
         ++statuses_;
         if (awaiting_ack_) {
+            const armsil::status_t& s = latest();
             if (s.plan_id == plan_msg_.plan_id) {
                 awaiting_ack_ = false;
                 deadline_ = kInf;
@@ -98,11 +128,11 @@ void PlannerNode::on_message(Transport& t, const std::string& channel, const uin
         // A heartbeat for every multiple of K the ticks pass (not only on the
         // status of that exact tick, which a loaded machine may drop).
         const int k = opt_.heartbeat_period_ticks;
-        if (have_reply_ && k > 0 && s.tick >= 0 &&
-            (last_heartbeat_tick_ < 0 || s.tick / k > last_heartbeat_tick_ / k)) {
-            reply_.utime = s.utime;
+        if (have_reply_ && k > 0 && tick >= 0 &&
+            (last_heartbeat_tick_ < 0 || tick / k > last_heartbeat_tick_ / k)) {
+            reply_.utime = utime;
             t.publish(kChPlanReply, encode(reply_));
-            last_heartbeat_tick_ = s.tick;
+            last_heartbeat_tick_ = tick;
             ++heartbeats_;
             deadline_ = t.now() + opt_.heartbeat_repeat_s;
         }
@@ -110,7 +140,7 @@ void PlannerNode::on_message(Transport& t, const std::string& channel, const uin
         armsil::obstacles_t m;
         if (!decode(data, size, &m) || m.revision <= revision_) return;
         revision_ = m.revision;
-        const JointVec start = have_status_ ? joints_from_q16(latest_.measured_q16) : setup_.start;
+        const JointVec start = have_status_ ? joints_from_q16(latest().measured_q16) : setup_.start;
         plan_and_send(t, obstacles_from_msg(m), start, m.revision);
     }
 }
@@ -139,7 +169,7 @@ void PlannerNode::on_deadline(Transport& t) {
     reply_.status = armsil::plan_reply_t::STATUS_BAD_REQUEST;
     reply_.message = "the firmware did not acknowledge plan " + std::to_string(plan_msg_.plan_id) +
                      " after " + std::to_string(sends_) + " sends" +
-                     (have_status_ ? " (its last_error is " + std::to_string(latest_.last_error) + ")"
+                     (have_status_ ? " (its last_error is " + std::to_string(latest().last_error) + ")"
                                    : " (no status from the firmware at all)");
     send_reply(t);
 }

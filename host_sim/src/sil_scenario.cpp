@@ -131,6 +131,14 @@ SilSetup sil_setup_from_scenario(const Scenario& sc, const SilOverrides& ov) {
         }
         s.timeout_s = *ov.timeout_s;
     }
+    if (ov.plant_substep_s) {
+        if (!(*ov.plant_substep_s > 0.0) || *ov.plant_substep_s > s.tick_s()) {
+            throw std::runtime_error(sc.file + ": --plant-substep: expected seconds in (0, " +
+                                     std::to_string(s.tick_s()) + "], got " +
+                                     std::to_string(*ov.plant_substep_s));
+        }
+        s.plant_substep_s = *ov.plant_substep_s;
+    }
     for (size_t i = 0; i < sil.events.size(); ++i) {
         const auto& ev = sil.events[i];
         if (ev.kind != armsim::SilEvent::Kind::kAddObstacles) {
@@ -200,6 +208,7 @@ private:
 std::unique_ptr<PlantModel> make_arm_plant(const SilSetup& setup) {
     PlantOptions opt;
     opt.encoder.seed = setup.seed;
+    opt.substep_s = setup.plant_substep_s;
     return std::make_unique<ArmPlant>(setup, opt);
 }
 

@@ -93,8 +93,8 @@ int main(int argc, char** argv) {
     if (getloadavg(load, 3) < 0) load[0] = -1;
     std::printf("bench_sil: SIL speed per scenario (1 kHz tick; load average %.2f at start; %ld cores)\n",
                 load[0], sysconf(_SC_NPROCESSORS_ONLN));
-    std::printf("%-22s %6s %8s | %8s %7s %8s %9s | %8s %8s | %8s %8s\n", "scenario", "tol", "sim_s",
-                "3p_wall", "3p_rtf", "rtt_us", "status", "1p_rtf", "1p_all", "trk@2", "trk@0.5");
+    std::printf("%-22s %6s %8s | %8s %7s %8s %9s | %7s %7s %7s | %7s %7s\n", "scenario", "tol", "sim_s",
+                "3p_wall", "3p_rtf", "rtt_us", "status", "1p_rtf", "1p_rtf2", "1p_all", "trk@2", "trk@0.5");
     int failures = 0;
     for (const auto& file : scenarios) {
         Scenario sc;
@@ -108,11 +108,23 @@ int main(int argc, char** argv) {
         const nlohmann::json r3 = three_process(file, std::string(tmp) + "/" + sc.name);
 
         // Single process, the scenario's own tolerance: loop RTF from the plant's
-        // own clock, and the whole call (planning, check, no files) for comparison.
+        // own clock (best of 3: the machine is shared), at the plant's 0.1 ms
+        // substep and at 0.2 ms, and the whole call (planning, check, no
+        // files) for comparison.
         const SilSetup setup = sil_setup_from_scenario(sc);
-        const double t0 = now_s();
-        const SilResult r1 = run_sil_batch(setup, scenario_plan_fn(sc), SilOptions{});
-        const double all = now_s() - t0;
+        SilOverrides fast;
+        fast.plant_substep_s = 2e-4;
+        const SilSetup setup2 = sil_setup_from_scenario(sc, fast);
+        SilResult r1;
+        double best1 = 0, best2 = 0, all = 0;
+        for (int rep = 0; rep < 3; ++rep) {
+            const double t0 = now_s();
+            r1 = run_sil_batch(setup, scenario_plan_fn(sc), SilOptions{});
+            const double a = now_s() - t0;
+            if (rep == 0 || a < all) all = a;
+            best1 = std::max(best1, r1.real_time_factor);
+            best2 = std::max(best2, run_sil_batch(setup2, scenario_plan_fn(sc), SilOptions{}).real_time_factor);
+        }
 
         double trk[2] = {-1, -1};
         const double tols[2] = {2.0, 0.5};
@@ -123,15 +135,16 @@ int main(int argc, char** argv) {
             const SilResult r = run_sil_batch(s, scenario_plan_fn(sc), SilOptions{});
             if (r.reached_goal) trk[k] = r.max_tracking_error_deg;
         }
-        std::printf("%-22s %6.2f %8.2f | %8.2f %7.1f %8.1f %9s | %8.0f %8.0f | %8.2f %8.2f\n",
+        std::printf("%-22s %6.2f %8.2f | %8.2f %7.1f %8.1f %9s | %7.0f %7.0f %7.0f | %7.2f %7.2f\n",
                     sc.name.c_str(), r1.tolerance_deg, r1.sim_time_s, r3.value("wall_time_s", -1.0),
                     r3.value("real_time_factor", -1.0), r3.value("round_trip_us", -1.0),
-                    r3.value("status", std::string("?")).substr(0, 9).c_str(), r1.real_time_factor,
+                    r3.value("status", std::string("?")).substr(0, 9).c_str(), best1, best2,
                     all > 0 ? r1.sim_time_s / all : 0.0, trk[0], trk[1]);
         std::fflush(stdout);
     }
     std::printf("3p = three processes over udpm (arm_sil), rtt = mean sensor->actuator+status round trip;\n"
-                "1p = single process (run_sil_batch): loop only / whole call incl. map, plan and check;\n"
+                "1p = single process (run_sil_batch), best of 3: loop only at the 0.1 ms plant substep (1p_rtf)\n"
+                "     and at 0.2 ms (1p_rtf2), and the whole call incl. map, plan and check (1p_all);\n"
                 "trk = max |reference - measured| over the run (deg), -1 = goal not reached.\n"
                 "Thesis ch. 8 max tracking errors: 2.2-4.8 deg at 2 deg tolerance, about 1-2.2 deg at 0.5 deg.\n"
                 "Targets: 3p >= 10x real time, 1p >= 500x.\n");

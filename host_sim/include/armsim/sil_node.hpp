@@ -102,6 +102,7 @@ private:
 
     std::vector<Entry> nodes_;
     std::deque<Message> queue_;
+    std::vector<std::vector<uint8_t>> spare_;  // byte buffers reused, so a run allocates once
     double now_ = 0.0;
     uint64_t delivered_ = 0;
     Tap tap_;

@@ -67,6 +67,7 @@ public:
 private:
     void plan_and_send(Transport& t, const ObstacleSet& obs, const JointVec& start, int32_t revision);
     void send_reply(Transport& t);
+    const armsil::status_t& latest();  // the newest status, decoded on demand
 
     const SilSetup& setup_;
     PlanFn plan_;
@@ -75,7 +76,9 @@ private:
     int32_t next_plan_id_ = 1;
     int32_t revision_ = 0;
     bool have_status_ = false;
-    armsil::status_t latest_{};
+    armsil::status_t latest_{};      // utime/tick always current; the rest once decoded
+    std::vector<uint8_t> latest_bytes_;
+    bool latest_decoded_ = false;
     int64_t last_heartbeat_tick_ = -1;
 
     bool awaiting_ack_ = false;

@@ -90,6 +90,7 @@ struct SilResult {
     uint64_t seed = 0;
     std::string scenario;
     double tolerance_deg = 0.0;
+    double plant_substep_s = 0.0;
     std::string shaping;
     std::string mode;                 ///< "three-process" or "single-process"
     std::string command;

@@ -20,6 +20,7 @@ struct SilOverrides {
     std::optional<double> tolerance_deg;  ///< --tolerance DEG (> 0)
     std::optional<double> timeout_s;      ///< --timeout S (sim time, > 0)
     std::optional<uint64_t> seed;         ///< --seed N (applied when loading, see load_scenario_with_seed)
+    std::optional<double> plant_substep_s;  ///< --plant-substep S (in (0, tick])
 };
 
 /**

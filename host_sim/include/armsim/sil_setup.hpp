@@ -51,6 +51,10 @@ struct SilSetup {
     JointVec max_accel = JointVec::Constant(2.0);      ///< rad/s^2 (linear shaping)
     double timeout_s = 60.0;          ///< sim time after which the run fails
     int64_t tick_us = 1000;           ///< control period (us), 1 kHz default
+    /// Largest RK4 substep of the plant (s).  0.1 ms (the plant's default) is
+    /// 1/29 of the motors' electrical time constant; batch campaigns may
+    /// choose 0.2 ms for twice the speed (docs/runs.md, "Speed").
+    double plant_substep_s = 1e-4;
     uint64_t seed = 1;                ///< seeds every RNG of the run
 
     /// Independent checker settings (required clearance 0: "collision" means
