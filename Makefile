@@ -196,7 +196,7 @@ lcm-route:
 	@tools/lcm-route.sh
 
 test: all lcm-route
-	@tools/run-tests.sh $(B)
+	@tools/run-tests.sh $(B) $(sort $(TEST_BIN))
 
 bench: all
 	@tools/bench/run.sh $(B)

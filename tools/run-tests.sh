@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# Run every test binary and script under BUILD/tests, unit tests first
+# Run the test programs the Makefile built (passed as arguments after BUILD,
+# so a stale binary whose source was removed is never run) and every
+# tests/DIR/test_*.sh script, unit tests first
 # (firmware, host_sim, tools), then the in-the-loop tests (sil, pil).
 # Prints each test's own output and a closing "tests: N passed, N failed"
 # line, counting CMocka test cases (a program without CMocka output counts as
 # one test); exits non-zero if any test program failed.
 set -uo pipefail
-B=${1:-build}
+B=${1:-build}; shift || true
+bins=("$@")
 export ARMSIL_BUILD=$B
 order=(firmware host_sim tools sil pil)
 passed=0; failed=0; failures=()
@@ -22,8 +25,8 @@ run_one() {
   ((rc != 0)) && failures+=("$t (exit $rc)")
 }
 for d in "${order[@]}"; do
-  for t in "$B"/tests/"$d"/test_*; do
-    [[ -f "$t" && -x "$t" ]] && run_one "$t"
+  for t in "${bins[@]}"; do
+    [[ "$t" == "$B/tests/$d/"* && -x "$t" ]] && run_one "$t"
   done
   for t in tests/"$d"/test_*.sh; do
     [[ -f "$t" ]] && run_one "$t"
