@@ -6,6 +6,10 @@
 #include <deque>
 #include <limits>
 #include <memory>
+#include <new>
+
+#include <sys/mman.h>
+#include <unistd.h>
 
 namespace armsim {
 
@@ -45,37 +49,45 @@ bool planner_from_string(const std::string& s, PlannerKind* out) {
 namespace {
 
 // A node's search word: label (31 bits, kInf = never reached) and one flag
-// bit (closed for Dijkstra/A*, queued for Bellman-Ford).  Four bytes a node
-// keep 1-deg searches in cache better than label + index did.
+// bit (closed for A*, queued for Bellman-Ford).  Four bytes a node keep
+// 1-deg searches in cache better than label + index did.
 constexpr uint32_t kInf = 0x7FFFFFFFu;
 constexpr uint32_t kFlag = 0x80000000u;
 
-// Per-node search state in 4096-node pages allocated on first touch: a
-// search near the start of a 25-million-node grid pays only for what it sees.
+// Per-node search state: one flat array over the whole grid, mapped
+// anonymously so the kernel supplies zero pages on first touch (a search
+// near the start of a 25-million-node grid pays only for the pages it sees,
+// and there is no page table of our own to look up on every access, which
+// the earlier 4096-node pages cost).  The word is stored XOR kInf so that
+// the kernel's zero means "never reached".
 class NodeStore {
 public:
-    explicit NodeStore(size_t n) : pages_((n >> kShift) + 1) {}
-    uint32_t& raw(size_t i) { return page(i)[i & kMask]; }
-    uint32_t g_or_inf(size_t i) const {
-        const uint32_t* p = pages_[i >> kShift].get();
-        return p ? (p[i & kMask] & kInf) : kInf;
+    explicit NodeStore(size_t n) : bytes_(std::max<size_t>(n, 1) * sizeof(uint32_t)) {
+        void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (p == MAP_FAILED) throw std::bad_alloc();
+        a_ = static_cast<uint32_t*>(p);
     }
-    size_t bytes() const { return allocated_ * sizeof(uint32_t) * (kMask + 1) + pages_.size() * sizeof(void*); }
+    ~NodeStore() { munmap(a_, bytes_); }
+    NodeStore(const NodeStore&) = delete;
+    NodeStore& operator=(const NodeStore&) = delete;
+
+    uint32_t get(size_t i) const { return a_[i] ^ kInf; }
+    void set(size_t i, uint32_t w) { a_[i] = w ^ kInf; }
+    uint32_t g_or_inf(size_t i) const { return get(i) & kInf; }
+    /** Bytes of the array the search has touched (resident pages). */
+    size_t bytes() const {
+        const long ps = sysconf(_SC_PAGESIZE);
+        const size_t np = (bytes_ + ps - 1) / ps;
+        std::vector<unsigned char> v(np);
+        if (mincore(a_, bytes_, v.data()) != 0) return bytes_;
+        size_t res = 0;
+        for (unsigned char c : v) res += c & 1;
+        return res * ps;
+    }
 
 private:
-    static constexpr int kShift = 12;
-    static constexpr size_t kMask = (size_t{1} << kShift) - 1;
-    uint32_t* page(size_t i) {
-        std::unique_ptr<uint32_t[]>& p = pages_[i >> kShift];
-        if (!p) {
-            p.reset(new uint32_t[kMask + 1]);
-            std::fill(p.get(), p.get() + kMask + 1, kInf);
-            ++allocated_;
-        }
-        return p.get();
-    }
-    std::vector<std::unique_ptr<uint32_t[]>> pages_;
-    size_t allocated_ = 0;
+    size_t bytes_;
+    uint32_t* a_ = nullptr;
 };
 
 struct Dirs {
@@ -102,6 +114,70 @@ Dirs make_dirs(double spacing, const JointVec& w) {
             }
     return D;
 }
+
+// x / d for x < 2^32 by one multiply: m = ceil(2^64 / d) gives
+// floor(x m / 2^64) = floor(x / d) exactly, because the error x (m d - 2^64)
+// / (d 2^64) stays below 1/d when x and m d - 2^64 < d are both < 2^32.
+// Dijkstra turns every settled node's index back into coordinates; the two
+// hardware divisions that took were a tenth of its time.
+class DivU32 {
+public:
+    explicit DivU32(uint32_t d) : d_(d), m_(d > 1 ? ~uint64_t{0} / d + 1 : 0) {}
+    uint32_t div(uint32_t x) const {
+        if (d_ <= 1) return x;
+        return static_cast<uint32_t>((static_cast<unsigned __int128>(x) * m_) >> 64);
+    }
+
+private:
+    uint32_t d_;
+    uint64_t m_;
+};
+
+// Dial's bucket queue for Dijkstra: step costs are integers no larger than
+// max_cost, so every label in the open set lies in [cur, cur + max_cost] and
+// a ring of max_cost + 1 buckets, one per integer label, holds them exactly.
+// Taking the lowest non-empty bucket is taking a node of least label, i.e.
+// Dijkstra's own order (ties, which Dijkstra leaves free, in bucket order).
+// A bitmap of non-empty buckets skips the empty ones a word at a time.  The
+// ring is kept per thread and reused, so a plan allocates nothing here after
+// the first.
+struct DialRing {
+    std::vector<std::vector<uint32_t>> bucket;
+    std::vector<uint64_t> nonempty;
+
+    void reset(size_t n) {
+        if (bucket.size() != n) {
+            bucket.assign(n, {});
+            nonempty.assign((n + 63) / 64, 0);
+        }
+    }
+    void add(size_t b, uint32_t node) {
+        bucket[b].push_back(node);
+        nonempty[b >> 6] |= uint64_t{1} << (b & 63);
+    }
+    void clear(size_t b) {
+        bucket[b].clear();
+        nonempty[b >> 6] &= ~(uint64_t{1} << (b & 63));
+    }
+    // First non-empty bucket at or after b going round the ring (the caller
+    // knows one exists).
+    size_t next(size_t b) const {
+        const size_t nw = nonempty.size();
+        size_t w = b >> 6;
+        uint64_t m = nonempty[w] & (~uint64_t{0} << (b & 63));
+        for (size_t k = 0; !m; ++k) {
+            w = (w + 1 == nw) ? 0 : w + 1;
+            m = nonempty[w];
+            if (k > nw) return b;  // unreachable: the open set is not empty
+        }
+        return (w << 6) | static_cast<size_t>(__builtin_ctzll(m));
+    }
+    size_t bytes() const {
+        size_t b = bucket.capacity() * sizeof(bucket[0]) + nonempty.capacity() * sizeof(uint64_t);
+        for (const auto& v : bucket) b += v.capacity() * sizeof(uint32_t);
+        return b;
+    }
+};
 
 class Searcher {
 public:
@@ -167,12 +243,12 @@ public:
         g_.coords(goal, goal_c_);
         bool ok = false, timed_out = false;
         switch (kind) {
-            case PlannerKind::kDijkstra: ok = best_first(start, goal, false, lim, &r, &timed_out); break;
+            case PlannerKind::kDijkstra: ok = dijkstra(start, goal, lim, &r, &timed_out); break;
             case PlannerKind::kAStar: ok = best_first(start, goal, true, lim, &r, &timed_out); break;
             case PlannerKind::kBfs: ok = bfs(start, goal, lim, &r, &timed_out); break;
             case PlannerKind::kBellmanFord: ok = bellman_ford(start, goal, lim, &r, &timed_out); break;
         }
-        r.touched_bytes = st_.bytes() + heap_.capacity() * sizeof(HeapEntry);
+        r.touched_bytes = st_.bytes() + heap_.capacity() * sizeof(HeapEntry) + dial_bytes_;
         if (timed_out) {
             r.status = PlanStatus::kTimeout;
             return r;
@@ -244,11 +320,99 @@ private:
         return top;
     }
 
+    // Dijkstra with Dial's buckets (DialRing).  Relaxing out of bucket cur
+    // reaches labels cur + cost with 0 < cost <= max_cost, never cur itself,
+    // so a bucket is final once it is the lowest: it is scanned once and
+    // emptied.  When the lowest label is the goal's, the goal is a node of
+    // least label: it is settled first and the search stops, having settled
+    // every node nearer than the goal and nothing farther.  The path is then
+    // read back from those labels, which are the exact distances whatever
+    // the order of ties, so it is the same path the heap version found.
+    bool dijkstra(size_t start, size_t goal, const SearchLimits& lim, SearchResult* r, bool* timed_out) {
+        uint32_t max_cost = 0;
+        for (int k = 0; k < dirs_.count; ++k) max_cost = std::max(max_cost, dirs_.cost[k]);
+        const size_t nb = static_cast<size_t>(max_cost) + 1;
+        thread_local DialRing ring;
+        ring.reset(nb);
+        const DivU32 div2(static_cast<uint32_t>(g_.n[2])), div1(static_cast<uint32_t>(g_.n[1]));
+        const uint32_t n1 = static_cast<uint32_t>(g_.n[1]), n2 = static_cast<uint32_t>(g_.n[2]);
+        int c[3], nc[3];
+        st_.set(start, 0);
+        ring.add(0, static_cast<uint32_t>(start));
+        size_t open = 1;
+        uint32_t cur = 0;  // label of the current bucket
+        size_t cb = 0;     // its ring position
+        bool found = false;
+        while (open > 0) {
+            const size_t nbk = ring.next(cb);
+            cur += static_cast<uint32_t>(nbk >= cb ? nbk - cb : nbk + nb - cb);
+            cb = nbk;
+            if (st_.g_or_inf(goal) == cur) {
+                if (lim.max_expansions && r->expanded >= lim.max_expansions) {
+                    *timed_out = true;
+                    break;
+                }
+                ++r->expanded;
+                found = true;
+                break;
+            }
+            std::vector<uint32_t>& B = ring.bucket[cb];
+            r->peak_open = std::max(r->peak_open, open);
+            for (size_t i = 0; i < B.size(); ++i) {
+                const uint32_t u = B[i];
+                if (st_.get(u) != cur) continue;  // stale: improved since it was queued
+                if (over(lim, r->expanded)) {
+                    *timed_out = true;
+                    break;
+                }
+                ++r->expanded;
+                const uint32_t q = div2.div(u);
+                c[2] = static_cast<int>(u - q * n2);
+                c[0] = static_cast<int>(div1.div(q));
+                c[1] = static_cast<int>(q - static_cast<uint32_t>(c[0]) * n1);
+                if (interior(c)) {
+                    const size_t bu = map_.bit_of(c[0], c[1], c[2]);
+                    for (int k = 0; k < dirs_.count; ++k) {
+                        if (!map_.free_bit(bu + bit_delta_[k])) continue;
+                        const size_t v = u + idx_delta_[k];
+                        const uint32_t ng = cur + dirs_.cost[k];
+                        if (ng >= st_.get(v)) continue;  // labels carry no flag here
+                        st_.set(v, ng);
+                        size_t b = cb + dirs_.cost[k];
+                        if (b >= nb) b -= nb;
+                        ring.add(b, static_cast<uint32_t>(v));
+                        ++open;
+                    }
+                } else {
+                    for (int k = 0; k < dirs_.count; ++k) {
+                        size_t v;
+                        if (!neighbour(c, k, &v, nc)) continue;
+                        const uint32_t ng = cur + dirs_.cost[k];
+                        if (ng >= st_.get(v)) continue;
+                        st_.set(v, ng);
+                        size_t b = cb + dirs_.cost[k];
+                        if (b >= nb) b -= nb;
+                        ring.add(b, static_cast<uint32_t>(v));
+                        ++open;
+                    }
+                }
+            }
+            if (*timed_out) break;
+            open -= B.size();
+            ring.clear(cb);
+        }
+        dial_bytes_ = ring.bytes();
+        // Leave the ring empty for the next search on this thread.
+        for (size_t w = 0; w < ring.nonempty.size(); ++w)
+            while (ring.nonempty[w]) ring.clear((w << 6) | static_cast<size_t>(__builtin_ctzll(ring.nonempty[w])));
+        return found;
+    }
+
     bool best_first(size_t start, size_t goal, bool astar, const SearchLimits& lim, SearchResult* r,
                     bool* timed_out) {
         int c[3], nc[3];
         g_.coords(start, c);
-        st_.raw(start) = 0;
+        st_.set(start, 0);
         push(static_cast<uint32_t>(start), key_of(astar ? heuristic(c) : 0, 0));
         while (!heap_.empty()) {
             if (over(lim, r->expanded)) {
@@ -258,9 +422,9 @@ private:
             r->peak_open = std::max(r->peak_open, heap_.size());
             const HeapEntry top = pop();
             const size_t u = top.node;
-            uint32_t& ru = st_.raw(u);
+            const uint32_t ru = st_.get(u);
             if ((ru & kFlag) || (kInf - static_cast<uint32_t>(top.key)) != ru) continue;  // stale entry
-            ru |= kFlag;  // closed
+            st_.set(u, ru | kFlag);  // closed
             ++r->expanded;
             if (u == goal) return true;
             const uint32_t gu = ru & kInf;
@@ -280,9 +444,8 @@ private:
                     continue;
                 }
                 const uint32_t ng = gu + dirs_.cost[k];
-                uint32_t& rv = st_.raw(v);
-                if (ng >= (rv & kInf)) continue;
-                rv = ng;  // open (again, only ever with an inconsistent heuristic)
+                if (ng >= st_.g_or_inf(v)) continue;
+                st_.set(v, ng);  // open (again, only ever with an inconsistent heuristic)
                 push(static_cast<uint32_t>(v), key_of(ng + (astar ? heuristic(nc) : 0), ng));
             }
         }
@@ -292,7 +455,7 @@ private:
     bool bfs(size_t start, size_t goal, const SearchLimits& lim, SearchResult* r, bool* timed_out) {
         std::deque<uint32_t> q;
         int c[3], nc[3];
-        st_.raw(start) = 0;
+        st_.set(start, 0);
         q.push_back(static_cast<uint32_t>(start));
         while (!q.empty()) {
             if (over(lim, r->expanded)) {
@@ -304,14 +467,13 @@ private:
             q.pop_front();
             ++r->expanded;
             if (u == goal) return true;
-            const uint32_t du = st_.raw(u);
+            const uint32_t du = st_.get(u);
             g_.coords(u, c);
             for (int k = 0; k < dirs_.count; ++k) {
                 size_t v;
                 if (!neighbour(c, k, &v, nc)) continue;
-                uint32_t& dv = st_.raw(v);
-                if (dv != kInf) continue;
-                dv = du + 1;
+                if (st_.get(v) != kInf) continue;
+                st_.set(v, du + 1);
                 q.push_back(static_cast<uint32_t>(v));
             }
         }
@@ -321,7 +483,7 @@ private:
     bool bellman_ford(size_t start, size_t goal, const SearchLimits& lim, SearchResult* r, bool* timed_out) {
         std::deque<uint32_t> q;
         int c[3], nc[3];
-        st_.raw(start) = 0 | kFlag;  // label 0, queued
+        st_.set(start, 0 | kFlag);  // label 0, queued
         q.push_back(static_cast<uint32_t>(start));
         while (!q.empty()) {
             if (over(lim, r->expanded)) {
@@ -331,10 +493,9 @@ private:
             r->peak_open = std::max(r->peak_open, q.size());
             const size_t u = q.front();
             q.pop_front();
-            uint32_t& ru = st_.raw(u);
-            ru &= kInf;  // no longer queued
+            const uint32_t gu = st_.get(u) & kInf;
+            st_.set(u, gu);  // no longer queued
             ++r->expanded;
-            const uint32_t gu = ru;
             // A label no smaller than the goal's cannot improve it (costs > 0).
             if (gu >= st_.g_or_inf(goal)) continue;
             g_.coords(u, c);
@@ -342,10 +503,10 @@ private:
                 size_t v;
                 if (!neighbour(c, k, &v, nc)) continue;
                 const uint32_t ng = gu + dirs_.cost[k];
-                uint32_t& rv = st_.raw(v);
+                const uint32_t rv = st_.get(v);
                 if (ng >= (rv & kInf)) continue;
                 const bool queued = rv & kFlag;
-                rv = ng | kFlag;
+                st_.set(v, ng | kFlag);
                 if (!queued) q.push_back(static_cast<uint32_t>(v));
             }
         }
@@ -389,6 +550,7 @@ private:
     Dirs dirs_;
     NodeStore st_;
     std::vector<HeapEntry> heap_;
+    size_t dial_bytes_ = 0;
     int goal_c_[3] = {0, 0, 0};
     long idx_delta_[27] = {};
     long bit_delta_[27] = {};
