@@ -378,6 +378,15 @@ private:
         uint32_t cur = 0;  // index of the current bucket (labels cur W .. cur W + W - 1)
         size_t cb = 0;     // its ring position
         bool found = false;
+        // Local copies: the compiler cannot keep members in registers across
+        // the stores into the label array and the buckets.
+        long idx_d[26], bit_d[26];
+        uint32_t cost_d[26];
+        for (int k = 0; k < 26; ++k) {
+            idx_d[k] = idx_delta_[k];
+            bit_d[k] = bit_delta_[k];
+            cost_d[k] = dirs_.cost[k];
+        }
         const auto relax = [&](size_t v, uint32_t ng) {
             if (ng >= st_.g_or_inf(v)) return;  // a settled label is never beaten
             st_.set(v, ng);
@@ -421,8 +430,8 @@ private:
                 c[1] = static_cast<int>(q - static_cast<uint32_t>(c[0]) * n1);
                 if (interior(c)) {
                     const size_t bu = map_.bit_of(c[0], c[1], c[2]);
-                    for (int k = 0; k < dirs_.count; ++k)
-                        if (map_.free_bit(bu + bit_delta_[k])) relax(u + idx_delta_[k], gu + dirs_.cost[k]);
+                    for (int k = 0; k < 26; ++k)
+                        if (map_.free_bit(bu + bit_d[k])) relax(u + idx_d[k], gu + cost_d[k]);
                 } else {
                     for (int k = 0; k < dirs_.count; ++k) {
                         size_t v;

@@ -9,8 +9,12 @@
  * the same numbers and Dijkstra, A* and Bellman-Ford agree to the unit.
  *
  * Planners (thesis ch. 7.2):
- *  - kDijkstra: Dijkstra 1959, binary heap with an indexed position vector
- *    (decrease-key), stops when the goal is settled.  The thesis's choice.
+ *  - kDijkstra: Dijkstra 1959, the thesis's choice.  The open set is a ring
+ *    of buckets one least step cost wide (Dial 1969, Dinitz 1978): every
+ *    label in the lowest bucket is already final, so each node is settled
+ *    once with its exact distance; stops when the goal's bucket is reached
+ *    (the goal's label is then final).  Same costs, statuses and paths as a
+ *    binary-heap Dijkstra.
  *  - kAStar: Hart, Nilsson & Raphael 1968 with the weighted Euclidean
  *    distance (alpha the short way) as heuristic; it is consistent with the
  *    rounded-up step costs, so the cost equals Dijkstra's.
