@@ -24,10 +24,12 @@ except Exception as e:
     print(f"{name:<24} {'error':<13} (no result.json: {e})"); sys.exit(3)
 ok = r.get("status") in ("reached_goal", "no_path") and not r.get("collision", True)
 col = "YES" if r.get("collision") else "no"
+ran = r.get('sim_time_s', 0) >= 0.01  # a run that never moved has no speed to show
+rtf = f"{r.get('real_time_factor',0):>7.1f}" if ran else f"{'-':>7}"
 print(f"{name:<24} {r.get('status',''):<13} {col:<4} {r.get('min_clearance_m',0):>9.4f} "
       f"{r.get('max_tracking_error_deg',0):>8.2f} {r.get('max_path_deviation_deg',0):>8.2f} "
       f"{r.get('waypoints_reached',0):>3}/{r.get('waypoints_total',0):<3} {r.get('tolerance_deg',0):>5.2f} "
-      f"{r.get('sim_time_s',0):>7.2f} {r.get('wall_time_s',0):>7.2f} {r.get('real_time_factor',0):>7.1f}")
+      f"{r.get('sim_time_s',0):>7.2f} {r.get('wall_time_s',0):>7.2f} {rtf}")
 sys.exit(0 if ok else 3)
 PY
   ) || bad=$((bad + 1))

@@ -68,10 +68,10 @@ int main(int argc, char** argv) {
     if (scenario.empty() || url.empty()) return usage();
     try {
         const armsim::Scenario sc = load_scenario_with_seed(scenario, ov.seed);
-        const SilSetup setup = sil_setup_from_scenario(sc, ov);
+        const PreparedRun run = prepare_sil_run(sc, ov);
         install_stop_signal_handlers();
         LcmTransport bus(url);
-        PlannerNode node(setup, scenario_plan_fn(sc), opt);
+        PlannerNode node(run.setup, run.plan, opt);
         bus.run(node);
         std::fprintf(stderr,
                      "arm_planner: stopped after %d plan(s); %ld status messages in, %ld "

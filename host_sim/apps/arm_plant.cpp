@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
     SilSetup setup;
     try {
         const armsim::Scenario sc = armsim::sil::load_scenario_with_seed(scenario, ov.seed);
-        setup = sil_setup_from_scenario(sc, ov);
+        setup = prepare_sil_run(sc, ov).setup;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "arm_plant: %s\n", e.what());
         return 2;

@@ -199,9 +199,19 @@ int main(int argc, char** argv) {
     // Validate everything before anything is started or written.
     Scenario sc;
     SilSetup setup;
+    PlanFn plan;
     try {
         sc = load_scenario_with_seed(scenario, ov.seed);
-        setup = sil_setup_from_scenario(sc, ov);
+        if (single) {
+            PreparedRun run = prepare_sil_run(sc, ov);
+            setup = std::move(run.setup);
+            plan = std::move(run.plan);
+        } else {
+            // The processes resolve the start themselves; here only validate.
+            Scenario joints = sc;
+            joints.start = Endpoint::joints(JointVec::Zero());
+            setup = sil_setup_from_scenario(joints, ov);
+        }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "arm_sil: %s\n", e.what());
         return 2;
@@ -232,7 +242,7 @@ int main(int argc, char** argv) {
             opt.out_dir = out;
             opt.command = command;
             opt.overrides = ov;
-            const SilResult r = run_sil_batch(setup, scenario_plan_fn(sc), opt);
+            const SilResult r = run_sil_batch(setup, plan, opt);
             if (!quiet) print_summary(nlohmann::json::parse(result_json(r)), out, "single-process");
             return r.reached_goal && !r.collision ? 0 : 1;
         } catch (const std::exception& e) {

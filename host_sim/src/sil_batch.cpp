@@ -64,8 +64,8 @@ SilResult run_sil_batch(const SilSetup& setup, const PlanFn& plan, const SilOpti
 }
 
 SilResult run_sil_batch(const Scenario& sc, const SilOptions& opt) {
-    const SilSetup setup = sil_setup_from_scenario(sc, opt.overrides);
-    return run_sil_batch(setup, scenario_plan_fn(sc), opt, nullptr);
+    const PreparedRun run = prepare_sil_run(sc, opt.overrides);
+    return run_sil_batch(run.setup, run.plan, opt, nullptr);
 }
 
 }  // namespace armsim::sil

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -55,12 +56,33 @@ bool in_ranges(const ArmModel& arm, const JointVec& q) {
 // planner node makes from these joints is the plan of the scenario); if the
 // planner cannot resolve it, fall back to the first IK solution and let the
 // planner node report why it cannot plan.
-JointVec resolve_start(const Scenario& sc) {
+PlanOutcome outcome_of(const PlanResult& r, double map_ms, double plan_ms) {
+    PlanOutcome out;
+    out.status = reply_status(r.status);
+    out.message = std::string(to_string(r.status)) + (r.detail.empty() ? "" : ": " + r.detail);
+    if (r.status == PlanStatus::kSolved) out.waypoints = r.waypoints;
+    out.map_time_ms = map_ms;
+    out.plan_time_ms = plan_ms;
+    out.expanded_nodes = static_cast<int32_t>(std::min<uint64_t>(r.expanded, INT32_MAX));
+    out.path_length_rad = r.path_length_rad;
+    return out;
+}
+
+double ms_between(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+JointVec resolve_start(const Scenario& sc, PlanOutcome* first_plan) {
     if (!sc.start.is_position) return sc.start.q;
+    using clock = std::chrono::steady_clock;
+    const auto t0 = clock::now();
     const Planner planner(sc.planning_arm, sc.obstacles, sc.planner);
+    const auto t1 = clock::now();
     const PlanResult r = planner.plan(sc.start, sc.goal);
+    const auto t2 = clock::now();
     if (r.status != PlanStatus::kStartInCollision && r.status != PlanStatus::kStartOutOfReach &&
         in_ranges(sc.arm, r.start_q)) {
+        if (first_plan) *first_plan = outcome_of(r, ms_between(t0, t1), ms_between(t1, t2));
         return r.start_q;
     }
     const auto sols = inverse_kinematics(sc.arm, sc.start.p);
@@ -163,8 +185,36 @@ SilSetup sil_setup_from_scenario(const Scenario& sc, const SilOverrides& ov) {
     s.check.base_column_height_m = sc.planner.clearance.self.column_height_m;
     s.arm.link_radius = sc.planner.clearance.link_radius_m;
 
-    s.start = resolve_start(sc);
+    s.start = resolve_start(sc, nullptr);
     return s;
+}
+
+namespace {
+SilSetup setup_without_start(const Scenario& sc, const SilOverrides& ov) {
+    Scenario joints = sc;
+    joints.start = Endpoint::joints(JointVec::Zero());  // resolved by the caller
+    return sil_setup_from_scenario(joints, ov);
+}
+}  // namespace
+
+PreparedRun prepare_sil_run(const Scenario& sc, const SilOverrides& ov) {
+    PreparedRun p;
+    p.setup = setup_without_start(sc, ov);
+    auto first = std::make_shared<PlanOutcome>();
+    p.setup.start = resolve_start(sc, first.get());
+    const bool have_first = sc.start.is_position && !first->waypoints.empty();
+    const PlanFn fresh = scenario_plan_fn(sc);
+    const JointVec start = p.setup.start;
+    const size_t n_obs = sc.obstacles.spheres.size() + sc.obstacles.boxes.size() +
+                         sc.obstacles.meshes.size() + sc.obstacles.points.size();
+    // Events only ever add shapes, so "the scenario's own obstacles from the
+    // resolved start" is recognised by the shape count and the exact start.
+    p.plan = [fresh, first, have_first, start, n_obs](const ObstacleSet& obs, const JointVec& q) {
+        const size_t n = obs.spheres.size() + obs.boxes.size() + obs.meshes.size() + obs.points.size();
+        if (have_first && n == n_obs && (q - start).norm() == 0.0) return *first;
+        return fresh(obs, q);
+    };
+    return p;
 }
 
 PlanFn scenario_plan_fn(const Scenario& sc) {
@@ -178,15 +228,7 @@ PlanFn scenario_plan_fn(const Scenario& sc) {
         const auto t1 = clock::now();
         const PlanResult r = planner.plan(Endpoint::joints(start), goal);
         const auto t2 = clock::now();
-        PlanOutcome out;
-        out.status = reply_status(r.status);
-        out.message = std::string(to_string(r.status)) + (r.detail.empty() ? "" : ": " + r.detail);
-        if (r.status == PlanStatus::kSolved) out.waypoints = r.waypoints;
-        out.map_time_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
-        out.plan_time_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
-        out.expanded_nodes = static_cast<int32_t>(std::min<uint64_t>(r.expanded, INT32_MAX));
-        out.path_length_rad = r.path_length_rad;
-        return out;
+        return outcome_of(r, ms_between(t0, t1), ms_between(t1, t2));
     };
 }
 

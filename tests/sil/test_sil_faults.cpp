@@ -93,12 +93,13 @@ struct World {
         sc = load_scenario(kScenario);
         SilOverrides ov;
         if (timeout_s > 0) ov.timeout_s = timeout_s;
-        setup = sil_setup_from_scenario(sc, ov);
+        PreparedRun run = prepare_sil_run(sc, ov);
+        setup = run.setup;
         plant = std::make_unique<PlantNode>(setup, make_arm_plant(setup), PlantNodeOptions{});
         fw = std::make_unique<FirmwareNode>();
         PlannerNodeOptions po;
         po.queue_capacity = FirmwareNode::queue_capacity();
-        planner = std::make_unique<PlannerNode>(setup, scenario_plan_fn(sc), po);
+        planner = std::make_unique<PlannerNode>(setup, run.plan, po);
     }
 };
 

@@ -28,8 +28,9 @@ Run run(const std::string& file, double tol_deg) {
     const Scenario sc = load_scenario(file);
     SilOverrides ov;
     ov.tolerance_deg = tol_deg;
-    r.setup = sil_setup_from_scenario(sc, ov);
-    r.res = run_sil_batch(r.setup, scenario_plan_fn(sc), SilOptions{}, &r.rec);
+    PreparedRun p = prepare_sil_run(sc, ov);
+    r.setup = p.setup;
+    r.res = run_sil_batch(r.setup, p.plan, SilOptions{}, &r.rec);
     return r;
 }
 

@@ -111,19 +111,19 @@ int main(int argc, char** argv) {
         // own clock (best of 3: the machine is shared), at the plant's 0.1 ms
         // substep and at 0.2 ms, and the whole call (planning, check, no
         // files) for comparison.
-        const SilSetup setup = sil_setup_from_scenario(sc);
-        SilOverrides fast;
-        fast.plant_substep_s = 2e-4;
-        const SilSetup setup2 = sil_setup_from_scenario(sc, fast);
+        const PreparedRun prep = prepare_sil_run(sc);
+        const SilSetup& setup = prep.setup;
+        SilSetup setup2 = setup;
+        setup2.plant_substep_s = 2e-4;
         SilResult r1;
         double best1 = 0, best2 = 0, all = 0;
         for (int rep = 0; rep < 3; ++rep) {
             const double t0 = now_s();
-            r1 = run_sil_batch(setup, scenario_plan_fn(sc), SilOptions{});
+            r1 = run_sil_batch(setup, prep.plan, SilOptions{});
             const double a = now_s() - t0;
             if (rep == 0 || a < all) all = a;
             best1 = std::max(best1, r1.real_time_factor);
-            best2 = std::max(best2, run_sil_batch(setup2, scenario_plan_fn(sc), SilOptions{}).real_time_factor);
+            best2 = std::max(best2, run_sil_batch(setup2, prep.plan, SilOptions{}).real_time_factor);
         }
 
         double trk[2] = {-1, -1};
@@ -131,8 +131,8 @@ int main(int argc, char** argv) {
         for (int k = 0; k < 2; ++k) {
             SilOverrides ov;
             ov.tolerance_deg = tols[k];
-            const SilSetup s = sil_setup_from_scenario(sc, ov);
-            const SilResult r = run_sil_batch(s, scenario_plan_fn(sc), SilOptions{});
+            const PreparedRun p = prepare_sil_run(sc, ov);
+            const SilResult r = run_sil_batch(p.setup, p.plan, SilOptions{});
             if (r.reached_goal) trk[k] = r.max_tracking_error_deg;
         }
         std::printf("%-22s %6.2f %8.2f | %8.2f %7.1f %8.1f %9s | %7.0f %7.0f %7.0f | %7.2f %7.2f\n",

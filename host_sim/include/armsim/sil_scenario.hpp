@@ -48,6 +48,22 @@ SilSetup sil_setup_from_scenario(const Scenario& sc, const SilOverrides& ov = {}
  */
 PlanFn scenario_plan_fn(const Scenario& sc);
 
+/** A setup and the planner for it, sharing the work of the first plan. */
+struct PreparedRun {
+    SilSetup setup;
+    PlanFn plan;
+};
+
+/**
+ * sil_setup_from_scenario() and scenario_plan_fn() in one, without planning
+ * twice: when the start is a position, the plan made to resolve it is
+ * returned by every call of `plan` with the setup's start and obstacles,
+ * instead of being made again.  Every SIL process uses this, so the
+ * initial plan is the same in every mode.
+ * @throws as sil_setup_from_scenario().
+ */
+PreparedRun prepare_sil_run(const Scenario& sc, const SilOverrides& ov = {});
+
 /** The default plant: armsim::Plant (rigid model, friction on) reset to setup.start. */
 std::unique_ptr<PlantModel> make_arm_plant(const SilSetup& setup);
 
