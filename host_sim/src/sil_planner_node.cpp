@@ -83,6 +83,19 @@ void PlannerNode::plan_and_send(Transport& t, const ObstacleSet& obs, const Join
     reply_.path_length_rad = out.path_length_rad;
     reply_.waypoint_count = plan_msg_.count;
 
+    if (!have_status_) {
+        // No status yet: the plant may not be listening (it subscribes before
+        // it sends tick 0, and the firmware's status follows tick 0), and it
+        // must see the plan_t to record its waypoints.  Send on the first status.
+        plan_held_ = true;
+        deadline_ = kInf;
+        return;
+    }
+    send_plan(t);
+}
+
+void PlannerNode::send_plan(Transport& t) {
+    plan_held_ = false;
     t.publish(kChPlan, plan_bytes_);
     awaiting_ack_ = true;
     sends_ = 1;
@@ -116,6 +129,7 @@ void PlannerNode::on_message(Transport& t, const std::string& channel, const uin
         latest_.tick = tick;
         have_status_ = true;
         ++statuses_;
+        if (plan_held_) send_plan(t);
         if (awaiting_ack_) {
             const armsil::status_t& s = latest();
             if (s.plan_id == plan_msg_.plan_id) {

@@ -237,7 +237,8 @@ void PlantNode::advance(Transport& t) {
             if (it == replies_.end()) {
                 if (phase_ != Phase::kAwaitPlan) {
                     phase_ = Phase::kAwaitPlan;
-                    deadline_ = t.now() + opt_.plan_timeout_s;
+                    plan_deadline_ = t.now() + opt_.plan_timeout_s;
+                    deadline_ = std::min(plan_deadline_, t.now() + opt_.plan_nudge_s);
                 }
                 return;
             }
@@ -374,6 +375,15 @@ void PlantNode::on_deadline(Transport& t) {
             }
             return;
         case Phase::kAwaitPlan:
+            if (t.now() < plan_deadline_) {
+                // The planner plans from, and answers after, status messages;
+                // one that started late may have missed the only one there
+                // was.  The last sensor message again makes the firmware
+                // repeat its cached status (no step).
+                t.publish(kChSensor, sensor_bytes_);
+                deadline_ = std::min(plan_deadline_, t.now() + opt_.plan_nudge_s);
+                return;
+            }
             finish("planner_failed",
                    (awaited_revision_ == 0
                         ? std::string("no plan from the planner")

@@ -4,8 +4,10 @@
  *        with plan_reply_t, re-plans on obstacle changes, and heartbeats.
  *
  * Protocol (docs/runs.md):
- *  - at start it plans from the scenario's start pose and publishes plan_t;
- *    it re-sends the plan every ack_timeout_s until a status_t shows the
+ *  - at start it plans from the scenario's start pose and publishes plan_t
+ *    as soon as it has seen a first status_t (so the plant, which subscribes
+ *    before it sends tick 0, sees the plan too); it re-sends the plan every
+ *    ack_timeout_s until a status_t shows the
  *    firmware running that plan_id, then publishes plan_reply_t with
  *    request_id = 0 (the obstacle revision it answers);
  *  - on an obstacles_t with a newer revision it re-plans from the measured
@@ -67,6 +69,7 @@ public:
 private:
     void plan_and_send(Transport& t, const ObstacleSet& obs, const JointVec& start, int32_t revision);
     void send_reply(Transport& t);
+    void send_plan(Transport& t);
     const armsil::status_t& latest();  // the newest status, decoded on demand
 
     const SilSetup& setup_;
@@ -82,6 +85,7 @@ private:
     int64_t last_heartbeat_tick_ = -1;
 
     bool awaiting_ack_ = false;
+    bool plan_held_ = false;         // planned before any status: sent on the first one
     std::vector<uint8_t> plan_bytes_;
     armsil::plan_t plan_msg_;
     int sends_ = 0;

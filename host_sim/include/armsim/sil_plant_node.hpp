@@ -13,7 +13,9 @@
  *  - plan handshake: after tick 0, and after every obstacle event it
  *    publishes, the plant waits for the planner's plan_reply_t for that
  *    obstacle revision (sent only once the firmware acknowledged the plan), so
- *    a plan always takes effect between the same two ticks;
+ *    a plan always takes effect between the same two ticks; meanwhile it
+ *    repeats its last sensor_t every plan_nudge_s (the firmware answers from
+ *    its cache), so a planner that missed the status it needs gets another;
  *  - heartbeat gate: before every tick T that is a multiple of K =
  *    heartbeat_period_ticks, the plant waits until it has seen a planner
  *    heartbeat stamped with a sim time >= (T - K) ticks, so the firmware's
@@ -56,6 +58,7 @@ struct PlantNodeOptions {
     double reply_timeout_s = 0.25;
     int reply_max_resends = 4;          ///< then the run fails (1.25 s without an answer)
     double plan_timeout_s = 300.0;      ///< planner answer to an obstacle revision
+    double plan_nudge_s = 0.1;          ///< while waiting for it, the last sensor_t is repeated this often
     double heartbeat_wait_s = 2.0;      ///< wall time the gate waits for the planner
     double fault_hold_s = 2.5;          ///< sim time recorded in FAULT mode before the run ends
     double settle_s = 0.0;              ///< sim time recorded after the goal is held
@@ -128,6 +131,7 @@ private:
     int64_t free_run_origin_tick_ = 0;
     double free_run_start_ = 0.0;
     double gate_since_ = 0.0;
+    double plan_deadline_ = 0.0;
 };
 
 }  // namespace armsim::sil
