@@ -54,7 +54,36 @@ void LcmTransport::record_to(const std::string& path) {
     if (!log_) throw std::runtime_error(path + ": cannot create LCM log: " + std::strerror(errno));
 }
 
+namespace {
+uint64_t fnv1a(const std::string& ch, const void* data, size_t size) {
+    uint64_t h = 1469598103934665603ull;
+    for (char c : ch) h = (h ^ static_cast<uint8_t>(c)) * 1099511628211ull;
+    const auto* p = static_cast<const uint8_t*>(data);
+    for (size_t i = 0; i < size; ++i) h = (h ^ p[i]) * 1099511628211ull;
+    return h;
+}
+}  // namespace
+
+void LcmTransport::write_log(int64_t utime, const char* channel, const void* data, size_t size) {
+    lcm_eventlog_event_t ev{};
+    ev.timestamp = utime;
+    ev.channellen = static_cast<int32_t>(std::strlen(channel));
+    ev.datalen = static_cast<int32_t>(size);
+    ev.channel = const_cast<char*>(channel);
+    ev.data = const_cast<void*>(data);
+    lcm_eventlog_write_event(log_, &ev);
+    ++logged_;
+}
+
 void LcmTransport::publish(const std::string& channel, const void* data, size_t size) {
+    if (log_) {
+        // Our own messages are logged as sent, not as the multicast loopback
+        // delivers them: a loopback copy the kernel drops (it can, under load)
+        // would otherwise be missing from the log.  The echo is skipped below.
+        write_log(wall_utime(), channel.c_str(), data, size);
+        echoes_.push_back(fnv1a(channel, data, size));
+        if (echoes_.size() > 4096) echoes_.pop_front();
+    }
     if (lcm_publish(lcm_, channel.c_str(), data, static_cast<unsigned>(size)) != 0) {
         throw std::runtime_error("LCM publish failed on " + channel);
     }
@@ -69,14 +98,15 @@ double LcmTransport::now() const {
 void LcmTransport::on_raw(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
     auto* self = static_cast<LcmTransport*>(user);
     if (self->log_) {
-        lcm_eventlog_event_t ev{};
-        ev.timestamp = rbuf->recv_utime > 0 ? rbuf->recv_utime : wall_utime();
-        ev.channellen = static_cast<int32_t>(std::strlen(channel));
-        ev.datalen = static_cast<int32_t>(rbuf->data_size);
-        ev.channel = const_cast<char*>(channel);
-        ev.data = rbuf->data;
-        lcm_eventlog_write_event(self->log_, &ev);
-        ++self->logged_;
+        const uint64_t h = fnv1a(channel, rbuf->data, rbuf->data_size);
+        auto& e = self->echoes_;
+        const auto it = std::find(e.begin(), e.end(), h);
+        if (it != e.end()) {
+            e.erase(e.begin(), it + 1);  // loopback is in order: older echoes were lost
+        } else {
+            self->write_log(rbuf->recv_utime > 0 ? rbuf->recv_utime : wall_utime(), channel,
+                            rbuf->data, rbuf->data_size);
+        }
     }
     if (!self->node_ || self->node_->finished()) return;
     // With a log every channel is subscribed; deliver only the node's own.

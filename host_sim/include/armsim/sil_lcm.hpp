@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -32,8 +33,8 @@ public:
     LcmTransport& operator=(const LcmTransport&) = delete;
 
     /**
-     * Record every message seen on the bus (all channels, including this
-     * node's own) to `path`, truncating it.
+     * Record every message on the bus to `path`, truncating it: this node's
+     * own as it publishes them, everyone else's as they arrive.
      * @throws std::runtime_error if the file cannot be created.
      */
     void record_to(const std::string& path);
@@ -55,12 +56,14 @@ public:
 
 private:
     static void on_raw(const ::_lcm_recv_buf_t* rbuf, const char* channel, void* user);
+    void write_log(int64_t utime, const char* channel, const void* data, size_t size);
 
     ::_lcm_t* lcm_ = nullptr;
     ::_lcm_eventlog_t* log_ = nullptr;
     SilNode* node_ = nullptr;
     std::vector<std::string> chans_;
     uint64_t logged_ = 0;
+    std::deque<uint64_t> echoes_;  // hashes of our own messages whose loopback copy is due
 };
 
 /** Install SIGINT/SIGTERM handlers that call LcmTransport::request_stop(). */
