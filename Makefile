@@ -50,7 +50,7 @@ FW_CFLAGS  := -std=c11 $(OPT) $(WARN) -Wpedantic -Wshadow -Wstrict-prototypes \
               -mgeneral-regs-only -Ifirmware/include
 # Host C (demos, firmware SIL adapter, C tests): floating point allowed.
 HOST_CFLAGS = -std=c11 $(OPT) $(WARN) -Ifirmware/include -Itests -I$(B)/gen/lcm/c $(SYS_LCM)
-CXXFLAGS_ARM = -std=c++17 $(OPT) $(WARN) -Ihost_sim/include -Ifirmware/include -Itests \
+CXXFLAGS_ARM = -std=c++17 $(OPT) $(WARN) -Ihost_sim/include -Ifirmware/include -Ifirmware/sil -Itests \
                -I$(B)/gen/lcm/cpp -I$(B)/gen/lcm/c $(SYS_EIGEN) $(SYS_LCM) -pthread
 LDLIBS_ARM   = $(LCM_LIBS) -lm -pthread
 
@@ -105,6 +105,12 @@ FW_SIL_OBJ := $(patsubst %.c,$(B)/obj/%.o,$(FW_SIL_SRC))
 $(B)/obj/firmware/sil/%.o: firmware/sil/%.c $(LCM_STAMP) | $(B)/deps.mk
 	@mkdir -p $(@D)
 	$(CC) $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
+# Everything but main_lcm.c is also archived for in-process use by libarmsim
+# (the single-process SIL mode runs exactly these objects).
+FW_SIL_LIB := $(B)/lib/libarmfw_sil.a
+$(FW_SIL_LIB): $(filter-out %/main_lcm.o,$(FW_SIL_OBJ))
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
 ifneq ($(FW_SIL_SRC),)
 $(B)/bin/arm_firmware: $(FW_SIL_OBJ) $(FW_LIB) $(LCM_LIB)
 	@mkdir -p $(@D)
@@ -125,7 +131,7 @@ $(SIM_LIB): $(SIM_OBJ)
 
 APP_SRC := $(wildcard host_sim/apps/*.cpp tools/apps/*.cpp)
 APP_BIN := $(foreach s,$(APP_SRC),$(B)/bin/$(basename $(notdir $(s))))
-HOST_LIBS := $(SIM_LIB) $(FW_LIB) $(LCM_LIB)
+HOST_LIBS := $(SIM_LIB) $(if $(FW_SIL_SRC),$(FW_SIL_LIB)) $(FW_LIB) $(LCM_LIB)
 define app_rule
 $(B)/bin/$(basename $(notdir $(1))): $(patsubst %.cpp,$(B)/obj/%.o,$(1)) $(HOST_LIBS)
 	@mkdir -p $$(@D)

@@ -33,6 +33,10 @@
 
 #include "armfw/servo.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** Default heartbeat timeout: 1000 ticks (1 s at 1 kHz); the SIL plant's
  *  heartbeat gate (every 250 ticks) keeps the newest heartbeat within 500. */
 #define FW_NODE_HEARTBEAT_TIMEOUT_TICKS_DEFAULT 1000
@@ -163,5 +167,9 @@ int fw_node_reject(fw_node_t *n, int code, fw_status_msg_t *ack);
 
 /** Status as of the last step (utime/tick of that step; -1 before any). */
 void fw_node_status(const fw_node_t *n, fw_status_msg_t *st);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* ARMSIL_FW_NODE_H */

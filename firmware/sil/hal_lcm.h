@@ -27,6 +27,10 @@
 
 #include "fw_node.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** Send one encoded message on `channel`. */
 typedef void (*hal_lcm_publish_fn)(void *ctx, const char *channel, const void *data, int size);
 
@@ -49,5 +53,9 @@ int hal_lcm_init(hal_lcm_t *h, const fw_node_cfg_t *cfg, hal_lcm_publish_fn publ
 
 /** One received message (any channel; those the firmware does not read are ignored). */
 void hal_lcm_receive(hal_lcm_t *h, const char *channel, const void *data, int size);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* ARMSIL_HAL_LCM_H */

@@ -1,23 +1,11 @@
-// The firmware's SIL HAL is C (firmware/sil/); it is compiled here a second
-// time, as C++ with C linkage, so that libarmsim can run it in-process
-// without a second copy of the code.  arm_firmware links the C build of the
-// same files; nothing else of firmware/sil/ is shared.
+// The firmware's SIL HAL is C (firmware/sil/).  libarmsim runs it in-process
+// by linking the same C objects that arm_firmware links (libarmfw_sil.a), so
+// the single-process and three-process runs execute identical code.
 #include "armsim/sil_firmware.hpp"
 
 #include <stdexcept>
 
-// The firmware headers use C11 _Static_assert, which C++ spells static_assert.
-#ifndef _Static_assert
-#define _Static_assert static_assert
-#define ARMSIM_DEFINED_STATIC_ASSERT
-#endif
-extern "C" {
-#include "../../firmware/sil/fw_node.c"
-#include "../../firmware/sil/hal_lcm.c"
-}
-#ifdef ARMSIM_DEFINED_STATIC_ASSERT
-#undef _Static_assert
-#endif
+#include "hal_lcm.h"  // firmware/sil: C, linked from libarmfw_sil.a
 
 #include "armsim/sil_protocol.hpp"
 

@@ -34,6 +34,10 @@
 
 #include <stdint.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* ---- formats ------------------------------------------------------------ */
 
 typedef int32_t q16_t;   /**< Q16.16: [-32768, 32768 - 2^-16], lsb 2^-16 */
@@ -77,10 +81,17 @@ typedef uint32_t bam32_t; /**< binary angle: 2^32 = one full turn (wraps natural
 /** Compile-time conversion of degrees to Q16.16 radians. */
 #define Q16_DEG(deg) Q16_CONST((deg) * (FX_PI_LITERAL / 180.0))
 
+/** Compile-time check, spelled for C11 and for C++ (which includes these headers). */
+#ifdef __cplusplus
+#define ARMFW_STATIC_ASSERT(cond, msg) static_assert(cond, msg)
+#else
+#define ARMFW_STATIC_ASSERT(cond, msg) _Static_assert(cond, msg)
+#endif
+
 /* Arithmetic right shift of negative values is implementation-defined in
  * C11; the whole core relies on it being arithmetic (floor division). */
-_Static_assert((-1 >> 1) == -1, "arithmetic right shift of int required");
-_Static_assert((INT64_C(-1) >> 1) == INT64_C(-1), "arithmetic right shift of int64_t required");
+ARMFW_STATIC_ASSERT((-1 >> 1) == -1, "arithmetic right shift of int required");
+ARMFW_STATIC_ASSERT((INT64_C(-1) >> 1) == INT64_C(-1), "arithmetic right shift of int64_t required");
 
 /* ---- saturating Q16.16 arithmetic (inline: used on every tick) ---------- */
 
@@ -242,5 +253,9 @@ q16_t fx_counts_to_rad(const fx_encoder_t *enc, int32_t counts);
  * N > 2^18).  No wrapping.
  */
 int32_t fx_rad_to_counts(const fx_encoder_t *enc, q16_t rad);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* ARMFW_FIXED_H */

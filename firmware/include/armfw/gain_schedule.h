@@ -46,6 +46,10 @@
 #include "armfw/fixed.h"
 #include "armfw/pid.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** Breakpoints per axis: at least 2 (one cell), at most this many. */
 #define GAIN_TABLE_MAX_BREAKPOINTS 1024u
 
@@ -102,5 +106,9 @@ int gain_schedule_init(gain_schedule_t *gs, const gain_table_t *t);
  */
 void gain_schedule_lookup(const gain_schedule_t *gs, q16_t sigma, q16_t eta,
                           pid_gains_t out[ARM_NUM_JOINTS]);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* ARMFW_GAIN_SCHEDULE_H */

@@ -32,6 +32,10 @@
 #include "armfw/arm_params.h"
 #include "armfw/fixed.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** Worst-case |torque - exact formula|: 5.0e-6 * 7.06 N m + 2 lsb = 6.6e-5 N m, in Q16.16. */
 #define GRAVITY_TORQUE_MAX_ERR ((q16_t)5)
 /** Worst-case |voltage - exact formula|: 5.0e-6 * 19.6 V + 2 lsb = 1.3e-4 V, in Q16.16. */
@@ -48,5 +52,9 @@ void gravity_torque(q16_t sigma, q16_t eta, q16_t tau_out[ARM_NUM_JOINTS]);
  * Q16.16 V; element 0 is always 0.  @p volts_out must hold ARM_NUM_JOINTS.
  */
 void gravity_ff_volts(q16_t sigma, q16_t eta, q16_t volts_out[ARM_NUM_JOINTS]);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* ARMFW_GRAVITY_H */

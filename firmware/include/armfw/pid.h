@@ -32,6 +32,10 @@
 
 #include "armfw/fixed.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** Gain maxima (inclusive); gains are >= 0.  Anything above is clamped by
  *  pid_set_gains() and refused by pid_gains_check(). */
 #define PID_KP_MAX Q16_CONST(2048.0)   /**< V/rad */
@@ -122,5 +126,9 @@ q16_t pid_integrator(const pid_state_t *p);
 
 /** The gains in use. */
 static inline pid_gains_t pid_gains(const pid_state_t *p) { return p->g; }
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* ARMFW_PID_H */

@@ -42,6 +42,10 @@
 #include "armfw/status.h"
 #include "armfw/tracker.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** Servo configuration (read by servo_init(); the gain table must outlive the servo). */
 typedef struct {
     uint32_t tick_us;               /**< tick period, [FX_TICK_US_MIN, FX_TICK_US_MAX] us */
@@ -179,5 +183,9 @@ void servo_reject_message(servo_t *s, int code);
 
 /** Copy the status.  Both pointers required. */
 void servo_get_status(const servo_t *s, servo_status_t *out);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* ARMFW_SERVO_H */

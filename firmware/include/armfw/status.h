@@ -15,6 +15,10 @@
 #ifndef ARMFW_STATUS_H
 #define ARMFW_STATUS_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** Status codes (negative = refused; the object is unchanged). */
 enum armfw_status {
     ARMFW_OK = 0,                 /**< success */
@@ -56,5 +60,9 @@ enum armfw_status {
 #define ARMFW_FAULT_TIMING (1u << 3)    /**< control ticks missed or out of order */
 #define ARMFW_FAULT_USER (1u << 31)     /**< reserved for integrators */
 /** @} */
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* ARMFW_STATUS_H */

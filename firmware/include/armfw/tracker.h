@@ -52,9 +52,13 @@
 #include "armfw/arm_params.h"
 #include "armfw/fixed.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** Waypoint queue capacity (a power of two). */
 #define TRACKER_CAPACITY 256u
-_Static_assert((TRACKER_CAPACITY & (TRACKER_CAPACITY - 1u)) == 0u, "capacity must be 2^k");
+ARMFW_STATIC_ASSERT((TRACKER_CAPACITY & (TRACKER_CAPACITY - 1u)) == 0u, "capacity must be 2^k");
 
 /** Bit j set: joint j is circular and wraps at +/-pi (alpha only). */
 #define TRACKER_WRAP_MASK 0x1u
@@ -229,5 +233,9 @@ static inline q16_t tracker_tolerance(const tracker_t *t) { return t->tolerance;
  *  Q32.32 rad per tick.  Steps (STEP shaping, holding a new pose after a
  *  fault, re-expressing alpha) are not motion and count as 0. */
 static inline q32_t tracker_ref_rate(const tracker_t *t, int j) { return t->rate[j]; }
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* ARMFW_TRACKER_H */
