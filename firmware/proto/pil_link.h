@@ -1,0 +1,96 @@
+/**
+ * @file pil_link.h
+ * @brief The target's side of the serial link: bytes in, the firmware's
+ *        in-the-loop application layer (firmware/sil/fw_node.h, the same
+ *        code the SIL firmware runs), bytes out.
+ *
+ * The board's main loop hands every received byte to pil_link_rx() and calls
+ * pil_link_idle() when the line has been quiet for a few milliseconds; the
+ * link writes its answers through the board's UART write function.  Each
+ * request frame (pil_msg.h) is handled exactly as firmware/sil/hal_lcm.c
+ * handles the LCM message it stands for, so that a PIL run publishes the
+ * same messages as a SIL run:
+ *  - SENSOR: fw_node_on_sensor(); STATUS then ACTUATOR unless the tick was
+ *    stale; then the status acknowledging a plan deferred to the first tick;
+ *  - PLAN_BEGIN + PLAN_POINTS: assembled into one plan, then
+ *    fw_node_on_plan(); its status acknowledgement unless deferred.  A plan
+ *    whose waypoints stop arriving (a missing, out-of-order or foreign
+ *    PLAN_POINTS, or any other request before the last waypoint) is
+ *    abandoned and counted as a refused message (ARMFW_E_MESSAGE);
+ *  - HEARTBEAT: fw_node_on_heartbeat();
+ *  - REJECT: fw_node_reject() (the host refused an LCM message);
+ *  - CONFIG: restart the firmware with the tick period and heartbeat timeout
+ *    given (accepted only before the first sensor frame);
+ *  - STATS_REQUEST: LINK_STATS.
+ * Every request ends with a DONE frame carrying its sequence number and the
+ * firmware's result.  A frame the decoder drops (bad CRC, bad length,
+ * truncated, unknown id) is counted by the firmware like an undecodable
+ * message (fw_node_reject(ARMFW_E_MESSAGE), answered by a STATUS once a tick
+ * has run); the servo's output is untouched.
+ *
+ * No heap: the caller owns the pil_link_t (about 10.5 KB: the firmware node
+ * with its 3 KB waypoint queue and 3 KB deferred plan, a 3 KB plan being
+ * assembled, the frame decoder and one transmit frame).
+ */
+#ifndef ARMSIL_PIL_LINK_H
+#define ARMSIL_PIL_LINK_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "../sil/fw_node.h"
+#include "armfw/frame.h"
+#include "armfw/pil_msg.h"
+
+/** DONE result of a PLAN_BEGIN / PLAN_POINTS that leaves waypoints to come. */
+#define PIL_LINK_MORE_POINTS 100
+/** DONE result of a request the link itself did not pass to the firmware
+ *  (e.g. CONFIG after the first tick). */
+#define PIL_LINK_REFUSED (-100)
+
+/** Write @p n bytes to the serial line (blocking). */
+typedef void (*pil_link_write_fn)(void *ctx, const uint8_t *bytes, size_t n);
+
+/** Link state (caller-owned; fields private). */
+typedef struct {
+    fw_node_t node;
+    fw_node_cfg_t cfg;
+    frame_decoder_t dec;
+    pil_link_write_fn write;
+    void *ctx;
+    uint8_t tx_seq;
+    uint8_t assembling;       /* a PLAN_BEGIN is waiting for its waypoints */
+    uint8_t stepped;          /* a sensor frame has been handled */
+    uint32_t plan_received;   /* waypoints of the plan being assembled so far */
+    uint32_t plans_abandoned;
+    uint32_t uart_overruns;   /* reported by the board (pil_link_set_uart_overruns) */
+    fw_plan_msg_t plan;       /* the plan being assembled */
+    uint8_t tx[FRAME_MAX_SIZE];
+    uint8_t payload[FRAME_MAX_PAYLOAD];
+} pil_link_t;
+
+/**
+ * Initialise the firmware node from @p cfg and the decoder.
+ * @return the codes of fw_node_init() (ARMFW_E_NULL if @p write is NULL)
+ */
+int pil_link_init(pil_link_t *l, const fw_node_cfg_t *cfg, pil_link_write_fn write, void *ctx);
+
+/** Send HELLO (the board does it once after reset). */
+void pil_link_hello(pil_link_t *l);
+
+/** Received bytes: decode and handle every complete frame. */
+void pil_link_rx(pil_link_t *l, const uint8_t *bytes, size_t n);
+
+/** The line has been idle: a partial frame is dropped as truncated. */
+void pil_link_idle(pil_link_t *l);
+
+/** 1 while part of a frame is buffered (the board then watches for idle). */
+int pil_link_busy(const pil_link_t *l);
+
+/** The board's count of received bytes it lost (reported in LINK_STATS). */
+void pil_link_set_uart_overruns(pil_link_t *l, uint32_t n);
+
+/** The link counters as LINK_STATS reports them. */
+void pil_link_stats(const pil_link_t *l, pil_link_stats_t *out);
+
+#endif /* ARMSIL_PIL_LINK_H */

@@ -1,0 +1,54 @@
+/**
+ * @file board.h
+ * @brief The board interface a target image is built on.
+ *
+ * What every armsil target board provides to firmware/targets/main.c:
+ * a millisecond clock from SysTick, a byte-stream serial port, and the
+ * encoder / motor-drive hooks.  On the MPS2 in QEMU there is no motor
+ * hardware: the encoder counts arrive in sensor frames over the serial link
+ * and the motor voltages leave in actuator frames (processor-in-the-loop), so
+ * the encoder and PWM hooks of a real board (see docs/target.md, "Porting")
+ * collapse into the serial protocol.
+ *
+ * Implemented for the Arm MPS2 + AN386 (Cortex-M4, QEMU `-M mps2-an386`) in
+ * firmware/targets/mps2_an386/board.c.
+ */
+#ifndef ARMSIL_TARGET_BOARD_H
+#define ARMSIL_TARGET_BOARD_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/** Start the clocks, the SysTick millisecond interrupt and the UART. */
+void board_init(void);
+
+/** Milliseconds since board_init(), from the SysTick interrupt (wraps). */
+uint32_t board_millis(void);
+
+/**
+ * Number of SysTick interrupts not yet claimed by board_take_tick(): the
+ * free-running control tick.  Returns the count and clears it.
+ */
+uint32_t board_take_tick(void);
+
+/**
+ * Read the SysTick down-counter (processor clock, 24 bit).  Two reads less
+ * than one SysTick period apart give the elapsed core clocks; the benchmark
+ * uses it with QEMU's -icount to count instructions.
+ */
+uint32_t board_cycle_counter(void);
+
+/** Copy up to @p cap received bytes into @p buf (interrupt-fed ring buffer).
+ *  @return number of bytes copied (0 if none). */
+size_t board_uart_read(uint8_t *buf, size_t cap);
+
+/** Number of received bytes lost because the ring buffer was full. */
+uint32_t board_uart_overruns(void);
+
+/** Blocking transmit of @p n bytes. */
+void board_uart_write(const uint8_t *buf, size_t n);
+
+/** Sleep until the next interrupt (WFI). */
+void board_wait_for_interrupt(void);
+
+#endif /* ARMSIL_TARGET_BOARD_H */

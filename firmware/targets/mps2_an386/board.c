@@ -1,0 +1,110 @@
+/*
+ * MPS2 AN386 implementation of firmware/targets/board.h: SysTick at the
+ * control rate, CMSDK APB UART0 with an interrupt-fed receive ring.
+ */
+#include "../board.h"
+#include "mps2_regs.h"
+
+#include "armfw/arm_params.h"
+
+#define BOARD_UART_BAUD 115200u
+
+/* Power of two so the indices can run free and wrap with a mask.  One ring
+ * holds a few control ticks of traffic; the CMSDK UART itself buffers only
+ * one byte. */
+#define RX_RING_SIZE 256u
+_Static_assert((RX_RING_SIZE & (RX_RING_SIZE - 1u)) == 0, "power of two");
+
+static volatile uint32_t s_millis;
+static volatile uint32_t s_pending_ticks;
+static volatile uint32_t s_rx_overruns;
+static volatile uint32_t s_rx_head; /* written by the ISR only */
+static volatile uint32_t s_rx_tail; /* written by the main loop only */
+static uint8_t s_rx_ring[RX_RING_SIZE];
+
+void SysTick_Handler(void);
+void UART0RX_Handler(void);
+
+void SysTick_Handler(void)
+{
+    s_millis++;
+    s_pending_ticks++;
+}
+
+void UART0RX_Handler(void)
+{
+    /* Single producer / single consumer: the ISR owns head, the main loop
+     * owns tail, each a 32-bit aligned word (atomic on Cortex-M). */
+    while (UART_STATE(UART0_BASE) & UART_STATE_RXFULL) {
+        uint8_t b = (uint8_t)UART_DATA(UART0_BASE);
+        uint32_t head = s_rx_head;
+        if (head - s_rx_tail < RX_RING_SIZE) {
+            s_rx_ring[head & (RX_RING_SIZE - 1u)] = b;
+            s_rx_head = head + 1u;
+        } else {
+            s_rx_overruns++;
+        }
+    }
+    UART_INTCLEAR(UART0_BASE) = UART_INT_RX;
+}
+
+void board_init(void)
+{
+    /* SysTick from the processor clock at the control rate. */
+    SYST_RVR = MPS2_SYSCLK_HZ / ARM_TICK_HZ - 1u;
+    SYST_CVR = 0;
+    SYST_CSR = SYST_CSR_CLKSOURCE | SYST_CSR_TICKINT | SYST_CSR_ENABLE;
+
+    UART_BAUDDIV(UART0_BASE) = MPS2_SYSCLK_HZ / BOARD_UART_BAUD;
+    UART_CTRL(UART0_BASE) = UART_CTRL_TXEN | UART_CTRL_RXEN | UART_CTRL_RXIRQEN;
+    NVIC_ICPR0 = 1u << UART0_RX_IRQn;
+    NVIC_ISER0 = 1u << UART0_RX_IRQn;
+}
+
+uint32_t board_millis(void) { return s_millis; }
+
+uint32_t board_take_tick(void)
+{
+    __asm volatile("cpsid i" ::: "memory");
+    uint32_t n = s_pending_ticks;
+    s_pending_ticks = 0;
+    __asm volatile("cpsie i" ::: "memory");
+    return n;
+}
+
+uint32_t board_cycle_counter(void) { return SYST_CVR; }
+
+size_t board_uart_read(uint8_t *buf, size_t cap)
+{
+    size_t n = 0;
+    uint32_t tail = s_rx_tail;
+    uint32_t head = s_rx_head;
+    while (n < cap && tail != head) {
+        buf[n++] = s_rx_ring[tail & (RX_RING_SIZE - 1u)];
+        tail++;
+    }
+    s_rx_tail = tail;
+    return n;
+}
+
+uint32_t board_uart_overruns(void) { return s_rx_overruns; }
+
+void board_uart_write(const uint8_t *buf, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        while (UART_STATE(UART0_BASE) & UART_STATE_TXFULL) {
+        }
+        UART_DATA(UART0_BASE) = buf[i];
+    }
+}
+
+void board_wait_for_interrupt(void)
+{
+    /* WFI with interrupts masked closes the race between "ring is empty" and
+     * sleeping: a byte arriving in between still wakes the core, and its
+     * handler runs as soon as interrupts are unmasked again. */
+    __asm volatile("cpsid i" ::: "memory");
+    if (s_rx_head == s_rx_tail && s_pending_ticks == 0)
+        __asm volatile("wfi" ::: "memory");
+    __asm volatile("cpsie i" ::: "memory");
+}
