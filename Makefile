@@ -209,4 +209,6 @@ run-all: all lcm-route
 clean:
 	rm -rf $(B)
 
+include firmware/targets/target.mk
+
 -include $(shell find $(B)/obj -name '*.d' 2>/dev/null)

@@ -257,7 +257,7 @@ void pil_link_idle(pil_link_t *l) { frame_decoder_idle(&l->dec); }
 
 int pil_link_busy(const pil_link_t *l) { return frame_decoder_busy(&l->dec); }
 
-void pil_link_set_uart_overruns(pil_link_t *l, uint32_t n) { l->uart_overruns = n; }
+void pil_link_set_counters(pil_link_t *l, pil_link_counters_fn fn) { l->counters = fn; }
 
 void pil_link_stats(const pil_link_t *l, pil_link_stats_t *out)
 {
@@ -267,6 +267,9 @@ void pil_link_stats(const pil_link_t *l, pil_link_stats_t *out)
         out->dropped[i] = s->dropped[i];
     out->seq_gaps = s->seq_gaps;
     out->skipped_bytes = s->skipped_bytes;
-    out->uart_overruns = l->uart_overruns;
     out->plans_abandoned = l->plans_abandoned;
+    out->uart_overruns = 0;
+    out->stack_used = 0;
+    if (l->counters != NULL)
+        l->counters(&out->uart_overruns, &out->stack_used);
 }

@@ -51,6 +51,10 @@
 /** Write @p n bytes to the serial line (blocking). */
 typedef void (*pil_link_write_fn)(void *ctx, const uint8_t *bytes, size_t n);
 
+/** Board counters for LINK_STATS, read when a STATS_REQUEST arrives: the
+ *  received bytes the board lost and the deepest stack use so far (bytes). */
+typedef void (*pil_link_counters_fn)(uint32_t *uart_overruns, uint32_t *stack_used);
+
 /** Link state (caller-owned; fields private). */
 typedef struct {
     fw_node_t node;
@@ -63,7 +67,7 @@ typedef struct {
     uint8_t stepped;          /* a sensor frame has been handled */
     uint32_t plan_received;   /* waypoints of the plan being assembled so far */
     uint32_t plans_abandoned;
-    uint32_t uart_overruns;   /* reported by the board (pil_link_set_uart_overruns) */
+    pil_link_counters_fn counters;
     fw_plan_msg_t plan;       /* the plan being assembled */
     uint8_t tx[FRAME_MAX_SIZE];
     uint8_t payload[FRAME_MAX_PAYLOAD];
@@ -87,8 +91,8 @@ void pil_link_idle(pil_link_t *l);
 /** 1 while part of a frame is buffered (the board then watches for idle). */
 int pil_link_busy(const pil_link_t *l);
 
-/** The board's count of received bytes it lost (reported in LINK_STATS). */
-void pil_link_set_uart_overruns(pil_link_t *l, uint32_t n);
+/** Install the board counter callback (none: both reported as 0). */
+void pil_link_set_counters(pil_link_t *l, pil_link_counters_fn fn);
 
 /** The link counters as LINK_STATS reports them. */
 void pil_link_stats(const pil_link_t *l, pil_link_stats_t *out);

@@ -346,6 +346,7 @@ size_t pil_pack_link_stats(uint8_t *p, const pil_link_stats_t *m)
     q = put32(q, m->skipped_bytes);
     q = put32(q, m->uart_overruns);
     q = put32(q, m->plans_abandoned);
+    q = put32(q, m->stack_used);
     return (size_t)(q - p);
 }
 
@@ -360,5 +361,6 @@ int pil_unpack_link_stats(const uint8_t *p, size_t len, pil_link_stats_t *m)
     m->skipped_bytes = get32(&p);
     m->uart_overruns = get32(&p);
     m->plans_abandoned = get32(&p);
+    m->stack_used = get32(&p);
     return 0;
 }

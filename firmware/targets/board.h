@@ -25,6 +25,9 @@ void board_init(void);
 /** Milliseconds since board_init(), from the SysTick interrupt (wraps). */
 uint32_t board_millis(void);
 
+/** Deepest stack use since reset, bytes (the stack is painted at reset). */
+uint32_t board_stack_used(void);
+
 /**
  * Number of SysTick interrupts not yet claimed by board_take_tick(): the
  * free-running control tick.  Returns the count and clears it.
@@ -37,6 +40,16 @@ uint32_t board_take_tick(void);
  * uses it with QEMU's -icount to count instructions.
  */
 uint32_t board_cycle_counter(void);
+
+/**
+ * Benchmark mode: SysTick becomes a free-running 24-bit down-counter of
+ * processor clocks with its interrupt off (board_millis() then stops).
+ */
+void board_cycle_counter_free_run(void);
+
+/** Stop the program (under QEMU with -semihosting: exit QEMU with status
+ *  @p code; on hardware: halt at a breakpoint). */
+void board_exit(int code);
 
 /** Copy up to @p cap received bytes into @p buf (interrupt-fed ring buffer).
  *  @return number of bytes copied (0 if none). */

@@ -42,9 +42,9 @@
  * |      |            | fault_flags, last_error, rejected_plans,                 |     |
  * |      |            | rejected_messages, missed_ticks (all i32)                |     |
  * | 0x84 | DONE       | seq u8 of the request, result i32                        | 5   |
- * | 0x85 | LINK_STATS | frames, dropped bad CRC / length / truncated / unknown   | 36  |
+ * | 0x85 | LINK_STATS | frames, dropped bad CRC / length / truncated / unknown   | 40  |
  * |      |            | id, seq gaps, skipped bytes, UART overruns, plans        |     |
- * |      |            | abandoned (all u32)                                      |     |
+ * |      |            | abandoned, deepest stack use in bytes (all u32)          |     |
  */
 #ifndef ARMFW_PIL_MSG_H
 #define ARMFW_PIL_MSG_H
@@ -87,7 +87,7 @@ enum pil_msg_id {
 #define PIL_LEN_ACTUATOR 29u
 #define PIL_LEN_STATUS 129u
 #define PIL_LEN_DONE 5u
-#define PIL_LEN_LINK_STATS 36u
+#define PIL_LEN_LINK_STATS 40u
 
 _Static_assert(PIL_LEN_POINTS_HEADER + PIL_POINTS_PER_FRAME * PIL_LEN_WAYPOINT <= FRAME_MAX_PAYLOAD,
                "a PLAN_POINTS frame must fit in one frame");
@@ -188,6 +188,7 @@ typedef struct {
     uint32_t skipped_bytes;
     uint32_t uart_overruns;
     uint32_t plans_abandoned;           /**< plans whose waypoints stopped arriving */
+    uint32_t stack_used;                /**< deepest stack use since reset, bytes */
 } pil_link_stats_t;
 
 /**

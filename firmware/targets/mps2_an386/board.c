@@ -63,6 +63,16 @@ void board_init(void)
 
 uint32_t board_millis(void) { return s_millis; }
 
+extern uint32_t __stack_limit__, __stack_top__;
+
+uint32_t board_stack_used(void)
+{
+    const uint32_t *p = &__stack_limit__;
+    while (p < &__stack_top__ && *p == STACK_PAINT)
+        p++;
+    return (uint32_t)((uintptr_t)&__stack_top__ - (uintptr_t)p);
+}
+
 uint32_t board_take_tick(void)
 {
     __asm volatile("cpsid i" ::: "memory");
@@ -73,6 +83,28 @@ uint32_t board_take_tick(void)
 }
 
 uint32_t board_cycle_counter(void) { return SYST_CVR; }
+
+void board_cycle_counter_free_run(void)
+{
+    SYST_CSR = 0;
+    SYST_RVR = 0x00FFFFFFu;
+    SYST_CVR = 0;
+    SYST_CSR = SYST_CSR_CLKSOURCE | SYST_CSR_ENABLE;
+}
+
+void board_exit(int code)
+{
+    /* Arm semihosting SYS_EXIT_EXTENDED (0x20): r1 points at
+     * {ADP_Stopped_ApplicationExit, status}. */
+    static volatile uint32_t block[2];
+    block[0] = 0x20026u;
+    block[1] = (uint32_t)code;
+    register uint32_t r0 __asm("r0") = 0x20u;
+    register volatile uint32_t *r1 __asm("r1") = block;
+    __asm volatile("bkpt 0xab" : "+r"(r0) : "r"(r1) : "memory");
+    for (;;) {
+    }
+}
 
 size_t board_uart_read(uint8_t *buf, size_t cap)
 {

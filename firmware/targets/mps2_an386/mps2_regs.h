@@ -9,6 +9,9 @@
 
 #include <stdint.h>
 
+/* Fill pattern of the unused stack (startup.c, board_stack_used()). */
+#define STACK_PAINT 0xC0FFEE55u
+
 #define REG32(addr) (*(volatile uint32_t *)(uintptr_t)(addr))
 
 /* MPS2 FPGA images run the core and the APB peripherals from one 25 MHz

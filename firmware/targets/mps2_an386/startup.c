@@ -11,9 +11,11 @@
  */
 #include <stdint.h>
 
+#include "mps2_regs.h"
+
 extern uint32_t __data_start__, __data_end__, __data_load__;
 extern uint32_t __bss_start__, __bss_end__;
-extern uint32_t __stack_top__;
+extern uint32_t __stack_limit__, __stack_top__;
 
 int main(void);
 void Reset_Handler(void);
@@ -30,6 +32,12 @@ void Reset_Handler(void)
         *dst++ = *src++;
     for (uint32_t *dst = &__bss_start__; dst < &__bss_end__;)
         *dst++ = 0;
+    /* Paint the unused stack so board_stack_used() can find the deepest
+     * point it ever reached (the 64 bytes below SP cover this frame). */
+    uint32_t *sp;
+    __asm volatile("mov %0, sp" : "=r"(sp));
+    for (uint32_t *p = &__stack_limit__; p < sp - 16; p++)
+        *p = STACK_PAINT;
     (void)main();
     for (;;) {
     }

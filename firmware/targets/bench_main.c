@@ -1,0 +1,197 @@
+/*
+ * Benchmark image: how many instructions the Cortex-M4 spends per control
+ * tick.  Run under QEMU with -icount (one virtual time step per
+ * instruction) and -semihosting (tools/bench/bench_target.sh): SysTick then
+ * counts virtual processor clocks, and the difference of two reads around a
+ * call is proportional to the instructions executed between them.  A block
+ * of 1000 NOPs calibrates the ratio, an empty pair of reads the overhead.
+ *
+ * Output, one line per measurement on the UART:
+ *   NAME n=N min=A mean=B max=C        (SysTick counts per call)
+ * then "done" and a semihosting exit.
+ */
+#include "board.h"
+
+#include "../proto/pil_link.h"
+#include "armfw/servo.h"
+
+#define BENCH_TICKS 3000u
+
+static servo_t s_servo;
+static pil_link_t s_link;
+
+typedef struct {
+    uint32_t n, min, max;
+    uint64_t sum;
+} stat_t;
+
+static void stat_add(stat_t *s, uint32_t v)
+{
+    if (s->n == 0u || v < s->min)
+        s->min = v;
+    if (v > s->max)
+        s->max = v;
+    s->sum += v;
+    s->n++;
+}
+
+static uint32_t elapsed(uint32_t t0, uint32_t t1) { return (t0 - t1) & 0x00FFFFFFu; }
+
+static void put_str(const char *s)
+{
+    size_t n = 0;
+    while (s[n] != '\0')
+        n++;
+    board_uart_write((const uint8_t *)s, n);
+}
+
+static void put_u32(uint32_t v)
+{
+    char t[11];
+    int i = 10;
+    t[i] = '\0';
+    do {
+        t[--i] = (char)('0' + v % 10u);
+        v /= 10u;
+    } while (v != 0u);
+    put_str(&t[i]);
+}
+
+static void report(const char *name, const stat_t *s)
+{
+    put_str(name);
+    put_str(" n=");
+    put_u32(s->n);
+    put_str(" min=");
+    put_u32(s->min);
+    put_str(" mean=");
+    put_u32(s->n ? (uint32_t)(s->sum / s->n) : 0u);
+    put_str(" max=");
+    put_u32(s->max);
+    put_str("\n");
+}
+
+static void null_write(void *ctx, const uint8_t *b, size_t n)
+{
+    (void)ctx;
+    (void)b;
+    (void)n;
+}
+
+/* A tour of eight waypoints inside the joint ranges, degrees. */
+static const int16_t tour_deg[8][3] = {
+    {30, 20, -30}, {60, 45, -60}, {90, 30, -20}, {120, 60, -90},
+    {150, 10, 10}, {-170, 40, -45}, {-120, 80, -120}, {-60, 20, -10},
+};
+
+static q16_t deg_q16(int32_t deg) { return (q16_t)(((int64_t)deg * FX_PI_Q16 + 90) / 180); }
+
+static void make_plan(q16_t wp[8][3], tracker_plan_t *p, int32_t id, int32_t shaping)
+{
+    for (int i = 0; i < 8; i++)
+        for (int j = 0; j < 3; j++)
+            wp[i][j] = deg_q16(tour_deg[i][j]);
+    p->plan_id = id;
+    p->shaping = shaping;
+    p->tolerance = deg_q16(2);
+    for (int j = 0; j < 3; j++) {
+        p->max_velocity[j] = deg_q16(60);
+        p->max_accel[j] = deg_q16(120);
+    }
+    p->count = 8;
+    p->waypoints = &wp[0][0];
+}
+
+/* The "plant": the encoders read the reference of the previous tick, so the
+ * tracker switches waypoints and every code path of a tour runs. */
+static void run_servo(const char *name, const tracker_plan_t *plan)
+{
+    fx_encoder_t enc;
+    servo_cfg_t cfg;
+    servo_status_t st;
+    int32_t counts[3] = {0, 0, 0};
+    q16_t volts[3];
+    stat_t s = {0, 0, 0, 0};
+    servo_default_cfg(&cfg);
+    (void)servo_init(&s_servo, &cfg);
+    (void)fx_encoder_init(&enc, cfg.counts_per_rev);
+    servo_step(&s_servo, counts, volts);
+    (void)servo_load_plan(&s_servo, plan);
+    for (uint32_t k = 0; k < BENCH_TICKS; k++) {
+        const uint32_t t0 = board_cycle_counter();
+        servo_step(&s_servo, counts, volts);
+        const uint32_t t1 = board_cycle_counter();
+        stat_add(&s, elapsed(t0, t1));
+        servo_get_status(&s_servo, &st);
+        for (int j = 0; j < 3; j++)
+            counts[j] = fx_rad_to_counts(&enc, st.reference_q16[j]);
+        counts[0] = fx_rad_to_counts(&enc, fx_wrap_pi(st.reference_q16[0]));
+    }
+    report(name, &s);
+}
+
+/* One whole lockstep tick as the target runs it: decode the SENSOR frame,
+ * fw_node_on_sensor() (servo_step inside), encode STATUS, ACTUATOR, DONE. */
+static void run_link(void)
+{
+    fw_node_cfg_t cfg;
+    stat_t s = {0, 0, 0, 0};
+    uint8_t payload[PIL_LEN_SENSOR];
+    uint8_t frame[FRAME_MAX_SIZE];
+    pil_sensor_t m = {0, 0, {0, 0, 0}};
+    fw_node_default_cfg(&cfg);
+    cfg.heartbeat_timeout_ticks = 0;
+    (void)pil_link_init(&s_link, &cfg, null_write, 0);
+    for (uint32_t k = 0; k < BENCH_TICKS; k++) {
+        m.tick = (int64_t)k;
+        m.utime = (int64_t)k * 1000;
+        m.encoder_counts[1] = (int32_t)(k % 500u);
+        const size_t len = pil_pack_sensor(payload, &m);
+        const int n = frame_encode(frame, sizeof frame, (uint8_t)k, PIL_MSG_SENSOR, payload, len);
+        const uint32_t t0 = board_cycle_counter();
+        pil_link_rx(&s_link, frame, (size_t)n);
+        const uint32_t t1 = board_cycle_counter();
+        stat_add(&s, elapsed(t0, t1));
+    }
+    report("pil_tick", &s);
+}
+
+int main(void)
+{
+    static q16_t wp[8][3];
+    tracker_plan_t plan;
+    stat_t s = {0, 0, 0, 0};
+
+    board_init();
+    board_cycle_counter_free_run();
+    put_str("armsil target bench\n");
+
+    for (int k = 0; k < 100; k++) {
+        const uint32_t t0 = board_cycle_counter();
+        const uint32_t t1 = board_cycle_counter();
+        stat_add(&s, elapsed(t0, t1));
+    }
+    report("overhead", &s);
+
+    s = (stat_t){0, 0, 0, 0};
+    for (int k = 0; k < 20; k++) {
+        const uint32_t t0 = board_cycle_counter();
+        __asm volatile(".rept 1000\n\tnop\n\t.endr" ::: "memory");
+        const uint32_t t1 = board_cycle_counter();
+        stat_add(&s, elapsed(t0, t1));
+    }
+    report("nop1000", &s);
+
+    make_plan(wp, &plan, 1, TRACKER_SHAPING_LOWPASS);
+    run_servo("servo_step_lowpass", &plan);
+    make_plan(wp, &plan, 2, TRACKER_SHAPING_LINEAR);
+    run_servo("servo_step_linear", &plan);
+    run_link();
+
+    put_str("stack_used bytes=");
+    put_u32(board_stack_used());
+    put_str("\n");
+    put_str("done\n");
+    board_exit(0);
+    return 0;
+}

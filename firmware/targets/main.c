@@ -1,0 +1,63 @@
+/*
+ * The flashable firmware: the unchanged firmware core and its in-the-loop
+ * application layer (fw_node) behind the serial link (pil_link), on any
+ * board that implements board.h.
+ *
+ * The control tick is the sensor frame: in processor-in-the-loop runs the
+ * plant is the time master (lockstep, as in SIL), and each SENSOR frame
+ * carries the encoder counts of one tick.  SysTick runs at the control rate
+ * and gives the link its time base: a frame left incomplete for
+ * LINK_IDLE_MS is dropped as truncated.  On a board with its own encoders
+ * and motor drives the SysTick tick itself would trigger the step (see
+ * docs/target.md, "Porting to a real board").
+ */
+#include "board.h"
+
+#include "../proto/pil_link.h"
+
+/* Far above the 3 ms a 35-byte frame takes at 115200 baud, so that a host
+ * that stalls for a moment (QEMU on a loaded machine) does not lose frames;
+ * the decoder resynchronises on the next frame anyway. */
+#define LINK_IDLE_MS 50u
+
+static pil_link_t s_link;
+
+static void uart_write(void *ctx, const uint8_t *bytes, size_t n)
+{
+    (void)ctx;
+    board_uart_write(bytes, n);
+}
+
+static void board_counters(uint32_t *uart_overruns, uint32_t *stack_used)
+{
+    *uart_overruns = board_uart_overruns();
+    *stack_used = board_stack_used();
+}
+
+int main(void)
+{
+    fw_node_cfg_t cfg;
+    fw_node_default_cfg(&cfg);
+    board_init();
+    if (pil_link_init(&s_link, &cfg, uart_write, 0) != ARMFW_OK) {
+        for (;;) /* the default configuration is fixed: unreachable */
+            board_wait_for_interrupt();
+    }
+    pil_link_set_counters(&s_link, board_counters);
+    pil_link_hello(&s_link);
+
+    uint32_t last_rx = board_millis();
+    for (;;) {
+        uint8_t buf[32];
+        const size_t n = board_uart_read(buf, sizeof buf);
+        if (n > 0u) {
+            pil_link_rx(&s_link, buf, n);
+            last_rx = board_millis();
+            continue;
+        }
+        (void)board_take_tick();
+        if (pil_link_busy(&s_link) && board_millis() - last_rx >= LINK_IDLE_MS)
+            pil_link_idle(&s_link);
+        board_wait_for_interrupt();
+    }
+}

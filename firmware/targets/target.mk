@@ -1,0 +1,99 @@
+# firmware/targets/target.mk -- the Cortex-M target image and the serial
+# protocol, included by the top-level Makefile (`include firmware/targets/target.mk`).
+#
+#   make firmware-arm   build/target/armsil_fw.elf + .bin (MPS2 AN386, Cortex-M4,
+#                       QEMU -M mps2-an386) and build/target/armsil_bench.elf,
+#                       print the size report, fail on floating point, heap or
+#                       a blown budget (tools/target-check.sh)
+#
+# The image is the UNCHANGED firmware core (firmware/src/*.c) and its
+# in-the-loop layer (firmware/sil/fw_node.c), cross-compiled -mfloat-abi=soft
+# so that any float operation would need a soft-float helper the check finds,
+# plus the serial protocol (firmware/proto/) and the board (firmware/targets/).
+# The protocol is also built for the host as $(B)/lib/libarmproto.a, which
+# every host program and test links (the bridge arm_pil and the tests use it).
+
+ARM_PREFIX  ?= arm-none-eabi-
+ARM_CC      := $(ARM_PREFIX)gcc
+ARM_AR      := $(ARM_PREFIX)ar
+ARM_NM      := $(ARM_PREFIX)nm
+ARM_SIZE    := $(ARM_PREFIX)size
+ARM_OBJCOPY := $(ARM_PREFIX)objcopy
+ARM_OBJDUMP := $(ARM_PREFIX)objdump
+
+TGT_DIR   := $(B)/target
+TGT_OBJ   := $(B)/obj/arm
+TGT_BOARD := firmware/targets/mps2_an386
+TGT_LDS   := $(TGT_BOARD)/mps2_an386.ld
+
+# Budget (issue 8): code <= 32 KB of flash, static RAM (data + bss, the
+# waypoint queue and the stack reservation included) <= 16 KB.
+TGT_CODE_MAX  := 32768
+TGT_RAM_MAX   := 16384
+TGT_STACK     := 2048
+
+ARM_MCU    := -mcpu=cortex-m4 -mthumb -mfloat-abi=soft
+ARM_CFLAGS := -std=c11 -Os -g $(ARM_MCU) -ffreestanding -ffunction-sections -fdata-sections \
+              $(WARN) -Wpedantic -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
+              -Wdouble-promotion -Wvla -fno-common -Ifirmware/include -Ifirmware/targets
+# -nostdlib: no C runtime, no newlib startup, no heap.  newlib-nano's libc is
+# searched only for memcpy/memset and libgcc only for the 64-bit division
+# helpers (__aeabi_ldivmod/__aeabi_uldivmod); the check proves nothing else
+# came in.
+ARM_LDFLAGS := $(ARM_MCU) -nostdlib -T $(TGT_LDS) -Wl,--gc-sections \
+               -Wl,--defsym=STACK_SIZE=$(TGT_STACK) -Wl,--no-warn-rwx-segments
+ARM_LDLIBS  := -Wl,--start-group -lc_nano -lgcc -Wl,--end-group
+
+ARM_CORE_OBJ  := $(patsubst %.c,$(TGT_OBJ)/%.o,$(FW_SRC))
+ARM_CORE_LIB  := $(TGT_DIR)/libarmfw_arm.a
+ARM_APP_SRC   := firmware/sil/fw_node.c firmware/proto/frame.c firmware/proto/pil_msg.c \
+                 firmware/proto/pil_link.c $(TGT_BOARD)/startup.c $(TGT_BOARD)/board.c
+ARM_APP_OBJ   := $(patsubst %.c,$(TGT_OBJ)/%.o,$(ARM_APP_SRC))
+ARM_FW_ELF    := $(TGT_DIR)/armsil_fw.elf
+ARM_BENCH_ELF := $(TGT_DIR)/armsil_bench.elf
+
+$(TGT_OBJ)/%.o: %.c | $(B)/deps.mk
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(ARM_CORE_LIB): $(ARM_CORE_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(ARM_AR) rcs $@ $^
+
+$(ARM_FW_ELF): $(TGT_OBJ)/firmware/targets/main.o $(ARM_APP_OBJ) $(ARM_CORE_LIB) $(TGT_LDS)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_LDFLAGS) -Wl,-Map,$(@:.elf=.map) $(filter %.o %.a,$^) $(ARM_LDLIBS) -o $@
+
+$(ARM_BENCH_ELF): $(TGT_OBJ)/firmware/targets/bench_main.o $(ARM_APP_OBJ) $(ARM_CORE_LIB) $(TGT_LDS)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_LDFLAGS) -Wl,-Map,$(@:.elf=.map) $(filter %.o %.a,$^) $(ARM_LDLIBS) -o $@
+
+$(TGT_DIR)/%.bin: $(TGT_DIR)/%.elf
+	$(ARM_OBJCOPY) -O binary $< $@
+
+.PHONY: firmware-arm
+firmware-arm: $(ARM_FW_ELF) $(TGT_DIR)/armsil_fw.bin $(ARM_BENCH_ELF)
+	@tools/target-check.sh --elf $(ARM_FW_ELF) --lib $(ARM_CORE_LIB) --prefix $(ARM_PREFIX) \
+	  --code-max $(TGT_CODE_MAX) --ram-max $(TGT_RAM_MAX)
+
+all: firmware-arm
+
+# ---- the protocol on the host ------------------------------------------------
+PROTO_SRC := firmware/proto/frame.c firmware/proto/pil_msg.c
+PROTO_OBJ := $(patsubst %.c,$(B)/obj/%.o,$(PROTO_SRC))
+PROTO_LIB := $(B)/lib/libarmproto.a
+
+$(B)/obj/firmware/proto/%.o: firmware/proto/%.c | $(B)/deps.mk
+	@mkdir -p $(@D)
+	$(CC) $(FW_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(PROTO_LIB): $(PROTO_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+
+# HOST_LIBS was already expanded into the link rules above (they are
+# generated with $(eval) when the Makefile reads them), so appending to it
+# here would change nothing.  An extra prerequisite does: those rules link
+# with $^, which also lists prerequisites added by a later rule, after the
+# rule's own (so libarmproto comes after libarmsim, which may call it).
+$(TEST_BIN) $(APP_BIN) $(BENCH_BIN): $(PROTO_LIB)
+all: $(PROTO_LIB)
