@@ -2,7 +2,7 @@
 
 #include <string.h>
 
-static void send(pil_link_t *l, uint8_t id, size_t len)
+static void tx_frame(pil_link_t *l, uint8_t id, size_t len)
 {
     const int n = frame_encode(l->tx, sizeof l->tx, l->tx_seq, id, l->payload, len);
     if (n > 0) {
@@ -34,7 +34,7 @@ static void send_status(pil_link_t *l, const fw_status_msg_t *s)
     m.rejected_plans = s->rejected_plans;
     m.rejected_messages = s->rejected_messages;
     m.missed_ticks = s->missed_ticks;
-    send(l, PIL_MSG_STATUS, pil_pack_status(l->payload, &m));
+    tx_frame(l, PIL_MSG_STATUS, pil_pack_status(l->payload, &m));
 }
 
 static void send_actuator(pil_link_t *l, const fw_actuator_msg_t *a)
@@ -45,7 +45,7 @@ static void send_actuator(pil_link_t *l, const fw_actuator_msg_t *a)
     for (int j = 0; j < ARM_NUM_JOINTS; j++)
         m.voltage_q16[j] = a->voltage_q16[j];
     m.mode = a->mode;
-    send(l, PIL_MSG_ACTUATOR, pil_pack_actuator(l->payload, &m));
+    tx_frame(l, PIL_MSG_ACTUATOR, pil_pack_actuator(l->payload, &m));
 }
 
 static void send_done(pil_link_t *l, uint8_t seq, int32_t result)
@@ -53,7 +53,7 @@ static void send_done(pil_link_t *l, uint8_t seq, int32_t result)
     pil_done_t m;
     m.seq = seq;
     m.result = result;
-    send(l, PIL_MSG_DONE, pil_pack_done(l->payload, &m));
+    tx_frame(l, PIL_MSG_DONE, pil_pack_done(l->payload, &m));
 }
 
 /* As hal_lcm.c's reject(): count it, answer with a status once a tick ran. */
@@ -209,7 +209,7 @@ static void on_frame(void *ctx, const frame_t *f)
     case PIL_MSG_STATS_REQUEST: {
         pil_link_stats_t s;
         pil_link_stats(l, &s);
-        send(l, PIL_MSG_LINK_STATS, pil_pack_link_stats(l->payload, &s));
+        tx_frame(l, PIL_MSG_LINK_STATS, pil_pack_link_stats(l->payload, &s));
         break;
     }
     default:
@@ -248,7 +248,7 @@ void pil_link_hello(pil_link_t *l)
     m.points_per_frame = (uint8_t)PIL_POINTS_PER_FRAME;
     m.tick_us = l->cfg.servo.tick_us;
     m.heartbeat_timeout_ticks = l->cfg.heartbeat_timeout_ticks;
-    send(l, PIL_MSG_HELLO, pil_pack_hello(l->payload, &m));
+    tx_frame(l, PIL_MSG_HELLO, pil_pack_hello(l->payload, &m));
 }
 
 void pil_link_rx(pil_link_t *l, const uint8_t *bytes, size_t n) { frame_decoder_feed(&l->dec, bytes, n); }

@@ -2,6 +2,7 @@
 //
 //   arm_sil SCENARIO.json [--out DIR] [--single-process] [--tolerance DEG] [--seed N]
 //           [--timeout S] [--free-run SPEED] [--wall-timeout S] [--inject FAULT@S ...] [--quiet]
+//           [--firmware PROGRAM]
 //
 // Three-process mode (default): starts arm_plant, arm_firmware and
 // arm_planner (same directory as this program) in one process group on a
@@ -14,6 +15,8 @@
 // plan-fingerprint, plan-truncated or plan-too-long, applied at sim time S (arm_inject).
 // --timeout is simulated time (default: the scenario's sil.timeout_s);
 // --wall-timeout stops a run that takes longer than that in wall time.
+// --firmware PROGRAM runs PROGRAM (with arm_firmware's arguments) in place of
+// arm_firmware, e.g. build/bin/arm_pil for a processor-in-the-loop run.
 // Outputs: docs/runs.md.  Exit status: 0 goal reached without collision,
 // 1 run failed, 2 bad input, 130 interrupted.
 #include <signal.h>
@@ -55,7 +58,7 @@ int usage() {
     std::fprintf(stderr,
                  "usage: arm_sil SCENARIO.json [--out DIR] [--single-process] [--tolerance DEG] "
                  "[--seed N] [--timeout S] [--free-run SPEED] [--wall-timeout S] "
-                 "[--inject FAULT@S ...] [--quiet]\n"
+                 "[--inject FAULT@S ...] [--quiet] [--firmware PROGRAM]\n"
                  "  FAULT: kill-planner kill-firmware plan-range plan-fingerprint plan-truncated "
                  "plan-too-long\n");
     return 2;
@@ -131,7 +134,7 @@ void print_summary(const nlohmann::json& r, const std::string& dir, const std::s
 }  // namespace
 
 int main(int argc, char** argv) {
-    std::string scenario, out;
+    std::string scenario, out, firmware_exe;
     bool single = false, quiet = false;
     double free_run = 0, wall_timeout = 0;
     SilOverrides ov;
@@ -142,6 +145,8 @@ int main(int argc, char** argv) {
         double x = 0;
         if (a == "--out" && v) {
             out = v, ++i;
+        } else if (a == "--firmware" && v) {
+            firmware_exe = v, ++i;
         } else if (a == "--single-process") {
             single = true;
         } else if (a == "--quiet") {
@@ -185,8 +190,8 @@ int main(int argc, char** argv) {
         }
     }
     if (scenario.empty()) return usage();
-    if (single && (!injects.empty() || free_run > 0)) {
-        std::fprintf(stderr, "arm_sil: --inject and --free-run need the three-process mode\n");
+    if (single && (!injects.empty() || free_run > 0 || !firmware_exe.empty())) {
+        std::fprintf(stderr, "arm_sil: --inject, --free-run and --firmware need the three-process mode\n");
         return 2;
     }
     std::string command;
@@ -245,6 +250,11 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
+    if (firmware_exe.empty()) firmware_exe = bin + "/arm_firmware";
+    if (!file_exists(firmware_exe)) {
+        std::fprintf(stderr, "arm_sil: --firmware %s: not found\n", firmware_exe.c_str());
+        return 2;
+    }
     int port = 0;
     try {
         port = choose_free_lcm_port(static_cast<uint64_t>(getpid()) ^
@@ -269,7 +279,7 @@ int main(int argc, char** argv) {
         if (ov.timeout_s) pa.insert(pa.end(), {"--timeout", std::to_string(*ov.timeout_s)});
         if (free_run > 0) pa.insert(pa.end(), {"--free-run", std::to_string(free_run)});
         plant = pg.spawn("arm_plant", pa, out + "/logs/arm_plant.log");
-        firmware = pg.spawn("arm_firmware", {bin + "/arm_firmware", "--lcm-url", url},
+        firmware = pg.spawn("arm_firmware", {firmware_exe, "--lcm-url", url},
                             out + "/logs/arm_firmware.log");
         std::vector<std::string> la = {bin + "/arm_planner", scenario, "--lcm-url", url};
         la.insert(la.end(), common.begin(), common.end());

@@ -40,6 +40,10 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** First and second sync byte. */
 #define FRAME_SYNC0 0xA5u
 #define FRAME_SYNC1 0x5Au
@@ -178,5 +182,9 @@ static inline const frame_stats_t *frame_decoder_stats(const frame_decoder_t *d)
 {
     return &d->stats;
 }
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* ARMFW_FRAME_H */

@@ -54,6 +54,13 @@
 
 #include "armfw/frame.h"
 
+#ifdef __cplusplus
+extern "C" {
+#define PIL_STATIC_ASSERT static_assert
+#else
+#define PIL_STATIC_ASSERT _Static_assert
+#endif
+
 /** Protocol version carried by HELLO; bump on any layout change. */
 #define PIL_PROTOCOL_VERSION 1u
 
@@ -89,9 +96,9 @@ enum pil_msg_id {
 #define PIL_LEN_DONE 5u
 #define PIL_LEN_LINK_STATS 40u
 
-_Static_assert(PIL_LEN_POINTS_HEADER + PIL_POINTS_PER_FRAME * PIL_LEN_WAYPOINT <= FRAME_MAX_PAYLOAD,
+PIL_STATIC_ASSERT(PIL_LEN_POINTS_HEADER + PIL_POINTS_PER_FRAME * PIL_LEN_WAYPOINT <= FRAME_MAX_PAYLOAD,
                "a PLAN_POINTS frame must fit in one frame");
-_Static_assert(PIL_LEN_STATUS <= FRAME_MAX_PAYLOAD, "STATUS must fit in one frame");
+PIL_STATIC_ASSERT(PIL_LEN_STATUS <= FRAME_MAX_PAYLOAD, "STATUS must fit in one frame");
 
 /** Frame rules (ids and lengths) of the host -> target direction. */
 extern const frame_rule_t pil_rules_to_target[];
@@ -228,5 +235,9 @@ int pil_unpack_status(const uint8_t *p, size_t len, pil_status_t *m);
 int pil_unpack_done(const uint8_t *p, size_t len, pil_done_t *m);
 int pil_unpack_link_stats(const uint8_t *p, size_t len, pil_link_stats_t *m);
 /** @} */
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* ARMFW_PIL_MSG_H */

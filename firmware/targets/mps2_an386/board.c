@@ -33,8 +33,14 @@ void SysTick_Handler(void)
 
 void UART0RX_Handler(void)
 {
-    /* Single producer / single consumer: the ISR owns head, the main loop
+    /* Acknowledge BEFORE draining: a byte that lands after the last RXFULL
+     * check then raises the interrupt again.  Acknowledging after the drain
+     * would clear that byte's interrupt too, and since the CMSDK UART holds
+     * a single byte and (in QEMU) stops accepting input while it is full,
+     * the link would stall for good.
+     * Single producer / single consumer: the ISR owns head, the main loop
      * owns tail, each a 32-bit aligned word (atomic on Cortex-M). */
+    UART_INTCLEAR(UART0_BASE) = UART_INT_RX;
     while (UART_STATE(UART0_BASE) & UART_STATE_RXFULL) {
         uint8_t b = (uint8_t)UART_DATA(UART0_BASE);
         uint32_t head = s_rx_head;
@@ -45,7 +51,6 @@ void UART0RX_Handler(void)
             s_rx_overruns++;
         }
     }
-    UART_INTCLEAR(UART0_BASE) = UART_INT_RX;
 }
 
 void board_init(void)

@@ -1,0 +1,133 @@
+/**
+ * @file pil_bridge.hpp
+ * @brief Processor-in-the-loop: the host half of the serial link, playing
+ *        the firmware's part on the LCM bus while the real firmware runs on
+ *        the target (QEMU's Cortex-M4, or a board on a serial port).
+ *
+ * Every LCM message the SIL firmware (firmware/sil/hal_lcm.c) would receive
+ * is checked exactly as hal_lcm.c checks it and forwarded as frames
+ * (armfw/pil_msg.h): a sensor_t as one SENSOR frame, a plan_t as PLAN_BEGIN
+ * plus PLAN_POINTS frames, a plan_reply_t (the planner's heartbeat) as a
+ * HEARTBEAT; a message hal_lcm.c would refuse (wrong fingerprint, wrong
+ * size, a plan longer than the target's queue) is sent as a REJECT with the
+ * same code, so the target counts it in its status as the SIL firmware does.
+ * The bridge then waits for the target's DONE (lockstep) and publishes the
+ * STATUS and ACTUATOR frames that came before it as status_t and actuator_t,
+ * encoded with the same generated C encoders as hal_lcm.c: a PIL run
+ * publishes the same bytes as a SIL run.
+ *
+ * Not thread-safe; one bridge per target.
+ */
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "armfw/frame.h"
+#include "armfw/pil_msg.h"
+
+namespace armsim::pil {
+
+/** A byte stream to the target (a socket to QEMU's UART, a serial port, a
+ *  host-compiled target in tests). */
+class TargetPort {
+public:
+    virtual ~TargetPort() = default;
+    /** Send all @p n bytes.  @throws std::runtime_error if the link is gone. */
+    virtual void write(const uint8_t* data, size_t n) = 0;
+    /**
+     * Receive what is available, waiting at most @p timeout_s for the first byte.
+     * @return bytes read, 0 on timeout.
+     * @throws std::runtime_error if the link was closed (the target died).
+     */
+    virtual size_t read(uint8_t* buf, size_t cap, double timeout_s) = 0;
+};
+
+/** Host-side counters of a bridge. */
+struct BridgeCounters {
+    uint64_t lcm_messages = 0;     ///< LCM messages handled (firmware channels only)
+    uint64_t host_rejects = 0;     ///< of which refused on the host and sent as REJECT
+    uint64_t requests = 0;         ///< request frames sent
+    uint64_t timeouts = 0;         ///< requests whose DONE did not come in time
+    uint64_t frames_in = 0;        ///< good frames received
+    uint64_t published = 0;        ///< LCM messages published
+    uint64_t sensor_requests = 0;  ///< SENSOR round trips completed
+    double sensor_time_s = 0;      ///< their total wall time
+    double sensor_max_s = 0;       ///< the slowest one
+};
+
+/** The firmware side of the bus, through a target. */
+class PilBridge {
+public:
+    /** Publish one encoded LCM message (channel, bytes). */
+    using Publish = std::function<void(const char* channel, const void* data, size_t size)>;
+
+    /** @p port must outlive the bridge. */
+    PilBridge(TargetPort& port, Publish publish);
+    PilBridge(const PilBridge&) = delete;
+    PilBridge& operator=(const PilBridge&) = delete;
+
+    /**
+     * Wait for the target's HELLO (sent once after reset), check the
+     * protocol version, and send CONFIG.
+     * @throws std::runtime_error naming what was wrong (no HELLO within
+     *         @p timeout_s, protocol mismatch, configuration refused).
+     */
+    pil_hello_t connect(const pil_config_t& cfg, double timeout_s);
+
+    /** One LCM message (channels other than ARM_SENSOR, ARM_PLAN and
+     *  ARM_PLAN_REPLY are ignored, as in hal_lcm.c). */
+    void on_lcm(const std::string& channel, const uint8_t* data, size_t size);
+
+    /** Handle frames the target sent on its own (a status after a dropped
+     *  frame), waiting at most @p timeout_s. */
+    void poll(double timeout_s);
+
+    /** Ask the target for its link counters.
+     *  @throws std::runtime_error if it does not answer within the reply timeout. */
+    pil_link_stats_t link_stats();
+
+    /** Seconds to wait for a DONE before giving a request up (default 0.2 s:
+     *  less than the plant's 0.25 s reply timeout, so that a frame lost on
+     *  the line costs one re-sent sensor message, not the run). */
+    void set_reply_timeout(double s) { reply_timeout_s_ = s; }
+
+    const BridgeCounters& counters() const { return counters_; }
+    /** The host decoder's counters (frames from the target). */
+    const frame_stats_t& decoder_stats() const { return *frame_decoder_stats(&dec_); }
+
+private:
+    static void frame_cb(void* ctx, const frame_t* f);
+    void on_frame(const frame_t& f);
+    /** Send a request and wait for its DONE; returns its result, or nullopt-like
+     *  INT32_MIN on timeout. */
+    int32_t request(uint8_t id, const uint8_t* payload, size_t len);
+    bool pump(double timeout_s);
+    void reject(int32_t code);
+    void on_sensor(const uint8_t* data, size_t size);
+    void on_plan(const uint8_t* data, size_t size);
+    void on_plan_reply(const uint8_t* data, size_t size);
+
+    TargetPort& port_;
+    Publish publish_;
+    frame_decoder_t dec_{};
+    double reply_timeout_s_ = 0.2;
+    uint8_t tx_seq_ = 0;
+    bool have_done_ = false;
+    pil_done_t done_{};
+    bool have_hello_ = false;
+    pil_hello_t hello_{};
+    bool have_stats_ = false;
+    pil_link_stats_t stats_{};
+    BridgeCounters counters_;
+    std::vector<uint8_t> tx_, enc_;
+};
+
+/** Wall-clock seconds (CLOCK_MONOTONIC). */
+double monotonic_s();
+
+}  // namespace armsim::pil

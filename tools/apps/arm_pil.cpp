@@ -1,0 +1,389 @@
+// arm_pil: processor-in-the-loop firmware node.  It takes the place of
+// arm_firmware in a SIL run (arm_sil --firmware build/bin/arm_pil) and runs
+// the cross-compiled firmware image on an emulated Cortex-M4 instead:
+//
+//   arm_pil --lcm-url URL [--heartbeat-timeout-ticks N] [--tick-us N]
+//           [--elf IMAGE] [--qemu PROGRAM] [--machine NAME] [--target qemu|host]
+//           [--reply-timeout S]
+//
+// It starts `qemu-system-arm -M mps2-an386 -kernel IMAGE` with the board's
+// UART0 on a private Unix socket, waits for the firmware's HELLO, sends it
+// the configuration, then bridges the LCM bus (ARM_SENSOR, ARM_PLAN,
+// ARM_PLAN_REPLY in; ARM_STATUS, ARM_ACTUATOR out) to serial frames in
+// lockstep (armsim/pil_bridge.hpp).  --target host runs the same link and
+// firmware code compiled for this machine instead of QEMU (to tell a
+// protocol problem from a cross-compilation one).
+//
+// Defaults (for arm_sil, which passes arm_firmware's arguments only, the
+// environment can set them): IMAGE = $ARMSIL_PIL_ELF or <dir of this
+// program>/../target/armsil_fw.elf, PROGRAM = $ARMSIL_QEMU or
+// qemu-system-arm, NAME = mps2-an386, target = $ARMSIL_PIL_TARGET or qemu;
+// $ARMSIL_QEMU_EXTRA adds QEMU options (debugging).
+// Runs until SIGINT/SIGTERM (exit 0; the link counters are printed to
+// stderr), exit 2 on bad arguments, 1 if QEMU, the link or the bus fails.
+#include <errno.h>
+#include <fcntl.h>
+#include <lcm/lcm.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <climits>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#define ARMSIL_HOST_TARGET_FW_NODE
+#include "pil_host_target.hpp"
+
+namespace {
+
+using namespace armsim::pil;
+
+volatile sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+std::string exe_dir() {
+    char buf[PATH_MAX];
+    const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+    if (n <= 0) return ".";
+    buf[n] = '\0';
+    std::string p(buf);
+    const size_t slash = p.rfind('/');
+    return slash == std::string::npos ? "." : p.substr(0, slash);
+}
+
+/** A connected stream socket. */
+class FdPort : public TargetPort {
+public:
+    explicit FdPort(int fd) : fd_(fd) {}
+    ~FdPort() override {
+        if (fd_ >= 0) ::close(fd_);
+    }
+    int fd() const { return fd_; }
+    void write(const uint8_t* data, size_t n) override {
+        while (n > 0) {
+            const ssize_t k = ::send(fd_, data, n, MSG_NOSIGNAL);
+            if (k < 0 && errno == EINTR) continue;
+            if (k <= 0) throw std::runtime_error(std::string("serial link: write failed: ") + std::strerror(errno));
+            data += k;
+            n -= static_cast<size_t>(k);
+        }
+    }
+    size_t read(uint8_t* buf, size_t cap, double timeout_s) override {
+        pollfd p{fd_, POLLIN, 0};
+        const int ms = timeout_s <= 0 ? 0 : static_cast<int>(timeout_s * 1000.0) + 1;
+        const int r = ::poll(&p, 1, ms);
+        if (r < 0 && errno == EINTR) return 0;
+        if (r < 0) throw std::runtime_error(std::string("serial link: poll failed: ") + std::strerror(errno));
+        if (r == 0) return 0;
+        const ssize_t k = ::recv(fd_, buf, cap, 0);
+        if (k < 0 && (errno == EINTR || errno == EAGAIN)) return 0;
+        if (k < 0) throw std::runtime_error(std::string("serial link: read failed: ") + std::strerror(errno));
+        if (k == 0) throw std::runtime_error("serial link: the target closed the connection (QEMU exited?)");
+        return static_cast<size_t>(k);
+    }
+
+private:
+    int fd_;
+};
+
+/** QEMU running the image, its UART0 connected to a Unix socket we listen on. */
+class Qemu {
+public:
+    Qemu(const std::string& qemu, const std::string& machine, const std::string& elf) {
+        char tmpl[] = "/tmp/arm_pil.XXXXXX";
+        if (!::mkdtemp(tmpl)) throw std::runtime_error(std::string("mkdtemp: ") + std::strerror(errno));
+        dir_ = tmpl;
+        sock_path_ = dir_ + "/uart0.sock";
+        listen_fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+        sockaddr_un addr{};
+        addr.sun_family = AF_UNIX;
+        std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", sock_path_.c_str());
+        if (listen_fd_ < 0 || ::bind(listen_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 ||
+            ::listen(listen_fd_, 1) != 0) {
+            throw std::runtime_error("cannot listen on " + sock_path_ + ": " + std::strerror(errno));
+        }
+        std::vector<std::string> args = {
+            qemu, "-M", machine, "-nographic", "-monitor", "none",
+            "-chardev", "socket,id=pil,path=" + sock_path_,
+            "-serial", "chardev:pil", "-kernel", elf};
+        // Extra QEMU options for debugging, e.g. "-d int,guest_errors -D /tmp/q.log".
+        if (const char* extra = std::getenv("ARMSIL_QEMU_EXTRA")) {
+            std::string word;
+            for (const char* c = extra;; ++c) {
+                if (*c == ' ' || *c == '\0') {
+                    if (!word.empty()) args.push_back(word);
+                    word.clear();
+                    if (*c == '\0') break;
+                } else {
+                    word += *c;
+                }
+            }
+        }
+        std::string cmd;
+        for (const auto& a : args) cmd += (cmd.empty() ? "" : " ") + a;
+        std::fprintf(stderr, "arm_pil: %s\n", cmd.c_str());
+        const pid_t parent = ::getpid();
+        pid_ = ::fork();
+        if (pid_ < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+        if (pid_ == 0) {
+            // QEMU must not outlive the bridge, however the bridge ends.
+            ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+            if (::getppid() != parent) ::_exit(127);
+            const int devnull = ::open("/dev/null", O_RDONLY);
+            if (devnull >= 0) ::dup2(devnull, 0);
+            std::vector<char*> argv;
+            for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+            argv.push_back(nullptr);
+            ::execvp(argv[0], argv.data());
+            std::fprintf(stderr, "arm_pil: cannot run %s: %s\n", argv[0], std::strerror(errno));
+            ::_exit(127);
+        }
+    }
+    ~Qemu() { stop(); }
+
+    /** Wait for QEMU to connect to the socket. */
+    int accept(double timeout_s) {
+        const double deadline = monotonic_s() + timeout_s;
+        for (;;) {
+            int status = 0;
+            if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+                pid_ = -1;
+                throw std::runtime_error("QEMU exited before connecting to the serial socket (status " +
+                                         std::to_string(status) + ")");
+            }
+            pollfd p{listen_fd_, POLLIN, 0};
+            if (::poll(&p, 1, 50) > 0) {
+                const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
+                if (fd >= 0) return fd;
+            }
+            if (monotonic_s() > deadline) throw std::runtime_error("QEMU did not connect to " + sock_path_);
+        }
+    }
+
+    void stop() {
+        if (pid_ > 0) {
+            ::kill(pid_, SIGTERM);
+            int status = 0;
+            for (int i = 0; i < 100 && ::waitpid(pid_, &status, WNOHANG) == 0; ++i) ::usleep(10000);
+            if (::waitpid(pid_, &status, WNOHANG) == 0) {
+                ::kill(pid_, SIGKILL);
+                ::waitpid(pid_, &status, 0);
+            }
+            pid_ = -1;
+        }
+        if (listen_fd_ >= 0) {
+            ::close(listen_fd_);
+            listen_fd_ = -1;
+        }
+        if (!sock_path_.empty()) ::unlink(sock_path_.c_str());
+        if (!dir_.empty()) ::rmdir(dir_.c_str());
+        sock_path_.clear();
+        dir_.clear();
+    }
+
+private:
+    std::string dir_, sock_path_;
+    int listen_fd_ = -1;
+    pid_t pid_ = -1;
+};
+
+struct Ctx {
+    PilBridge* bridge = nullptr;
+    lcm_t* lcm = nullptr;
+    std::string error;
+};
+
+void on_message(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
+    auto* c = static_cast<Ctx*>(user);
+    if (!c->error.empty()) return;
+    try {
+        c->bridge->on_lcm(channel, static_cast<const uint8_t*>(rbuf->data), rbuf->data_size);
+    } catch (const std::exception& e) {
+        c->error = e.what();
+    }
+}
+
+bool parse_long(const char* flag, const char* v, long lo, long hi, long* out) {
+    char* end = nullptr;
+    errno = 0;
+    const long x = v ? std::strtol(v, &end, 10) : 0;
+    if (!v || errno != 0 || end == v || *end != '\0' || x < lo || x > hi) {
+        std::fprintf(stderr, "arm_pil: %s: expected an integer in [%ld, %ld], got '%s'\n", flag, lo, hi,
+                     v ? v : "");
+        return false;
+    }
+    *out = x;
+    return true;
+}
+
+int usage() {
+    std::fprintf(stderr,
+                 "usage: arm_pil --lcm-url URL [--heartbeat-timeout-ticks N] [--tick-us N]\n"
+                 "               [--elf IMAGE] [--qemu PROGRAM] [--machine NAME] [--target qemu|host]\n"
+                 "               [--reply-timeout S]\n"
+                 "  the firmware image on QEMU in place of arm_firmware (docs/target.md)\n");
+    return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    auto env = [](const char* k, const std::string& dflt) {
+        const char* v = std::getenv(k);
+        return v && *v ? std::string(v) : dflt;
+    };
+    std::string url, elf = env("ARMSIL_PIL_ELF", exe_dir() + "/../target/armsil_fw.elf");
+    std::string target = env("ARMSIL_PIL_TARGET", "qemu");
+    if (target != "qemu" && target != "host") {
+        std::fprintf(stderr, "arm_pil: ARMSIL_PIL_TARGET: expected qemu or host, got '%s'\n", target.c_str());
+        return 2;
+    }
+    std::string qemu = env("ARMSIL_QEMU", "qemu-system-arm");
+    std::string machine = "mps2-an386";
+    double reply_timeout = 0.2;
+    fw_node_cfg_t cfg;
+    fw_node_default_cfg(&cfg);
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
+        long x = 0;
+        if (a == "--lcm-url" && v) {
+            url = v, ++i;
+        } else if (a == "--heartbeat-timeout-ticks") {
+            if (!parse_long(argv[i], v, 0, 100000000L, &x)) return 2;
+            cfg.heartbeat_timeout_ticks = static_cast<int32_t>(x), ++i;
+        } else if (a == "--tick-us") {
+            if (!parse_long(argv[i], v, 1, 1000000L, &x)) return 2;
+            cfg.servo.tick_us = static_cast<uint32_t>(x), ++i;
+        } else if (a == "--elf" && v) {
+            elf = v, ++i;
+        } else if (a == "--qemu" && v) {
+            qemu = v, ++i;
+        } else if (a == "--machine" && v) {
+            machine = v, ++i;
+        } else if (a == "--target" && v && (std::string(v) == "qemu" || std::string(v) == "host")) {
+            target = v, ++i;
+        } else if (a == "--reply-timeout") {
+            char* end = nullptr;
+            reply_timeout = v ? std::strtod(v, &end) : 0;
+            if (!v || end == v || *end != '\0' || !(reply_timeout > 0)) {
+                std::fprintf(stderr, "arm_pil: --reply-timeout: expected seconds > 0, got '%s'\n", v ? v : "");
+                return 2;
+            }
+            ++i;
+        } else if (a == "--help" || a == "-h") {
+            usage();
+            return 0;
+        } else {
+            std::fprintf(stderr, "arm_pil: unknown or incomplete argument '%s'\n", a.c_str());
+            return usage();
+        }
+    }
+    if (url.empty()) {
+        std::fprintf(stderr, "arm_pil: --lcm-url is required\n");
+        return usage();
+    }
+    struct stat st {};
+    if (target == "qemu" && ::stat(elf.c_str(), &st) != 0) {
+        std::fprintf(stderr, "arm_pil: %s: no such firmware image (build it with make firmware-arm)\n",
+                     elf.c_str());
+        return 2;
+    }
+
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+
+    std::unique_ptr<Qemu> vm;
+    std::unique_ptr<TargetPort> port;
+    int port_fd = -1;
+    lcm_t* lcm = nullptr;
+    int rc = 0;
+    try {
+        if (target == "qemu") {
+            vm = std::make_unique<Qemu>(qemu, machine, elf);
+            auto fp = std::make_unique<FdPort>(vm->accept(10.0));
+            port_fd = fp->fd();
+            port = std::move(fp);
+        } else {
+            port = std::make_unique<HostTarget>(cfg);
+        }
+        Ctx ctx;
+        PilBridge bridge(*port, [&ctx](const char* ch, const void* d, size_t n) {
+            if (lcm_publish(ctx.lcm, ch, d, static_cast<unsigned>(n)) != 0) {
+                std::fprintf(stderr, "arm_pil: publish on %s failed\n", ch);
+            }
+        });
+        bridge.set_reply_timeout(reply_timeout);
+        pil_config_t pc{cfg.servo.tick_us, cfg.heartbeat_timeout_ticks};
+        const double t0 = monotonic_s();
+        const pil_hello_t h = bridge.connect(pc, 10.0);
+        std::fprintf(stderr,
+                     "arm_pil: target up after %.3f s: protocol %u, queue %u waypoints, %u per frame, "
+                     "tick %u us, heartbeat timeout %d ticks\n",
+                     monotonic_s() - t0, h.protocol, h.queue_capacity, h.points_per_frame, h.tick_us,
+                     h.heartbeat_timeout_ticks);
+
+        lcm = lcm_create(url.c_str());
+        if (!lcm) throw std::runtime_error("cannot open LCM bus " + url);
+        ctx.bridge = &bridge;
+        ctx.lcm = lcm;
+        for (const char* ch : {"ARM_SENSOR", "ARM_PLAN", "ARM_PLAN_REPLY"}) lcm_subscribe(lcm, ch, on_message, &ctx);
+        const int lcm_fd = lcm_get_fileno(lcm);
+        while (!g_stop && ctx.error.empty()) {
+            pollfd p[2] = {{lcm_fd, POLLIN, 0}, {port_fd, POLLIN, 0}};
+            const int r = ::poll(p, port_fd >= 0 ? 2 : 1, 100);
+            if (r < 0 && errno != EINTR) throw std::runtime_error(std::string("poll: ") + std::strerror(errno));
+            if (r <= 0) continue;
+            if (p[0].revents & POLLIN) {
+                if (lcm_handle(lcm) != 0) throw std::runtime_error("lcm_handle failed");
+            }
+            if (port_fd >= 0 && (p[1].revents & (POLLIN | POLLHUP | POLLERR))) bridge.poll(0.0);
+        }
+        if (!ctx.error.empty()) throw std::runtime_error(ctx.error);
+
+        const BridgeCounters& c = bridge.counters();
+        std::fprintf(stderr,
+                     "arm_pil: %llu LCM messages (%llu refused on the host), %llu requests, %llu timeouts, "
+                     "%llu frames in, %llu published; sensor round trip mean %.0f us, max %.0f us\n",
+                     (unsigned long long)c.lcm_messages, (unsigned long long)c.host_rejects,
+                     (unsigned long long)c.requests, (unsigned long long)c.timeouts,
+                     (unsigned long long)c.frames_in, (unsigned long long)c.published,
+                     c.sensor_requests ? 1e6 * c.sensor_time_s / double(c.sensor_requests) : 0.0,
+                     1e6 * c.sensor_max_s);
+        const frame_stats_t& hs = bridge.decoder_stats();
+        std::fprintf(stderr, "arm_pil: host decoder: %u frames, dropped crc %u length %u truncated %u id %u, "
+                     "seq gaps %u\n", hs.frames, hs.dropped[0], hs.dropped[1], hs.dropped[2], hs.dropped[3],
+                     hs.seq_gaps);
+        try {
+            const pil_link_stats_t s = bridge.link_stats();
+            std::fprintf(stderr,
+                         "arm_pil: target link: %u frames, dropped crc %u length %u truncated %u id %u, "
+                         "seq gaps %u, skipped bytes %u, UART overruns %u, plans abandoned %u, "
+                         "stack used %u bytes\n",
+                         s.frames, s.dropped[0], s.dropped[1], s.dropped[2], s.dropped[3], s.seq_gaps,
+                         s.skipped_bytes, s.uart_overruns, s.plans_abandoned, s.stack_used);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "arm_pil: %s\n", e.what());
+        }
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "arm_pil: %s\n", e.what());
+        rc = 1;
+    }
+    if (lcm) lcm_destroy(lcm);
+    port.reset();
+    vm.reset();
+    return rc;
+}
