@@ -3,7 +3,11 @@
 
 #include "armfw/gravity.h"
 
-static int wraps(int j) { return (int)((TRACKER_WRAP_MASK >> j) & 1u); }
+/* Volts per rad/s of joint speed that the motor needs at constant speed:
+ * back-EMF N kb plus the kinetic friction b converted at stall, b Ra/(N km). */
+#define VEL_FF_V_PER_RAD_S                                                                 \
+    (ARM_GEAR_RATIO * ARM_MOTOR_KB_VS_PER_RAD +                                            \
+     ARM_FRICTION_KINETIC_NMS * ARM_MOTOR_RA_OHM / (ARM_GEAR_RATIO * ARM_MOTOR_KM_NM_PER_A))
 
 static int32_t sat_add1(int32_t c) { return c < INT32_MAX ? c + 1 : c; }
 
@@ -15,6 +19,7 @@ void servo_default_cfg(servo_cfg_t *cfg)
     cfg->counts_per_rev = ARM_ENCODER_COUNTS_PER_REV;
     cfg->gain_table = &gain_table_default;
     cfg->gravity_ff = 1;
+    cfg->velocity_ff = 1;
     cfg->d_filter_tau_us = 2000u;
     cfg->supply_v = Q16_CONST(ARM_SUPPLY_V);
     cfg->integrator_limit_v = Q16_CONST(20.0);
@@ -48,7 +53,7 @@ int servo_init(servo_t *s, const servo_cfg_t *cfg)
     if (rc != ARMFW_OK) {
         return rc;
     }
-    if (cfg->gravity_ff > 1u) {
+    if (cfg->gravity_ff > 1u || cfg->velocity_ff > 1u) {
         return ARMFW_E_CONFIG;
     }
     /* pid_init() accepted the tick, so tracker_init() cannot fail. */
@@ -59,6 +64,8 @@ int servo_init(servo_t *s, const servo_cfg_t *cfg)
         s->pid[j] = pid;
     }
     s->gravity_ff = cfg->gravity_ff;
+    s->velocity_ff = cfg->velocity_ff;
+    s->inv_dt = fx_tick_rate_q16(cfg->tick_us);
     servo_reset(s);
     return ARMFW_OK;
 }
@@ -90,32 +97,27 @@ static int index_of(int code)
     return (code < 0 && code > -ARMFW_STATUS_COUNT) ? -code : -ARMFW_E_MESSAGE;
 }
 
-static int count_plan(servo_t *s, int rc)
+/* Record a refusal in last_error, in *counter and in the per-code counter. */
+static int count_refusal(servo_t *s, int rc, int32_t *counter)
 {
     if (rc != ARMFW_OK) {
         s->last_error = rc;
-        s->rejected_plans = sat_add1(s->rejected_plans);
+        *counter = sat_add1(*counter);
         s->rejects[index_of(rc)] = sat_add1(s->rejects[index_of(rc)]);
     }
     return rc;
 }
 
-static int count_message(servo_t *s, int rc)
-{
-    if (rc != ARMFW_OK) {
-        s->last_error = rc;
-        s->rejected_messages = sat_add1(s->rejected_messages);
-        s->rejects[index_of(rc)] = sat_add1(s->rejects[index_of(rc)]);
-    }
-    return rc;
-}
+static int count_plan(servo_t *s, int rc) { return count_refusal(s, rc, &s->rejected_plans); }
+
+static int count_message(servo_t *s, int rc) { return count_refusal(s, rc, &s->rejected_messages); }
 
 void servo_step(servo_t *s, const int32_t counts[ARM_NUM_JOINTS], q16_t volts_out[ARM_NUM_JOINTS])
 {
     int implausible = 0;
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
         q16_t m = fx_counts_to_rad(&s->enc, counts[j]);
-        if (wraps(j)) {
+        if (tracker_joint_wraps(j)) {
             m = fx_wrap_pi(m);
         } else if (m > FX_TWO_PI_Q16 || m < -FX_TWO_PI_Q16) {
             /* sigma and eta span less than a turn: a reading beyond one
@@ -139,9 +141,20 @@ void servo_step(servo_t *s, const int32_t counts[ARM_NUM_JOINTS], q16_t volts_ou
         gravity_ff_volts(s->meas[1], s->meas[2], ff);
     }
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-        const q16_t e = q16_sub(s->ref[j], s->meas[j]);
         pid_set_gains(&s->pid[j], &s->gains[j]);
-        s->volts[j] = pid_step(&s->pid[j], wraps(j) ? fx_wrap_pi(e) : e, s->meas[j], ff[j]);
+        if (s->velocity_ff) {
+            /* rate (Q32.32 rad per tick) * 1/dt (Q16.16 Hz) is the reference
+             * speed in Q16.48; it is at most the 64 rad/s velocity limit
+             * (< 2^55).  Then (Kd + K_v) (< 2^24 in Q16.16 V s/rad) times the
+             * Q16.16 speed (< 2^22), rounded once. */
+            const q16_t vel = q16_sat(
+                (tracker_ref_rate(&s->tracker, j) * s->inv_dt + (INT64_C(1) << 31)) >> 32);
+            const int64_t k = (int64_t)pid_gains(&s->pid[j]).kd + Q16_CONST(VEL_FF_V_PER_RAD_S);
+            ff[j] = q16_add(ff[j], q16_sat((k * vel + (1 << 15)) >> 16));
+        }
+        const q16_t e = q16_sub(s->ref[j], s->meas[j]);
+        const q16_t err = tracker_joint_wraps(j) ? fx_wrap_pi(e) : e;
+        s->volts[j] = pid_step(&s->pid[j], err, s->meas[j], ff[j]);
         volts_out[j] = s->volts[j];
     }
     ++s->ticks;
