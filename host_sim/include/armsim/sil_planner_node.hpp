@@ -13,9 +13,11 @@
  *    of the tick before the change), and answers with request_id = revision;
  *    when no path exists it sends a one-waypoint plan that holds the arm
  *    where it is, and answers with the failure status;
- *  - every status_t whose tick is a multiple of heartbeat_period_ticks is
- *    answered by a heartbeat: the last plan_reply_t again, with utime set to
- *    that status's sim time.  The firmware faults when heartbeats stop for
+ *  - the first status_t at or past every multiple of heartbeat_period_ticks
+ *    is answered by a heartbeat: the last plan_reply_t again, with utime set
+ *    to that status's sim time; and when heartbeat_repeat_s of wall time pass
+ *    without one, the last reply is repeated (a lost reply or heartbeat costs
+ *    that long, not the run).  The firmware faults when heartbeats stop for
  *    longer than its timeout (in ticks of sim time).
  */
 #pragma once
@@ -33,10 +35,13 @@
 namespace armsim::sil {
 
 struct PlannerNodeOptions {
-    int heartbeat_period_ticks = 100;
+    int heartbeat_period_ticks = 250;
     double ack_timeout_s = 0.2;       ///< wall time before a plan is re-sent
     int ack_max_sends = 50;           ///< then the planner answers STATUS_BAD_REQUEST
     int queue_capacity = 256;         ///< firmware waypoint queue; longer plans are refused here
+    /// Wall time after which the last reply is sent again when no status
+    /// arrived meanwhile (covers a lost reply or heartbeat; 0 = never).
+    double heartbeat_repeat_s = 0.1;
 };
 
 class PlannerNode : public SilNode {
@@ -54,6 +59,10 @@ public:
 
     /** Plans computed so far (for tests). */
     int plans_made() const { return next_plan_id_ - 1; }
+    /** Status messages received, heartbeats sent, replies repeated on the wall-clock timer. */
+    long statuses() const { return statuses_; }
+    long heartbeats() const { return heartbeats_; }
+    long repeats() const { return repeats_; }
 
 private:
     void plan_and_send(Transport& t, const ObstacleSet& obs, const JointVec& start, int32_t revision);
@@ -76,6 +85,7 @@ private:
     double deadline_;
     armsil::plan_reply_t reply_{};   // answer being acknowledged / last answer (heartbeat body)
     bool have_reply_ = false;
+    long statuses_ = 0, heartbeats_ = 0, repeats_ = 0;
 };
 
 }  // namespace armsim::sil
