@@ -1,0 +1,224 @@
+// The PIL bridge against the SIL firmware, message for message.  One
+// sequence of LCM messages -- ticks, plans (deferred, duplicate, refused, too
+// long, empty, straight-line), heartbeats, and the malformed messages
+// hal_lcm.c refuses (wrong fingerprint, truncated, garbage), repeated, stale
+// and skipped ticks, and a planner that goes silent -- goes once to the SIL
+// firmware node (firmware/sil/hal_lcm.c over the unchanged core) and once
+// through the bridge and the serial protocol to the target's link layer
+// compiled for the host.  Both must publish the same messages, byte for
+// byte, in the same order.  (The QEMU run, tests/pil/test_pil_matches_sil.sh,
+// then only has to show that the cross-compiled code computes the same.)
+#include "../../tools/apps/pil_host_target.hpp"  // compiles pil_link.c; fw_node comes from libarmsim
+
+#include <cmath>
+#include <memory>
+#include <utility>
+
+#include "armsil/plan_reply_t.hpp"
+#include "armsil/plan_t.hpp"
+#include "armsil/sensor_t.hpp"
+#include "armsil/status_t.hpp"
+#include "armsim/sil_firmware.hpp"
+#include "armsim/sil_protocol.hpp"
+
+#include "armsil_test.h"
+
+namespace {
+
+using namespace armsim;
+using Msg = std::pair<std::string, std::vector<uint8_t>>;
+
+struct Capture : sil::Transport {
+    std::vector<Msg> out;
+    void publish(const std::string& ch, const void* d, size_t n) override {
+        const auto* b = static_cast<const uint8_t*>(d);
+        out.emplace_back(ch, std::vector<uint8_t>(b, b + n));
+    }
+    double now() const override { return 0; }
+};
+
+int32_t deg_q16(double deg) { return sil::to_q16(deg * kRadPerDeg); }
+
+std::vector<uint8_t> sensor(int64_t tick) {
+    armsil::sensor_t m{};
+    m.utime = tick * 1000;
+    m.tick = tick;
+    // A slow sweep of every joint, inside one turn.
+    m.encoder_counts[0] = static_cast<int32_t>((tick * 3) % 16384) - 8192;
+    m.encoder_counts[1] = 1000 + static_cast<int32_t>(tick % 700);
+    m.encoder_counts[2] = -2000 + static_cast<int32_t>((tick * 2) % 900);
+    return sil::encode(m);
+}
+
+std::vector<uint8_t> plan(int32_t id, int n, int8_t shaping, int bad_angle_at = -1) {
+    armsil::plan_t p{};
+    p.utime = 0;
+    p.plan_id = id;
+    p.shaping = shaping;
+    p.tolerance_q16 = deg_q16(2);
+    for (int j = 0; j < 3; ++j) {
+        p.max_velocity_q16[j] = deg_q16(60);
+        p.max_accel_q16[j] = deg_q16(120);
+    }
+    p.count = static_cast<int16_t>(n);
+    for (int i = 0; i < n; ++i) {
+        p.waypoints_q16.push_back({deg_q16(-170 + (i * 7) % 340), deg_q16(10 + i % 60),
+                                   deg_q16(i == bad_angle_at ? 175 : -10 - i % 90)});
+    }
+    return sil::encode(p);
+}
+
+std::vector<uint8_t> heartbeat(int64_t tick) {
+    armsil::plan_reply_t r{};
+    r.utime = tick * 1000;
+    r.request_id = 0;
+    r.plan_id = 1;
+    r.status = 0;
+    r.message = "heartbeat";
+    return sil::encode(r);
+}
+
+/** The test's message sequence. */
+std::vector<Msg> script() {
+    std::vector<Msg> s;
+    std::vector<uint8_t> junk(23);
+    for (size_t i = 0; i < junk.size(); ++i) junk[i] = static_cast<uint8_t>(i * 37 + 11);
+    s.emplace_back("ARM_PLAN", plan(1, 30, armsil::plan_t::SHAPING_LOWPASS));  // before tick 0: deferred
+    s.emplace_back("ARM_PLAN_REPLY", heartbeat(0));
+    int64_t tick = 0;
+    for (int k = 0; k < 3000; ++k, ++tick) {
+        if (k == 1000) s.emplace_back("ARM_SENSOR", sensor(tick - 1));   // the same tick again
+        if (k == 1100) s.emplace_back("ARM_SENSOR", sensor(tick - 50));  // an old tick
+        if (k == 1200) tick += 9;                                        // ticks skipped
+        s.emplace_back("ARM_SENSOR", sensor(tick));
+        if (k % 200 == 0 && k < 1600) s.emplace_back("ARM_PLAN_REPLY", heartbeat(tick));  // then silence
+        switch (k) {
+        case 300: s.emplace_back("ARM_PLAN", plan(1, 30, armsil::plan_t::SHAPING_LOWPASS)); break;  // duplicate
+        case 400: s.emplace_back("ARM_PLAN", plan(2, 30, armsil::plan_t::SHAPING_LOWPASS, 12)); break;
+        case 500: s.emplace_back("ARM_PLAN", plan(3, 300, armsil::plan_t::SHAPING_LOWPASS)); break;
+        case 600: s.emplace_back("ARM_PLAN", sensor(tick)); break;  // wrong fingerprint
+        case 700: {
+            auto p = plan(5, 30, armsil::plan_t::SHAPING_LOWPASS);
+            p.resize(p.size() - 5);  // truncated
+            s.emplace_back("ARM_PLAN", p);
+            break;
+        }
+        case 800: s.emplace_back("ARM_SENSOR", junk); break;
+        case 900: {
+            auto h = heartbeat(tick);
+            h.resize(h.size() - 3);
+            s.emplace_back("ARM_PLAN_REPLY", h);
+            break;
+        }
+        case 950: s.emplace_back("ARM_STATUS", sensor(tick)); break;  // not a firmware input
+        case 1300: s.emplace_back("ARM_PLAN", plan(6, 256, armsil::plan_t::SHAPING_LINEAR)); break;
+        case 1500: s.emplace_back("ARM_PLAN", plan(7, 0, armsil::plan_t::SHAPING_LOWPASS)); break;
+        default: break;
+        }
+    }
+    return s;
+}
+
+void test_bridge_publishes_what_the_sil_firmware_publishes(void**) {
+    const std::vector<Msg> in = script();
+
+    sil::FirmwareNode sil_fw;
+    Capture sil_out;
+    sil_fw.start(sil_out);
+    for (const auto& [ch, b] : in) sil_fw.on_message(sil_out, ch, b.data(), b.size());
+
+    fw_node_cfg_t cfg;
+    fw_node_default_cfg(&cfg);
+    pil::HostTarget target(cfg);
+    std::vector<Msg> pil_out;
+    pil::PilBridge bridge(target, [&](const char* ch, const void* d, size_t n) {
+        const auto* b = static_cast<const uint8_t*>(d);
+        pil_out.emplace_back(ch, std::vector<uint8_t>(b, b + n));
+    });
+    const pil_config_t pc{cfg.servo.tick_us, cfg.heartbeat_timeout_ticks};
+    const pil_hello_t h = bridge.connect(pc, 1.0);
+    assert_int_equal(h.queue_capacity, sil::FirmwareNode::queue_capacity());
+    for (const auto& [ch, b] : in) bridge.on_lcm(ch, b.data(), b.size());
+
+    // The sequence really went through the paths it was written for.
+    armsil::status_t last{};
+    int statuses = 0;
+    bool ran_linear_plan = false;
+    for (const auto& [ch, b] : sil_out.out) {
+        if (ch == "ARM_STATUS") {
+            assert_true(sil::decode(b.data(), b.size(), &last));
+            ++statuses;
+            ran_linear_plan |= last.plan_id == 6 && last.waypoint_count == 256;
+        }
+    }
+    assert_true(statuses > 3000);
+    assert_true(last.rejected_plans >= 2);      // bad angle, empty
+    assert_true(last.rejected_messages >= 5);   // too long, fingerprint, truncated x2, garbage
+    assert_true(last.missed_ticks >= 9 + 1);    // skipped and stale ticks
+    assert_true((last.fault_flags & ARMFW_FAULT_HEARTBEAT) != 0);  // the planner went silent
+    assert_true(ran_linear_plan);  // the full 256-waypoint plan went through
+
+    assert_int_equal(pil_out.size(), sil_out.out.size());
+    for (size_t i = 0; i < pil_out.size(); ++i) {
+        if (pil_out[i] != sil_out.out[i]) {
+            fail_msg("message %zu differs: SIL %s (%zu bytes), PIL %s (%zu bytes)", i,
+                     sil_out.out[i].first.c_str(), sil_out.out[i].second.size(), pil_out[i].first.c_str(),
+                     pil_out[i].second.size());
+        }
+    }
+    assert_int_equal(bridge.counters().timeouts, 0);
+    const pil_link_stats_t ls = bridge.link_stats();
+    for (int r = 0; r < FRAME_DROP_COUNT; ++r) assert_int_equal(ls.dropped[r], 0);
+    assert_int_equal(ls.plans_abandoned, 0);
+}
+
+/** A port that loses bytes: the bridge must give the request up (not hang)
+ *  and carry on with the next one. */
+class LossyPort : public pil::TargetPort {
+public:
+    explicit LossyPort(pil::HostTarget& t) : t_(t) {}
+    void write(const uint8_t* d, size_t n) override {
+        if (drop_next_) {
+            drop_next_ = false;
+            return;  // the frame never arrives
+        }
+        t_.write(d, n);
+    }
+    size_t read(uint8_t* b, size_t cap, double to) override { return t_.read(b, cap, to); }
+    bool drop_next_ = false;
+
+private:
+    pil::HostTarget& t_;
+};
+
+void test_a_frame_lost_on_the_line_costs_one_request_not_the_run(void**) {
+    fw_node_cfg_t cfg;
+    fw_node_default_cfg(&cfg);
+    pil::HostTarget target(cfg);
+    LossyPort port(target);
+    int actuators = 0;
+    pil::PilBridge bridge(port, [&](const char* ch, const void*, size_t) {
+        if (std::string(ch) == "ARM_ACTUATOR") ++actuators;
+    });
+    bridge.set_reply_timeout(0.05);
+    bridge.connect(pil_config_t{cfg.servo.tick_us, 0}, 1.0);
+    auto s0 = sensor(0), s1 = sensor(1);
+    bridge.on_lcm("ARM_SENSOR", s0.data(), s0.size());
+    port.drop_next_ = true;
+    const double t0 = pil::monotonic_s();
+    bridge.on_lcm("ARM_SENSOR", s1.data(), s1.size());
+    assert_true(pil::monotonic_s() - t0 < 1.0);
+    assert_int_equal(bridge.counters().timeouts, 1);
+    bridge.on_lcm("ARM_SENSOR", s1.data(), s1.size());  // the plant re-sends it
+    assert_int_equal(actuators, 2);
+}
+
+}  // namespace
+
+int main() {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_bridge_publishes_what_the_sil_firmware_publishes),
+        cmocka_unit_test(test_a_frame_lost_on_the_line_costs_one_request_not_the_run),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Processor-in-the-loop against software-in-the-loop, chapter-8 scenario 1
+# (one sphere): the same scenario is run once with the SIL firmware process
+# (arm_firmware) and once with the cross-compiled image on QEMU's Cortex-M4
+# (arm_pil, through arm_sil --firmware).  The PIL run must reach the goal
+# without collision, and its trajectory.csv (and telemetry.csv) must be
+# byte-identical to the SIL run's: it is the same code doing the same
+# fixed-point arithmetic, so any difference is a bug.
+set -uo pipefail
+B=${ARMSIL_BUILD:-build}
+scenario=host_sim/scenarios/ch8_1_one_sphere.json
+out=$(mktemp -d /tmp/armsil_pil_test.XXXXXX)
+trap 'rm -rf "$out"' EXIT
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+
+for f in "$B/bin/arm_sil" "$B/bin/arm_pil" "$B/target/armsil_fw.elf"; do
+  [[ -e "$f" ]] || { echo "FAIL: $f missing (make all)"; exit 1; }
+done
+
+t0=$(date +%s.%N)
+"$B/bin/arm_sil" "$scenario" --out "$out/sil" --quiet || fail "SIL run failed (exit $?)"
+t1=$(date +%s.%N)
+"$B/bin/arm_sil" "$scenario" --out "$out/pil" --firmware "$B/bin/arm_pil" --quiet ||
+  fail "PIL run failed (exit $?); see $out/pil/logs/arm_firmware.log"
+t2=$(date +%s.%N)
+awk -v a="$t0" -v b="$t1" -v c="$t2" 'BEGIN{printf "SIL run %.1f s, PIL run %.1f s (wall)\n", b - a, c - b}'
+
+python3 - "$out/pil/result.json" <<'PY' || fail "PIL result.json"
+import json, sys
+r = json.load(open(sys.argv[1]))
+ok = r.get("reached_goal") is True and r.get("collision") is False and r.get("min_clearance_m", -1) > 0
+print(f"PIL result: status {r.get('status')}, reached_goal {r.get('reached_goal')}, "
+      f"collision {r.get('collision')}, min clearance {r.get('min_clearance_m')} m, "
+      f"waypoints {r.get('waypoints_reached')}/{r.get('waypoints_total')}, sim {r.get('sim_time_s')} s")
+sys.exit(0 if ok else 1)
+PY
+
+log="$out/pil/logs/arm_firmware.log"
+# The firmware of the PIL run really was the image on QEMU, and its link was clean.
+grep -q "qemu-system-arm -M mps2-an386 .* -kernel .*armsil_fw.elf" "$log" || fail "arm_pil did not start QEMU with the image"
+grep -q "arm_pil: target up" "$log" || fail "the target never said HELLO"
+grep -qE "target link: [1-9][0-9]* frames, dropped crc 0 length 0 truncated 0 id 0" "$log" ||
+  fail "the target's link counters are missing or show dropped frames"
+grep -qE "requests, 0 timeouts" "$log" || fail "the bridge timed out on the target"
+
+for f in trajectory.csv telemetry.csv; do
+  if cmp -s "$out/sil/$f" "$out/pil/$f"; then
+    echo "$f: SIL and PIL byte-identical ($(wc -l < "$out/pil/$f") lines)"
+  else
+    fail "$f differs between SIL and PIL:"
+    cmp "$out/sil/$f" "$out/pil/$f" | head -1
+    diff <(head -n 5000 "$out/sil/$f") <(head -n 5000 "$out/pil/$f") | head -6
+  fi
+done
+lines=$(wc -l < "$out/pil/trajectory.csv")
+((lines > 1000)) || fail "PIL trajectory has only $lines lines"
+grep -E "round trip|target link" "$log" | sed 's/^/  /'
+
+((fails == 0)) && echo "PASS: PIL run of $scenario matches SIL" || exit 1
