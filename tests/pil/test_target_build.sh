@@ -17,13 +17,20 @@ pass() { echo "ok: $*"; }
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
 # ---- the real image ------------------------------------------------------------
-make -s firmware-arm > "$tmp/make.log" 2>&1 || { cat "$tmp/make.log"; echo "FAIL: make firmware-arm"; exit 1; }
-cat "$tmp/make.log"
+# Built by `make all` (firmware-arm is one of its prerequisites); the check
+# below is the one firmware-arm runs, with the budget of target.mk.
 for f in "$elf" "$T/armsil_fw.bin" "$T/armsil_bench.elf" "$lib"; do
-  [[ -s "$f" ]] || fail "$f missing"
+  [[ -s "$f" ]] || { echo "FAIL: $f missing (make firmware-arm)"; exit 1; }
 done
-grep -q "fits its budget and links no floating-point, libm, heap or stdio code" "$tmp/make.log" &&
-  pass "make firmware-arm runs the size and purity check" || fail "no check verdict in make firmware-arm"
+budget=$(sed -n 's/^TGT_\(CODE\|RAM\)_MAX *:= *\([0-9]*\)/\1 \2/p' firmware/targets/target.mk)
+code_max=$(awk '$1=="CODE"{print $2}' <<< "$budget"); ram_max=$(awk '$1=="RAM"{print $2}' <<< "$budget")
+[[ "$code_max" == 32768 && "$ram_max" == 16384 ]] && pass "budget in target.mk: code 32 KB, static RAM 16 KB" ||
+  fail "target.mk budget is code '$code_max', RAM '$ram_max'"
+tools/target-check.sh --elf "$elf" --lib "$lib" --code-max "$code_max" --ram-max "$ram_max" > "$tmp/check.log" 2>&1
+rc=$?
+cat "$tmp/check.log"
+((rc == 0)) && grep -q "fits its budget and links no floating-point, libm, heap or stdio code" "$tmp/check.log" &&
+  pass "the image passes the size and purity check" || fail "the image fails the size and purity check"
 
 arm-none-eabi-readelf -h "$elf" | grep -q "Machine: *ARM" && pass "ELF for ARM" || fail "not an ARM ELF"
 arm-none-eabi-readelf -h "$elf" | grep -q "soft-float ABI" && pass "soft-float ABI" || fail "not soft-float"
