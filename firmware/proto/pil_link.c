@@ -96,6 +96,13 @@ static int32_t on_sensor(pil_link_t *l, const frame_t *f)
     in.tick = m.tick;
     for (int j = 0; j < ARM_NUM_JOINTS; j++)
         in.encoder_counts[j] = m.encoder_counts[j];
+    if (l->tick_source == PIL_TICK_SYSTICK) {
+        for (int j = 0; j < ARM_NUM_JOINTS; j++)
+            l->sample[j] = m.encoder_counts[j];
+        l->have_sample = 1u;
+        l->stepped = 1u;
+        return PIL_LINK_SAMPLED;
+    }
     const int r = fw_node_on_sensor(&l->node, &in, &act, &st);
     l->stepped = 1u;
     if (r == FW_SENSOR_STALE)
@@ -158,7 +165,10 @@ static int32_t on_config(pil_link_t *l, const frame_t *f)
     pil_config_t m;
     fw_node_cfg_t cfg = l->cfg;
     (void)pil_unpack_config(f->payload, f->len, &m);
-    if (l->stepped || m.heartbeat_timeout_ticks < 0)
+    if (l->stepped || m.heartbeat_timeout_ticks < 0 || m.tick_source > PIL_TICK_SYSTICK)
+        return PIL_LINK_REFUSED;
+    /* The board's SysTick runs at ARM_TICK_HZ. */
+    if (m.tick_source == PIL_TICK_SYSTICK && m.tick_us != 1000000u / ARM_TICK_HZ)
         return PIL_LINK_REFUSED;
     cfg.servo.tick_us = m.tick_us;
     cfg.heartbeat_timeout_ticks = m.heartbeat_timeout_ticks;
@@ -171,7 +181,32 @@ static int32_t on_config(pil_link_t *l, const frame_t *f)
         return rc;
     }
     l->cfg = cfg;
+    l->tick_source = m.tick_source;
     return ARMFW_OK;
+}
+
+int pil_link_tick(pil_link_t *l, uint32_t elapsed)
+{
+    fw_sensor_msg_t in;
+    fw_actuator_msg_t act;
+    fw_status_msg_t st;
+    fw_status_msg_t ack;
+    if (l->tick_source != PIL_TICK_SYSTICK || !l->have_sample || elapsed == 0u)
+        return 0;
+    /* The first tick is 0; later ones advance by the SysTick periods that
+     * passed, so a late loop shows up as missed ticks in the status. */
+    l->own_tick = l->own_tick < 0 ? 0 : l->own_tick + (int64_t)elapsed;
+    in.tick = l->own_tick;
+    in.utime = l->own_tick * (int64_t)l->cfg.servo.tick_us;
+    for (int j = 0; j < ARM_NUM_JOINTS; j++)
+        in.encoder_counts[j] = l->sample[j];
+    if (fw_node_on_sensor(&l->node, &in, &act, &st) != FW_SENSOR_STEPPED)
+        return 0;
+    send_status(l, &st);
+    send_actuator(l, &act);
+    if (fw_node_take_pending_plan(&l->node, &ack))
+        send_status(l, &ack);
+    return 1;
 }
 
 static void on_frame(void *ctx, const frame_t *f)
@@ -233,6 +268,7 @@ int pil_link_init(pil_link_t *l, const fw_node_cfg_t *cfg, pil_link_write_fn wri
         return ARMFW_E_NULL;
     memset(l, 0, sizeof *l);
     l->cfg = *cfg;
+    l->own_tick = -1;
     l->write = write;
     l->ctx = ctx;
     (void)frame_decoder_init(&l->dec, pil_rules_to_target, pil_rules_to_target_count, on_frame,

@@ -19,9 +19,15 @@
  *    abandoned and counted as a refused message (ARMFW_E_MESSAGE);
  *  - HEARTBEAT: fw_node_on_heartbeat();
  *  - REJECT: fw_node_reject() (the host refused an LCM message);
- *  - CONFIG: restart the firmware with the tick period and heartbeat timeout
- *    given (accepted only before the first sensor frame);
+ *  - CONFIG: restart the firmware with the tick period, heartbeat timeout
+ *    and tick source given (accepted only before the first sensor frame);
  *  - STATS_REQUEST: LINK_STATS.
+ * With the SysTick tick source (PIL_TICK_SYSTICK) a SENSOR frame only stores
+ * its encoder counts, and the board calls pil_link_tick() from its SysTick:
+ * each call is one control tick on the latest counts, numbered by the
+ * target itself, answered by STATUS and ACTUATOR frames.  This is the loop
+ * of a board that reads its own encoders (pil_link_tick() with a local
+ * encoder read instead of the stored sample).
  * Every request ends with a DONE frame carrying its sequence number and the
  * firmware's result.  A frame the decoder drops (bad CRC, bad length,
  * truncated, unknown id) is counted by the firmware like an undecodable
@@ -44,6 +50,8 @@
 
 /** DONE result of a PLAN_BEGIN / PLAN_POINTS that leaves waypoints to come. */
 #define PIL_LINK_MORE_POINTS 100
+/** DONE result of a SENSOR frame stored for the next SysTick tick. */
+#define PIL_LINK_SAMPLED 101
 /** DONE result of a request the link itself did not pass to the firmware
  *  (e.g. CONFIG after the first tick). */
 #define PIL_LINK_REFUSED (-100)
@@ -65,6 +73,10 @@ typedef struct {
     uint8_t tx_seq;
     uint8_t assembling;       /* a PLAN_BEGIN is waiting for its waypoints */
     uint8_t stepped;          /* a sensor frame has been handled */
+    uint8_t tick_source;      /* enum pil_tick_source */
+    uint8_t have_sample;      /* SysTick mode: a SENSOR sample has arrived */
+    int32_t sample[ARM_NUM_JOINTS]; /* SysTick mode: the latest encoder counts */
+    int64_t own_tick;         /* SysTick mode: the target's tick number */
     uint32_t plan_received;   /* waypoints of the plan being assembled so far */
     uint32_t plans_abandoned;
     pil_link_counters_fn counters;
@@ -84,6 +96,16 @@ void pil_link_hello(pil_link_t *l);
 
 /** Received bytes: decode and handle every complete frame. */
 void pil_link_rx(pil_link_t *l, const uint8_t *bytes, size_t n);
+
+/**
+ * SysTick tick source (its period is 1 / ARM_TICK_HZ; CONFIG refuses another
+ * tick_us with it): @p elapsed SysTick periods have passed since the last
+ * call (more than 1 if the loop fell behind; fw_node counts the skipped
+ * ticks as missed).  Steps once on the latest sample and sends STATUS and
+ * ACTUATOR.  Does nothing in lockstep mode or before the first sample.
+ * @return 1 if a tick was stepped, else 0.
+ */
+int pil_link_tick(pil_link_t *l, uint32_t elapsed);
 
 /** The line has been idle: a partial frame is dropped as truncated. */
 void pil_link_idle(pil_link_t *l);

@@ -214,6 +214,7 @@ size_t pil_pack_config(uint8_t *p, const pil_config_t *m)
     uint8_t *q = p;
     q = put32(q, m->tick_us);
     q = put32(q, (uint32_t)m->heartbeat_timeout_ticks);
+    q = put8(q, m->tick_source);
     return (size_t)(q - p);
 }
 
@@ -223,6 +224,7 @@ int pil_unpack_config(const uint8_t *p, size_t len, pil_config_t *m)
         return -1;
     m->tick_us = get32(&p);
     m->heartbeat_timeout_ticks = s32(get32(&p));
+    m->tick_source = get8(&p);
     return 0;
 }
 

@@ -3,13 +3,14 @@
  * application layer (fw_node) behind the serial link (pil_link), on any
  * board that implements board.h.
  *
- * The control tick is the sensor frame: in processor-in-the-loop runs the
- * plant is the time master (lockstep, as in SIL), and each SENSOR frame
- * carries the encoder counts of one tick.  SysTick runs at the control rate
- * and gives the link its time base: a frame left incomplete for
- * LINK_IDLE_MS is dropped as truncated.  On a board with its own encoders
- * and motor drives the SysTick tick itself would trigger the step (see
- * docs/target.md, "Porting to a real board").
+ * Two tick sources (chosen by the host's CONFIG frame, pil_msg.h):
+ *  - lockstep (default, processor-in-the-loop runs): the plant is the time
+ *    master, as in SIL, and each SENSOR frame is one control tick;
+ *  - SysTick: the SysTick interrupt at the control rate starts each tick on
+ *    the latest encoder counts received, the loop a board with its own
+ *    encoders and motor drives runs (docs/target.md, "Porting").
+ * SysTick also gives the link its time base: a frame left incomplete for
+ * LINK_IDLE_MS is dropped as truncated.
  */
 #include "board.h"
 
@@ -48,6 +49,11 @@ int main(void)
 
     uint32_t last_rx = board_millis();
     for (;;) {
+        /* SysTick tick source (CONFIG): one control tick per SysTick period,
+         * checked first so that a busy line cannot delay it. */
+        const uint32_t ticks = board_take_tick();
+        if (ticks > 0u)
+            (void)pil_link_tick(&s_link, ticks);
         uint8_t buf[32];
         const size_t n = board_uart_read(buf, sizeof buf);
         if (n > 0u) {
@@ -55,7 +61,6 @@ int main(void)
             last_rx = board_millis();
             continue;
         }
-        (void)board_take_tick();
         if (pil_link_busy(&s_link) && board_millis() - last_rx >= LINK_IDLE_MS)
             pil_link_idle(&s_link);
         board_wait_for_interrupt();

@@ -275,7 +275,7 @@ static void test_config_is_taken_before_the_first_tick_only(void **st)
 {
     (void)st;
     board_t *b = board_new(1000);
-    pil_config_t cfg = {500, 0};
+    pil_config_t cfg = {500, 0, PIL_TICK_LOCKSTEP};
     uint8_t p[PIL_LEN_CONFIG];
     request(b, PIL_MSG_CONFIG, p, pil_pack_config(p, &cfg), NULL);
     assert_int_equal(last_done(b).result, ARMFW_OK);
@@ -293,6 +293,61 @@ static void test_config_is_taken_before_the_first_tick_only(void **st)
     request(b, PIL_MSG_CONFIG, p, pil_pack_config(p, &cfg), NULL);
     assert_int_equal(last_done(b).result, PIL_LINK_REFUSED);
     board_free(b);
+}
+
+static void test_systick_source_steps_on_the_latest_sample_at_each_tick(void **st)
+{
+    (void)st;
+    board_t *b = board_new(0);
+    pil_config_t cfg = {1000000u / ARM_TICK_HZ, 0, PIL_TICK_SYSTICK};
+    uint8_t p[PIL_LEN_CONFIG];
+    request(b, PIL_MSG_CONFIG, p, pil_pack_config(p, &cfg), NULL);
+    assert_int_equal(last_done(b).result, ARMFW_OK);
+    assert_int_equal(pil_link_tick(&b->link, 1), 0); /* no sample yet: nothing to step on */
+    const int32_t c1[3] = {100, deg_counts(30), deg_counts(-40)};
+    clear(b);
+    sensor(b, 77, c1, NULL);
+    assert_int_equal(b->n, 1); /* only DONE: the sample waits for the tick */
+    assert_int_equal(last_done(b).result, PIL_LINK_SAMPLED);
+    clear(b);
+    assert_int_equal(pil_link_tick(&b->link, 1), 1);
+    assert_int_equal(b->n, 2);
+    assert_int_equal(b->id[0], PIL_MSG_STATUS);
+    assert_int_equal(b->id[1], PIL_MSG_ACTUATOR);
+    pil_status_t s = last_status(b);
+    assert_int_equal(s.tick, 0); /* the target numbers its own ticks */
+    assert_int_equal(s.utime, 0);
+    const int32_t meas_30deg = s.measured_q16[1];
+    assert_true(abs(meas_30deg - deg_q16(30)) < 100);
+    clear(b);
+    assert_int_equal(pil_link_tick(&b->link, 1), 1);
+    assert_int_equal(last_status(b).tick, 1);
+    clear(b);
+    assert_int_equal(pil_link_tick(&b->link, 3), 1); /* the loop fell 2 ticks behind */
+    s = last_status(b);
+    assert_int_equal(s.tick, 4);
+    assert_int_equal(s.utime, 4 * (int64_t)cfg.tick_us);
+    assert_int_equal(s.missed_ticks, 2);
+    const int32_t c2[3] = {100, deg_counts(45), deg_counts(-40)};
+    sensor(b, 78, c2, NULL);
+    clear(b);
+    assert_int_equal(pil_link_tick(&b->link, 1), 1);
+    assert_true(abs(last_status(b).measured_q16[1] - deg_q16(45)) < 100);
+    /* SysTick ticks mean nothing in lockstep mode. */
+    board_t *l = board_new(0);
+    const int32_t c0[3] = {0, 0, 0};
+    sensor(l, 0, c0, NULL);
+    clear(l);
+    assert_int_equal(pil_link_tick(&l->link, 1), 0);
+    assert_int_equal(l->n, 0);
+    /* A SysTick tick source needs the board's SysTick period. */
+    board_t *w = board_new(0);
+    pil_config_t bad = {500, 0, PIL_TICK_SYSTICK};
+    request(w, PIL_MSG_CONFIG, p, pil_pack_config(p, &bad), NULL);
+    assert_int_equal(last_done(w).result, PIL_LINK_REFUSED);
+    board_free(b);
+    board_free(l);
+    board_free(w);
 }
 
 /* Encode a damaged frame whose bytes after the first hold no sync byte (so
@@ -438,6 +493,7 @@ int main(void)
         cmocka_unit_test(test_plan_with_a_bad_angle_is_refused_whole),
         cmocka_unit_test(test_plan_whose_points_stop_coming_is_abandoned_and_counted),
         cmocka_unit_test(test_config_is_taken_before_the_first_tick_only),
+        cmocka_unit_test(test_systick_source_steps_on_the_latest_sample_at_each_tick),
         cmocka_unit_test(test_line_damage_never_changes_the_servo_output),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -327,7 +327,7 @@ int main(int argc, char** argv) {
             }
         });
         bridge.set_reply_timeout(reply_timeout);
-        pil_config_t pc{cfg.servo.tick_us, cfg.heartbeat_timeout_ticks};
+        pil_config_t pc{cfg.servo.tick_us, cfg.heartbeat_timeout_ticks, PIL_TICK_LOCKSTEP};
         const double t0 = monotonic_s();
         const pil_hello_t h = bridge.connect(pc, 10.0);
         std::fprintf(stderr,

@@ -25,8 +25,9 @@
  * | 0x04 | HEARTBEAT     | utime i64 (planner heartbeat, sim time)              | 8       |
  * | 0x05 | REJECT        | code i32 (an input the host refused, armfw_status)   | 4       |
  * | 0x06 | STATS_REQUEST | (empty)                                              | 0       |
- * | 0x07 | CONFIG        | tick_us u32, heartbeat timeout ticks i32 (restarts   | 8       |
- * |      |               | the firmware with this configuration)                |         |
+ * | 0x07 | CONFIG        | tick_us u32, heartbeat timeout ticks i32, tick       | 9       |
+ * |      |               | source u8 (restarts the firmware with this           |         |
+ * |      |               | configuration)                                       |         |
  *
  * Target -> host:
  *
@@ -89,7 +90,7 @@ enum pil_msg_id {
 #define PIL_POINTS_PER_FRAME 20u
 #define PIL_LEN_HEARTBEAT 8u
 #define PIL_LEN_REJECT 4u
-#define PIL_LEN_CONFIG 8u
+#define PIL_LEN_CONFIG 9u
 #define PIL_LEN_HELLO 13u
 #define PIL_LEN_ACTUATOR 29u
 #define PIL_LEN_STATUS 129u
@@ -165,10 +166,18 @@ typedef struct {
     int32_t missed_ticks;
 } pil_status_t;
 
+/** What starts a control tick on the target. */
+enum pil_tick_source {
+    PIL_TICK_LOCKSTEP = 0,  /**< each SENSOR frame is one tick (the plant is the time master) */
+    PIL_TICK_SYSTICK = 1    /**< the target's SysTick starts each tick with the latest SENSOR
+                                 sample (free-running, as on a board with its own encoders) */
+};
+
 /** CONFIG: the firmware configuration the host asks for. */
 typedef struct {
     uint32_t tick_us;
     int32_t heartbeat_timeout_ticks;  /**< 0: watchdog off */
+    uint8_t tick_source;              /**< enum pil_tick_source */
 } pil_config_t;
 
 /** HELLO: what the target runs. */

@@ -7,7 +7,11 @@
 
 #include "armfw/arm_params.h"
 
-#define BOARD_UART_BAUD 115200u
+/* The fastest the CMSDK UART can go (BAUDDIV >= 16 at 25 MHz): a lockstep
+ * tick moves 35 bytes in and about 185 out, 2.2 Mbit/s at 1 kHz, more than
+ * this board's UART carries (docs/target.md, "Link budget").  QEMU does not
+ * pace the UART, so PIL runs are not limited by it. */
+#define BOARD_UART_BAUD (MPS2_SYSCLK_HZ / 16u)
 
 /* Power of two so the indices can run free and wrap with a mask.  One ring
  * holds a few control ticks of traffic; the CMSDK UART itself buffers only
