@@ -34,9 +34,9 @@
  * message (fw_node_reject(ARMFW_E_MESSAGE), answered by a STATUS once a tick
  * has run); the servo's output is untouched.
  *
- * No heap: the caller owns the pil_link_t (about 10.5 KB: the firmware node
- * with its 3 KB waypoint queue and 3 KB deferred plan, a 3 KB plan being
- * assembled, the frame decoder and one transmit frame).
+ * No heap: the caller owns the pil_link_t (11,088 bytes on the Cortex-M4:
+ * the firmware node, 7,040, with its 3 KB waypoint queue and 3 KB deferred
+ * plan; a 3 KB plan being assembled; the frame decoder; one transmit frame).
  */
 #ifndef ARMSIL_PIL_LINK_H
 #define ARMSIL_PIL_LINK_H

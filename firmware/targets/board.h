@@ -2,13 +2,13 @@
  * @file board.h
  * @brief The board interface a target image is built on.
  *
- * What every armsil target board provides to firmware/targets/main.c:
- * a millisecond clock from SysTick, a byte-stream serial port, and the
- * encoder / motor-drive hooks.  On the MPS2 in QEMU there is no motor
- * hardware: the encoder counts arrive in sensor frames over the serial link
- * and the motor voltages leave in actuator frames (processor-in-the-loop), so
- * the encoder and PWM hooks of a real board (see docs/target.md, "Porting")
- * collapse into the serial protocol.
+ * What every armsil target board provides to firmware/targets/main.c: the
+ * control tick and a millisecond clock from SysTick, a byte-stream serial
+ * port, a cycle counter for benchmarks.  On the MPS2 in QEMU there is no
+ * motor hardware: the encoder counts arrive in SENSOR frames over the serial
+ * link and the motor voltages leave in ACTUATOR frames (processor-in-the-
+ * loop); a real board adds its encoder and PWM drivers (docs/target.md,
+ * "Porting to a real board").
  *
  * Implemented for the Arm MPS2 + AN386 (Cortex-M4, QEMU `-M mps2-an386`) in
  * firmware/targets/mps2_an386/board.c.

@@ -32,7 +32,8 @@
  * byte after the dropped frame's first sync byte, so a good frame that began
  * inside a bad one (a truncated frame followed by a complete one) is still
  * found.  A frame is delivered only with a correct CRC and a length allowed
- * for its ID.  No heap; the decoder holds one frame (sizeof ~ 300 bytes).
+ * for its ID.  No heap; the decoder holds one frame (sizeof 320 bytes on
+ * the Cortex-M4).
  */
 #ifndef ARMFW_FRAME_H
 #define ARMFW_FRAME_H

@@ -103,8 +103,8 @@ public:
 private:
     static void frame_cb(void* ctx, const frame_t* f);
     void on_frame(const frame_t& f);
-    /** Send a request and wait for its DONE; returns its result, or nullopt-like
-     *  INT32_MIN on timeout. */
+    /** Send a request and wait for its DONE; returns its result, or INT32_MIN
+     *  if it did not come within the reply timeout. */
     int32_t request(uint8_t id, const uint8_t* payload, size_t len);
     bool pump(double timeout_s);
     void reject(int32_t code);
