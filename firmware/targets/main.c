@@ -16,10 +16,12 @@
 
 #include "../proto/pil_link.h"
 
-/* Far above the 3 ms a 35-byte frame takes at 115200 baud, so that a host
- * that stalls for a moment (QEMU on a loaded machine) does not lose frames;
- * the decoder resynchronises on the next frame anyway. */
-#define LINK_IDLE_MS 50u
+/* Far above the 0.2 ms a 35-byte frame takes on the line, so that a host
+ * that stalls for a moment (QEMU on a loaded machine: its virtual clock
+ * keeps running while the process waits for a CPU) does not cut a frame
+ * that is still arriving.  Recovery does not depend on it: the next frame
+ * makes a cut one fail its CRC, and the rescan finds the next frame. */
+#define LINK_IDLE_MS 100u
 
 static pil_link_t s_link;
 
