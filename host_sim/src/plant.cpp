@@ -375,9 +375,176 @@ void Plant::stick_crossing_joints(const double xd_before[3]) {
     return std::fabs(d) <= kSmall ? e0 * small_expm(d) : std::exp(-std::fabs(v));
 }
 
+// The common case, every joint sliding: eval_t() without the stuck masks and
+// arranged for a short dependency chain.  RK4 is serial (stage k+1's rates
+// need stage k's accelerations), so a substep costs about four times the
+// latency from one stage's accelerations to the next's, not its operation
+// count: terms that depend on the angles only (mass matrix, its inverse,
+// gravity, drive torque) are formed first, off that chain, and the rate-
+// dependent ones (Coriolis, friction) are added last.  fst[i] is the static
+// friction torque of joint i at this stage.  Same equations as eval_t().
+template <bool kThesis, bool kFriction>
+[[gnu::always_inline]] inline void Plant::eval_free(const Coeffs& k, const Trig& tr,
+                                                    const double v[3], const double cur[3],
+                                                    const Cmd& c, const double fst[3],
+                                                    const double free[3], double xdd[3],
+                                                    double di[3], double hold[3]) {
+    const double ss = tr.ss, cs = tr.cs, s3 = tr.s3, c3 = tr.c3;
+    const double ad = v[0], sd = v[1], ed = v[2];
+    const double r2 = k.l1 + k.c2 * cs;
+    const double r3 = k.l1 + k.l2 * cs + k.c3 * c3;
+    const double M11 = k.i1 + k.m2 * r2 * r2 + k.m3 * r3 * r3;
+    const double grav2 = k.g2 * cs + k.g3 * c3, grav3 = k.g3 * c3;
+    double tau[3];
+    for (int i = 0; i < 3; ++i) tau[i] = c.tau0[i] + c.tk[i] * cur[i];
+    di[0] = c.vl[0] - c.ra[0] * cur[0] - c.kb[0] * ad;
+    di[1] = c.vl[1] - c.ra[1] * cur[1] - c.kb[1] * sd;
+    di[2] = c.vl[2] - c.ra[2] * cur[2] - c.kb[2] * (kThesis ? ed - sd : ed);
+    double b1, b2, b3;
+    if (!kThesis) {
+        const double se = s3 * cs - c3 * ss;
+        const double P = k.m2c2 * r2 * ss + k.m3 * r3 * (k.l2 * ss + k.c3 * s3);
+        const double Q = k.m3c3 * r3 * s3;
+        const double bse = k.b * se;
+        b1 = tau[0] + ad * (2.0 * P * sd + 2.0 * Q * ed);
+        b2 = (tau[1] - grav2) - P * (ad * ad) + bse * (ed * (2.0 * sd + ed));
+        b3 = (tau[2] - grav3) - Q * (ad * ad) - bse * (sd * sd);
+    } else {
+        const double sin_se = ss * c3 - cs * s3;
+        b1 = tau[0];
+        b2 = (tau[1] - grav2) - ((k.m3l2 * r3 + k.m2c2 * r2) * ss) * (ad * ad) -
+             (k.b * sin_se) * (k.sd2 * (sd * sd) + ed * ed);
+        b3 = (tau[2] - grav3) - (k.m3 * r3 * s3) * (ad * ad) - (k.sd2 * k.m3l2 * sin_se) * (sd * sd);
+    }
+    if (kFriction) {
+        // Kinetic part first; the static part (the end of the chain) last.
+        b1 = (b1 - k.fk * ad) - fst[0];
+        b2 = (b2 - k.fk * sd) - fst[1];
+        b3 = (b3 - k.fk * ed) - fst[2];
+    }
+    // A stuck joint (free[i] = 0) has zero acceleration and drops out of
+    // the solve (M23 too), so the other joint sees its 1x1 block; the masks
+    // sit in the angle-only coefficients, off the chain.
+    xdd[0] = b1 * (free[0] / M11);
+    double M23 = 0.0;
+    if (!kThesis) {
+        const double ce = c3 * cs + s3 * ss;
+        const double M22 = k.a22 + 2.0 * k.b * ce, M33 = k.m33;
+        M23 = k.d23 + k.b * ce;
+        const double M23f = M23 * (free[1] * free[2]);
+        const double inv = 1.0 / (M22 * M33 - M23f * M23f);
+        const double A = free[1] * M33 * inv, B = M23f * inv, C = free[2] * M22 * inv;
+        xdd[1] = A * b2 - B * b3;
+        xdd[2] = C * b3 - B * b2;
+    } else {
+        const double cos_se = cs * c3 + ss * s3;
+        xdd[1] = b2 * (free[1] / (k.a22 + 2.0 * k.b * cos_se));
+        xdd[2] = b3 * (free[2] / k.m33);
+    }
+    if (hold) {  // holding torques of stuck joints, as eval_t() gives them
+        hold[0] = b1;
+        hold[1] = b2 - M23 * xdd[2];
+        hold[2] = b3 - M23 * xdd[1];
+    }
+}
+
+template <bool kThesis, bool kFriction>
+void Plant::substep_free(double h) {
+    double hold[3];
+    double a1[3], a2[3], a3[3], a4[3], d1[3], d2[3], d3[3], d4[3];
+    double fsd[3] = {0, 0, 0}, fsv[3] = {0, 0, 0}, free[3];
+    // Stage 1 is evaluated at the substep start, where release_stuck_joints()
+    // would evaluate too: its holding torques decide whether a stuck joint
+    // breaks free, and only then is the (rare) full release search run.
+    for (int pass = 0;; ++pass) {
+        for (int i = 0; i < 3; ++i) {
+            if (y_.xd[i] != 0.0) dir_[i] = sgn(y_.xd[i]);
+            free[i] = stuck_ & (1u << i) ? 0.0 : 1.0;
+            if (kFriction) {
+                fsv[i] = free[i] * k_.fs * dir_[i];
+                fsd[i] = fsv[i] * ex_[i];
+            }
+        }
+        eval_free<kThesis, kFriction>(k_, trig_, y_.xd, y_.i, cmd_, fsd, free, a1, d1,
+                                      kFriction && stuck_ ? hold : nullptr);
+        if (!kFriction || !stuck_ || pass > 0) break;
+        bool breaks = false;
+        for (int i = 0; i < 3; ++i)
+            if ((stuck_ & (1u << i)) && std::fabs(hold[i]) - k_.fs > 0.0) breaks = true;
+        if (!breaks) break;
+        release_stuck_joints();
+    }
+    const Y y0 = y_;
+    const double hh = 0.5 * h;
+    // Static friction at a stage of rate v = v0 + c a: fs dir exp(-|v|) =
+    // fsd exp(-(|v| - |v0|)), and while v keeps the sign dir the exponent's
+    // argument is dir c a exactly: no rounding of v, and a shorter chain.
+    auto static_friction = [&](int i, double v, double dca) {
+        const double d = v * dir_[i] > 0.0 ? dca : std::fabs(v) - std::fabs(y0.xd[i]);
+        return std::fabs(d) <= kSmall ? fsd[i] * small_expm(d) : fsv[i] * std::exp(-std::fabs(v));
+    };
+    double v2[3], v3[3], v4[3], cur[3], fst[3];
+    for (int i = 0; i < 3; ++i) {
+        v2[i] = y0.xd[i] + hh * a1[i];
+        cur[i] = y0.i[i] + hh * d1[i];
+        if (kFriction) fst[i] = static_friction(i, v2[i], (hh * dir_[i]) * a1[i]);
+    }
+    const double x2s = y0.x[1] + hh * y0.xd[1], x2e = y0.x[2] + hh * y0.xd[2];
+    Trig t = advance(trig_, hh * y0.xd[1], hh * (kThesis ? y0.xd[2] : y0.xd[1] + y0.xd[2]), x2s,
+                     kThesis ? x2e : x2s + x2e);
+    eval_free<kThesis, kFriction>(k_, t, v2, cur, cmd_, fst, free, a2, d2, nullptr);
+    for (int i = 0; i < 3; ++i) {
+        v3[i] = y0.xd[i] + hh * a2[i];
+        cur[i] = y0.i[i] + hh * d2[i];
+        if (kFriction) fst[i] = static_friction(i, v3[i], (hh * dir_[i]) * a2[i]);
+    }
+    const double x3s = y0.x[1] + hh * v2[1], x3e = y0.x[2] + hh * v2[2];
+    t = advance(trig_, hh * v2[1], hh * (kThesis ? v2[2] : v2[1] + v2[2]), x3s,
+                kThesis ? x3e : x3s + x3e);
+    eval_free<kThesis, kFriction>(k_, t, v3, cur, cmd_, fst, free, a3, d3, nullptr);
+    for (int i = 0; i < 3; ++i) {
+        v4[i] = y0.xd[i] + h * a3[i];
+        cur[i] = y0.i[i] + h * d3[i];
+        if (kFriction) fst[i] = static_friction(i, v4[i], (h * dir_[i]) * a3[i]);
+    }
+    const double x4s = y0.x[1] + h * v3[1], x4e = y0.x[2] + h * v3[2];
+    t = advance(trig_, h * v3[1], h * (kThesis ? v3[2] : v3[1] + v3[2]), x4s,
+                kThesis ? x4e : x4s + x4e);
+    eval_free<kThesis, kFriction>(k_, t, v4, cur, cmd_, fst, free, a4, d4, nullptr);
+    const double h6 = h / 6.0;
+    double dx[3], dv[3];
+    for (int i = 0; i < 3; ++i) {
+        dx[i] = h6 * (y0.xd[i] + 2.0 * (v2[i] + v3[i]) + v4[i]);
+        dv[i] = h6 * (a1[i] + 2.0 * (a2[i] + a3[i]) + a4[i]);
+        y_.x[i] = y0.x[i] + dx[i];
+        y_.xd[i] = y0.xd[i] + dv[i];
+        y_.i[i] = y0.i[i] + h6 * (d1[i] + 2.0 * (d2[i] + d3[i]) + d4[i]);
+    }
+    ++substeps_;
+    t_ += h;
+    if (substeps_ % kResync == 0) {
+        sync_trig();
+    } else {
+        trig_ = advance(trig_, dx[1], kThesis ? dx[2] : dx[1] + dx[2], y_.x[1],
+                        kThesis ? y_.x[2] : y_.x[1] + y_.x[2]);
+        if (kFriction)
+            for (int i = 0; i < 3; ++i) {
+                const double v = y_.xd[i];
+                const double d = v * dir_[i] > 0.0 ? dir_[i] * dv[i] : std::fabs(v) - std::fabs(y0.xd[i]);
+                ex_[i] = std::fabs(d) <= kSmall ? ex_[i] * small_expm(d) : std::exp(-std::fabs(v));
+            }
+    }
+    if (kFriction) stick_crossing_joints(y0.xd);
+}
+
 template <bool kThesis, bool kFriction>
 void Plant::substep_t(double h) {
     if (kFriction && stuck_) release_stuck_joints();
+    if (!stuck_) {
+        substep_free<kThesis, kFriction>(h);
+        return;
+    }
+    // Some joint is stuck: the general path with the stuck masks.
     const Y y0 = y_;
     // The static friction's direction is frozen over the substep (like the
     // stuck set): re-evaluating sign(qd) inside RK4 stages averages +s and -s
