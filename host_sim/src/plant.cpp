@@ -387,8 +387,7 @@ template <bool kThesis, bool kFriction>
 [[gnu::always_inline]] inline void Plant::eval_free(const Coeffs& k, const Trig& tr,
                                                     const double v[3], const double cur[3],
                                                     const Cmd& c, const double fst[3],
-                                                    const double free[3], double xdd[3],
-                                                    double di[3], double hold[3]) {
+                                                    double xdd[3], double di[3]) {
     const double ss = tr.ss, cs = tr.cs, s3 = tr.s3, c3 = tr.c3;
     const double ad = v[0], sd = v[1], ed = v[2];
     const double r2 = k.l1 + k.c2 * cs;
@@ -422,59 +421,36 @@ template <bool kThesis, bool kFriction>
         b2 = (b2 - k.fk * sd) - fst[1];
         b3 = (b3 - k.fk * ed) - fst[2];
     }
-    // A stuck joint (free[i] = 0) has zero acceleration and drops out of
-    // the solve (M23 too), so the other joint sees its 1x1 block; the masks
-    // sit in the angle-only coefficients, off the chain.
-    xdd[0] = b1 * (free[0] / M11);
-    double M23 = 0.0;
+    // Multiplications by reciprocals that depend on the angles only: the
+    // divisions run off the chain.
+    xdd[0] = b1 * (1.0 / M11);
     if (!kThesis) {
         const double ce = c3 * cs + s3 * ss;
-        const double M22 = k.a22 + 2.0 * k.b * ce, M33 = k.m33;
-        M23 = k.d23 + k.b * ce;
-        const double M23f = M23 * (free[1] * free[2]);
-        const double inv = 1.0 / (M22 * M33 - M23f * M23f);
-        const double A = free[1] * M33 * inv, B = M23f * inv, C = free[2] * M22 * inv;
+        const double M22 = k.a22 + 2.0 * k.b * ce, M23 = k.d23 + k.b * ce, M33 = k.m33;
+        const double inv = 1.0 / (M22 * M33 - M23 * M23);
+        const double A = M33 * inv, B = M23 * inv, C = M22 * inv;
         xdd[1] = A * b2 - B * b3;
         xdd[2] = C * b3 - B * b2;
     } else {
         const double cos_se = cs * c3 + ss * s3;
-        xdd[1] = b2 * (free[1] / (k.a22 + 2.0 * k.b * cos_se));
-        xdd[2] = b3 * (free[2] / k.m33);
-    }
-    if (hold) {  // holding torques of stuck joints, as eval_t() gives them
-        hold[0] = b1;
-        hold[1] = b2 - M23 * xdd[2];
-        hold[2] = b3 - M23 * xdd[1];
+        xdd[1] = b2 * (1.0 / (k.a22 + 2.0 * k.b * cos_se));
+        xdd[2] = b3 * (1.0 / k.m33);
     }
 }
 
 template <bool kThesis, bool kFriction>
 void Plant::substep_free(double h) {
-    double hold[3];
-    double a1[3], a2[3], a3[3], a4[3], d1[3], d2[3], d3[3], d4[3];
-    double fsd[3] = {0, 0, 0}, fsv[3] = {0, 0, 0}, free[3];
-    // Stage 1 is evaluated at the substep start, where release_stuck_joints()
-    // would evaluate too: its holding torques decide whether a stuck joint
-    // breaks free, and only then is the (rare) full release search run.
-    for (int pass = 0;; ++pass) {
-        for (int i = 0; i < 3; ++i) {
-            if (y_.xd[i] != 0.0) dir_[i] = sgn(y_.xd[i]);
-            free[i] = stuck_ & (1u << i) ? 0.0 : 1.0;
-            if (kFriction) {
-                fsv[i] = free[i] * k_.fs * dir_[i];
-                fsd[i] = fsv[i] * ex_[i];
-            }
-        }
-        eval_free<kThesis, kFriction>(k_, trig_, y_.xd, y_.i, cmd_, fsd, free, a1, d1,
-                                      kFriction && stuck_ ? hold : nullptr);
-        if (!kFriction || !stuck_ || pass > 0) break;
-        bool breaks = false;
-        for (int i = 0; i < 3; ++i)
-            if ((stuck_ & (1u << i)) && std::fabs(hold[i]) - k_.fs > 0.0) breaks = true;
-        if (!breaks) break;
-        release_stuck_joints();
-    }
+    // Called with no joint stuck (substep_t()).
     const Y y0 = y_;
+    double a1[3], a2[3], a3[3], a4[3], d1[3], d2[3], d3[3], d4[3];
+    double fsd[3] = {0, 0, 0}, fsv[3] = {0, 0, 0};
+    for (int i = 0; i < 3; ++i) {
+        if (y0.xd[i] != 0.0) dir_[i] = sgn(y0.xd[i]);
+        if (kFriction) {
+            fsv[i] = k_.fs * dir_[i];
+            fsd[i] = fsv[i] * ex_[i];
+        }
+    }
     const double hh = 0.5 * h;
     // Static friction at a stage of rate v = v0 + c a: fs dir exp(-|v|) =
     // fsd exp(-(|v| - |v0|)), and while v keeps the sign dir the exponent's
@@ -484,6 +460,8 @@ void Plant::substep_free(double h) {
         return std::fabs(d) <= kSmall ? fsd[i] * small_expm(d) : fsv[i] * std::exp(-std::fabs(v));
     };
     double v2[3], v3[3], v4[3], cur[3], fst[3];
+
+    eval_free<kThesis, kFriction>(k_, trig_, y0.xd, y0.i, cmd_, fsd, a1, d1);
     for (int i = 0; i < 3; ++i) {
         v2[i] = y0.xd[i] + hh * a1[i];
         cur[i] = y0.i[i] + hh * d1[i];
@@ -492,7 +470,7 @@ void Plant::substep_free(double h) {
     const double x2s = y0.x[1] + hh * y0.xd[1], x2e = y0.x[2] + hh * y0.xd[2];
     Trig t = advance(trig_, hh * y0.xd[1], hh * (kThesis ? y0.xd[2] : y0.xd[1] + y0.xd[2]), x2s,
                      kThesis ? x2e : x2s + x2e);
-    eval_free<kThesis, kFriction>(k_, t, v2, cur, cmd_, fst, free, a2, d2, nullptr);
+    eval_free<kThesis, kFriction>(k_, t, v2, cur, cmd_, fst, a2, d2);
     for (int i = 0; i < 3; ++i) {
         v3[i] = y0.xd[i] + hh * a2[i];
         cur[i] = y0.i[i] + hh * d2[i];
@@ -501,7 +479,7 @@ void Plant::substep_free(double h) {
     const double x3s = y0.x[1] + hh * v2[1], x3e = y0.x[2] + hh * v2[2];
     t = advance(trig_, hh * v2[1], hh * (kThesis ? v2[2] : v2[1] + v2[2]), x3s,
                 kThesis ? x3e : x3s + x3e);
-    eval_free<kThesis, kFriction>(k_, t, v3, cur, cmd_, fst, free, a3, d3, nullptr);
+    eval_free<kThesis, kFriction>(k_, t, v3, cur, cmd_, fst, a3, d3);
     for (int i = 0; i < 3; ++i) {
         v4[i] = y0.xd[i] + h * a3[i];
         cur[i] = y0.i[i] + h * d3[i];
@@ -510,7 +488,7 @@ void Plant::substep_free(double h) {
     const double x4s = y0.x[1] + h * v3[1], x4e = y0.x[2] + h * v3[2];
     t = advance(trig_, h * v3[1], h * (kThesis ? v3[2] : v3[1] + v3[2]), x4s,
                 kThesis ? x4e : x4s + x4e);
-    eval_free<kThesis, kFriction>(k_, t, v4, cur, cmd_, fst, free, a4, d4, nullptr);
+    eval_free<kThesis, kFriction>(k_, t, v4, cur, cmd_, fst, a4, d4);
     const double h6 = h / 6.0;
     double dx[3], dv[3];
     for (int i = 0; i < 3; ++i) {
@@ -539,26 +517,39 @@ void Plant::substep_free(double h) {
 
 template <bool kThesis, bool kFriction>
 void Plant::substep_t(double h) {
-    if (kFriction && stuck_) release_stuck_joints();
-    if (!stuck_) {
+    // The static friction's direction is frozen over the substep (like the
+    // stuck set): re-evaluating sign(qd) inside RK4 stages averages +s and -s
+    // across a reversal and leaves the joint creeping instead of stopping.
+    for (int i = 0; i < 3; ++i)
+        if (y_.xd[i] != 0.0) dir_[i] = sgn(y_.xd[i]);
+    double a1[3], a2[3], a3[3], a4[3], d1[3], d2[3], d3[3], d4[3], hold[3], e[3];
+    if (kFriction && stuck_) {
+        // Stage 1 is evaluated where release_stuck_joints() would evaluate
+        // first, so its holding torques tell whether any stuck joint breaks
+        // free; the release search (and a new stage 1) only runs then.
+        eval_t<kThesis, kFriction>(k_, trig_, ex_, y_, cmd_, stuck_, dir_, a1, d1, hold);
+        bool breaks = false;
+        for (int i = 0; i < 3; ++i)
+            if ((stuck_ & (1u << i)) && std::fabs(hold[i]) - k_.fs > 0.0) breaks = true;
+        if (breaks) {
+            release_stuck_joints();
+            if (stuck_)
+                eval_t<kThesis, kFriction>(k_, trig_, ex_, y_, cmd_, stuck_, dir_, a1, d1, hold);
+        }
+    }
+    if (!kFriction || !stuck_) {
         substep_free<kThesis, kFriction>(h);
         return;
     }
     // Some joint is stuck: the general path with the stuck masks.
     const Y y0 = y_;
-    // The static friction's direction is frozen over the substep (like the
-    // stuck set): re-evaluating sign(qd) inside RK4 stages averages +s and -s
-    // across a reversal and leaves the joint creeping instead of stopping.
-    for (int i = 0; i < 3; ++i)
-        if (y0.xd[i] != 0.0) dir_[i] = sgn(y0.xd[i]);
     constexpr bool thesis = kThesis, fric = kFriction;
     const double hh = 0.5 * h;
-    double a1[3], a2[3], a3[3], a4[3], d1[3], d2[3], d3[3], d4[3], hold[3], e[3];
     double v2[3], v3[3], v4[3];
     Y s;
 
-    // Classical RK4 on (x, xd, i).  Stage k+1 is y0 + c h * (stage k slope).
-    eval_t<kThesis, kFriction>(k_, trig_, ex_, y0, cmd_, stuck_, dir_, a1, d1, hold);
+    // Classical RK4 on (x, xd, i).  Stage k+1 is y0 + c h * (stage k slope);
+    // stage 1 (a1, d1) was evaluated above.
     for (int i = 0; i < 3; ++i) {
         s.x[i] = y0.x[i] + hh * y0.xd[i];
         s.xd[i] = v2[i] = y0.xd[i] + hh * a1[i];
