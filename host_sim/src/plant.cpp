@@ -387,7 +387,8 @@ template <bool kThesis, bool kFriction>
 [[gnu::always_inline]] inline void Plant::eval_free(const Coeffs& k, const Trig& tr,
                                                     const double v[3], const double cur[3],
                                                     const Cmd& c, const double fst[3],
-                                                    double xdd[3], double di[3]) {
+                                                    unsigned stuck, double xdd[3], double di[3],
+                                                    double hold[3]) {
     const double ss = tr.ss, cs = tr.cs, s3 = tr.s3, c3 = tr.c3;
     const double ad = v[0], sd = v[1], ed = v[2];
     const double r2 = k.l1 + k.c2 * cs;
@@ -423,34 +424,67 @@ template <bool kThesis, bool kFriction>
     }
     // Multiplications by reciprocals that depend on the angles only: the
     // divisions run off the chain.
-    xdd[0] = b1 * (1.0 / M11);
+    // A stuck joint (its rate and friction are 0 here) has zero acceleration
+    // and drops out of the solve; the stuck set is constant over a substep,
+    // so these branches predict well.
+    xdd[0] = stuck & 1u ? 0.0 : b1 * (1.0 / M11);
+    double M23 = 0.0;
     if (!kThesis) {
         const double ce = c3 * cs + s3 * ss;
-        const double M22 = k.a22 + 2.0 * k.b * ce, M23 = k.d23 + k.b * ce, M33 = k.m33;
-        const double inv = 1.0 / (M22 * M33 - M23 * M23);
-        const double A = M33 * inv, B = M23 * inv, C = M22 * inv;
-        xdd[1] = A * b2 - B * b3;
-        xdd[2] = C * b3 - B * b2;
+        const double M22 = k.a22 + 2.0 * k.b * ce, M33 = k.m33;
+        M23 = k.d23 + k.b * ce;
+        switch (stuck & 6u) {
+            case 0: {
+                const double inv = 1.0 / (M22 * M33 - M23 * M23);
+                const double A = M33 * inv, B = M23 * inv, C = M22 * inv;
+                xdd[1] = A * b2 - B * b3;
+                xdd[2] = C * b3 - B * b2;
+                break;
+            }
+            case 2: xdd[1] = 0.0; xdd[2] = b3 * (1.0 / M33); break;
+            case 4: xdd[2] = 0.0; xdd[1] = b2 * (1.0 / M22); break;
+            default: xdd[1] = xdd[2] = 0.0;
+        }
     } else {
         const double cos_se = cs * c3 + ss * s3;
-        xdd[1] = b2 * (1.0 / (k.a22 + 2.0 * k.b * cos_se));
-        xdd[2] = b3 * (1.0 / k.m33);
+        xdd[1] = stuck & 2u ? 0.0 : b2 * (1.0 / (k.a22 + 2.0 * k.b * cos_se));
+        xdd[2] = stuck & 4u ? 0.0 : b3 * (1.0 / k.m33);
+    }
+    if (hold) {  // holding torques of the stuck joints, as eval_t() gives them
+        hold[0] = b1;
+        hold[1] = b2 - M23 * xdd[2];
+        hold[2] = b3 - M23 * xdd[1];
     }
 }
 
 template <bool kThesis, bool kFriction>
 void Plant::substep_free(double h) {
-    // Called with no joint stuck (substep_t()).
-    const Y y0 = y_;
-    double a1[3], a2[3], a3[3], a4[3], d1[3], d2[3], d3[3], d4[3];
+    double a1[3], a2[3], a3[3], a4[3], d1[3], d2[3], d3[3], d4[3], hold[3];
     double fsd[3] = {0, 0, 0}, fsv[3] = {0, 0, 0};
-    for (int i = 0; i < 3; ++i) {
-        if (y0.xd[i] != 0.0) dir_[i] = sgn(y0.xd[i]);
-        if (kFriction) {
-            fsv[i] = k_.fs * dir_[i];
-            fsd[i] = fsv[i] * ex_[i];
+    // Stage 1 is evaluated where release_stuck_joints() would evaluate
+    // first, so its holding torques tell whether a stuck joint breaks free;
+    // the release search (and a second stage 1) only runs then.
+    unsigned stuck = kFriction ? stuck_ : 0u;  // no stiction without friction
+    for (int pass = 0;; ++pass) {
+        stuck = kFriction ? stuck_ : 0u;
+        for (int i = 0; i < 3; ++i) {
+            if (y_.xd[i] != 0.0) dir_[i] = sgn(y_.xd[i]);
+            if (kFriction) {
+                fsv[i] = stuck_ & (1u << i) ? 0.0 : k_.fs * dir_[i];
+                fsd[i] = fsv[i] * ex_[i];
+            }
         }
+        eval_free<kThesis, kFriction>(k_, trig_, y_.xd, y_.i, cmd_, fsd, stuck, a1, d1,
+                                      kFriction && stuck_ ? hold : nullptr);
+        if (!kFriction || !stuck_ || pass > 0) break;
+        bool breaks = false;
+        for (int i = 0; i < 3; ++i)
+            if ((stuck_ & (1u << i)) && std::fabs(hold[i]) - k_.fs > 0.0) breaks = true;
+        if (!breaks) break;
+        release_stuck_joints();
     }
+    stuck = kFriction ? stuck_ : 0u;
+    const Y y0 = y_;
     const double hh = 0.5 * h;
     // Static friction at a stage of rate v = v0 + c a: fs dir exp(-|v|) =
     // fsd exp(-(|v| - |v0|)), and while v keeps the sign dir the exponent's
@@ -460,8 +494,6 @@ void Plant::substep_free(double h) {
         return std::fabs(d) <= kSmall ? fsd[i] * small_expm(d) : fsv[i] * std::exp(-std::fabs(v));
     };
     double v2[3], v3[3], v4[3], cur[3], fst[3];
-
-    eval_free<kThesis, kFriction>(k_, trig_, y0.xd, y0.i, cmd_, fsd, a1, d1);
     for (int i = 0; i < 3; ++i) {
         v2[i] = y0.xd[i] + hh * a1[i];
         cur[i] = y0.i[i] + hh * d1[i];
@@ -470,7 +502,7 @@ void Plant::substep_free(double h) {
     const double x2s = y0.x[1] + hh * y0.xd[1], x2e = y0.x[2] + hh * y0.xd[2];
     Trig t = advance(trig_, hh * y0.xd[1], hh * (kThesis ? y0.xd[2] : y0.xd[1] + y0.xd[2]), x2s,
                      kThesis ? x2e : x2s + x2e);
-    eval_free<kThesis, kFriction>(k_, t, v2, cur, cmd_, fst, a2, d2);
+    eval_free<kThesis, kFriction>(k_, t, v2, cur, cmd_, fst, stuck, a2, d2, nullptr);
     for (int i = 0; i < 3; ++i) {
         v3[i] = y0.xd[i] + hh * a2[i];
         cur[i] = y0.i[i] + hh * d2[i];
@@ -479,7 +511,7 @@ void Plant::substep_free(double h) {
     const double x3s = y0.x[1] + hh * v2[1], x3e = y0.x[2] + hh * v2[2];
     t = advance(trig_, hh * v2[1], hh * (kThesis ? v2[2] : v2[1] + v2[2]), x3s,
                 kThesis ? x3e : x3s + x3e);
-    eval_free<kThesis, kFriction>(k_, t, v3, cur, cmd_, fst, a3, d3);
+    eval_free<kThesis, kFriction>(k_, t, v3, cur, cmd_, fst, stuck, a3, d3, nullptr);
     for (int i = 0; i < 3; ++i) {
         v4[i] = y0.xd[i] + h * a3[i];
         cur[i] = y0.i[i] + h * d3[i];
@@ -488,7 +520,7 @@ void Plant::substep_free(double h) {
     const double x4s = y0.x[1] + h * v3[1], x4e = y0.x[2] + h * v3[2];
     t = advance(trig_, h * v3[1], h * (kThesis ? v3[2] : v3[1] + v3[2]), x4s,
                 kThesis ? x4e : x4s + x4e);
-    eval_free<kThesis, kFriction>(k_, t, v4, cur, cmd_, fst, a4, d4);
+    eval_free<kThesis, kFriction>(k_, t, v4, cur, cmd_, fst, stuck, a4, d4, nullptr);
     const double h6 = h / 6.0;
     double dx[3], dv[3];
     for (int i = 0; i < 3; ++i) {
@@ -517,6 +549,14 @@ void Plant::substep_free(double h) {
 
 template <bool kThesis, bool kFriction>
 void Plant::substep_t(double h) {
+    // The thesis model with a stuck joint keeps the general path below: its
+    // as-printed runaway (scenario 1) is chaotic, and the test that asserts
+    // it ends non-finite within 1 s depends on how this path rounds.  Only
+    // the rigid model (the SIL's and tuner's) needs the speed.
+    if (!kThesis || !kFriction || !stuck_) {
+        substep_free<kThesis, kFriction>(h);
+        return;
+    }
     // The static friction's direction is frozen over the substep (like the
     // stuck set): re-evaluating sign(qd) inside RK4 stages averages +s and -s
     // across a reversal and leaves the joint creeping instead of stopping.

@@ -180,7 +180,8 @@ private:
     void substep_t(double h);
     template <bool kThesis, bool kFriction>
     static void eval_free(const Coeffs& k, const Trig& tr, const double v[3], const double cur[3],
-                          const Cmd& c, const double fst[3], double xdd[3], double di[3]);
+                          const Cmd& c, const double fst[3], unsigned stuck, double xdd[3],
+                          double di[3], double hold[3]);
     template <bool kThesis, bool kFriction>
     void substep_free(double h);
     void release_stuck_joints();
