@@ -375,7 +375,8 @@ void Plant::stick_crossing_joints(const double xd_before[3]) {
     return std::fabs(d) <= kSmall ? e0 * small_expm(d) : std::exp(-std::fabs(v));
 }
 
-// The common case, every joint sliding: eval_t() without the stuck masks and
+// The fast evaluator of substep_free() (every substep of the rigid model, and
+// of the thesis models while no joint is stuck): eval_t()'s equations,
 // arranged for a short dependency chain.  RK4 is serial (stage k+1's rates
 // need stage k's accelerations), so a substep costs about four times the
 // latency from one stage's accelerations to the next's, not its operation
