@@ -391,7 +391,7 @@ CellResult tune_cell(const ArmModel& arm, const TuneSettings& s, const CellGrid&
         o.tol_x = 1e-3;  // log10 units: 0.2 % of a gain
         o.tol_f = 1e-7;  // rad^2 s
         o.threads = threads;
-        o.initial_step.assign(9, 0.1);  // a quarter of a decade per gain ... 10^0.1 = +26 %
+        o.initial_step.assign(9, 0.1);  // +0.1 in log10: +26 % on each gain
         if (progress) o.on_iteration = [&](int it, long ev, double best) { return progress(it, ev, best); };
         Objective fp = [&f](const Genome& x) { return f(x, std::numeric_limits<double>::infinity()); };
         const NelderMeadResult nm = nelder_mead_minimise(fp, start, box, o);

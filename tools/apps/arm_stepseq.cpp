@@ -45,7 +45,8 @@ const char* kUsage =
     "  --out DIR                  write summary.json, paths.csv, waypoints.csv, gains.csv\n"
     "  --threads N                paths in parallel (default 2; results do not depend on it)\n"
     "  --integrator-limit V       PID integrator clamp (default: servo_default_cfg's)\n"
-    "  --quiet                    no per-path table on stdout\n";
+    "  --quiet                    no per-path table on stdout\n"
+    "exit status: 0 if every path reached all its waypoints, 3 if not, 1 on an error, 2 on bad usage\n";
 
 [[noreturn]] void usage_error(const std::string& m) {
     std::fprintf(stderr, "arm_stepseq: %s\n\n%s", m.c_str(), kUsage);

@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# arm_tune end to end on a tiny budget: the outputs are byte-identical
+# whether the run is whole, stopped after 5 cells and resumed on another
+# thread count, or interrupted with SIGINT (exit 130, checkpoint kept) and
+# resumed; a changed setting is refused on resume, naming the field.
+set -uo pipefail
+B=${ARMSIL_BUILD:-build}
+T=$B/bin/arm_tune
+d=$(mktemp -d /tmp/armsil_tune_XXXXXX); trap 'rm -rf "$d"' EXIT
+fail() { echo "FAIL: $*"; cat "$d/log" 2>/dev/null; exit 1; }
+A=(--horizon 0.3 --population 10 --first-restarts 1 --first-generations 2 --generations 1 --progress none)
+
+"$T" "${A[@]}" --out "$d/x.c" 2>>"$d/log" || fail "whole run"
+cp "$d/x.c" "$d/whole.c"; cp "$d/x.json" "$d/whole.json"; rm -f "$d/x.c" "$d/x.json" "$d/x.ckpt.json"
+grep -q "Command: $T --horizon 0.3" "$d/whole.c" || fail "header does not record the command"
+grep -q "Seed: 1" "$d/whole.c" || fail "header does not record the seed"
+echo "ok: whole run wrote the table and its header"
+
+"$T" "${A[@]}" --out "$d/x.c" --max-cells 5 --threads 2 2>>"$d/log" || fail "partial run"
+[[ -f "$d/x.ckpt.json" && ! -f "$d/x.c" ]] || fail "a partial run must leave the checkpoint and no table"
+"$T" "${A[@]}" --out "$d/x.c" --resume --threads 1 2>>"$d/log" || fail "resume"
+cmp -s "$d/x.c" "$d/whole.c" && cmp -s "$d/x.json" "$d/whole.json" || fail "stopped + resumed output differs"
+echo "ok: stopped after 5 cells and resumed on 1 thread: identical bytes"
+rm -f "$d/x.c" "$d/x.json" "$d/x.ckpt.json"
+
+"$T" "${A[@]}" --out "$d/x.c" 2>>"$d/log" & pid=$!
+sleep 1; kill -INT $pid; wait $pid; rc=$?
+if [[ $rc -eq 130 ]]; then
+  [[ -f "$d/x.ckpt.json" && ! -f "$d/x.c" ]] || fail "interrupted run must keep the checkpoint and write no table"
+  echo "ok: SIGINT stopped the run (exit 130) and kept the checkpoint"
+elif [[ $rc -eq 0 ]]; then
+  echo "note: the run finished before the SIGINT arrived"
+else
+  fail "interrupted run exited $rc"
+fi
+"$T" "${A[@]}" --out "$d/x.c" --resume 2>>"$d/log" || fail "resume after SIGINT"
+cmp -s "$d/x.c" "$d/whole.c" || fail "interrupted + resumed output differs"
+echo "ok: interrupted and resumed: identical bytes"
+
+"$T" "${A[@]}" --out "$d/x.c" --max-cells 2 >/dev/null 2>&1
+if "$T" "${A[@]}" --tau 0.5 --out "$d/x.c" --resume 2>"$d/err"; then fail "resume with another tau accepted"; fi
+grep -q "settings.tau_s" "$d/err" || fail "refusal does not name settings.tau_s: $(cat "$d/err")"
+echo "ok: resume with a changed setting refused, naming settings.tau_s"
+if "$T" --spacing -3 2>"$d/err"; then fail "bad spacing accepted"; fi
+grep -q "spacing_deg" "$d/err" || fail "bad spacing error does not name the field"
+echo "ok: bad option value refused, naming the field"
+echo "PASS"
