@@ -20,9 +20,7 @@
 #include "armsim/gain_table_io.hpp"
 #include "armsim/gain_tuner.hpp"
 
-extern "C" {
 #include "armfw/gain_table_tuned.h"
-}
 
 namespace {
 

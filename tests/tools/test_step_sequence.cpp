@@ -10,9 +10,7 @@
 
 #include "armsim/step_sequence.hpp"
 
-extern "C" {
 #include "armfw/gain_table_tuned.h"
-}
 
 using armsim::kDegPerRad;
 

@@ -16,9 +16,7 @@
 
 #include "armsim/step_sequence.hpp"
 
-extern "C" {
 #include "armfw/gain_table_tuned.h"
-}
 
 using namespace armsim;
 

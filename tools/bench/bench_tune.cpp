@@ -28,9 +28,7 @@
 #include "armsim/gain_tuner.hpp"
 #include "armsim/step_sequence.hpp"
 
-extern "C" {
 #include "armfw/gain_table_tuned.h"
-}
 
 using namespace armsim;
 

@@ -15,7 +15,15 @@
 
 #include "armfw/gain_schedule.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** The tuned schedule (firmware/src/gain_table_tuned.c). */
 extern const gain_table_t gain_table_tuned;
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* ARMFW_GAIN_TABLE_TUNED_H */
