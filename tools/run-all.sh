@@ -37,5 +37,9 @@ PY
 done
 printf '%-24s %-13s %-4s %9s %8s %8s %7s %5s %7s %7s %7s\n' scenario status coll clear_m track_dg dev_deg wp tol sim_s wall_s rtf
 printf '%s\n' "${rows[@]}"
+if [[ -x "$B/bin/arm_report" ]]; then
+  "$B/bin/arm_report" --index runs -o runs/index.html >/dev/null 2>&1 &&
+    echo "index of every run's report: runs/index.html"
+fi
 echo "run directories: runs/<scenario>/ (docs/runs.md)"
 if ((bad)); then echo "run-all: $bad scenario(s) failed"; exit 1; fi
