@@ -211,6 +211,15 @@ SCENARIO ?=
 run: all lcm-route
 	@tools/run-main.sh $(B) $(SCENARIO)
 
+# ---- gain schedule (issue 6): re-tune from scratch, install the table -------
+# TUNE_FLAGS=--resume continues an interrupted run from its checkpoint.
+TUNE_FLAGS ?=
+.PHONY: tune
+tune: $(B)/bin/arm_tune $(B)/bin/arm_plot_gains
+	$(B)/bin/arm_tune --tau 0.25 --horizon 3 --out $(B)/gen/gain_table_tuned.c --install \
+	  --stats docs/data/gain_table_tuned.stats.json $(TUNE_FLAGS)
+	$(B)/bin/arm_plot_gains docs/data/gain_table_tuned.json docs/img
+
 run-all: all lcm-route
 	@tools/run-all.sh $(B)
 
