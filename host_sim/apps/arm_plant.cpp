@@ -29,16 +29,8 @@ int usage() {
     return 2;
 }
 
-bool number(const char* flag, const char* v, double lo, double* out) {
-    char* end = nullptr;
-    const double x = v ? std::strtod(v, &end) : NAN;
-    if (!v || end == v || *end != '\0' || !std::isfinite(x) || x < lo) {
-        std::fprintf(stderr, "arm_plant: %s: expected a number >= %g, got '%s'\n", flag, lo,
-                     v ? v : "");
-        return false;
-    }
-    *out = x;
-    return true;
+bool number(const std::string& flag, const char* v, double lo, double* out) {
+    return armsim::sil::parse_cli_number("arm_plant", flag, v, lo, out);
 }
 
 }  // namespace

@@ -65,15 +65,7 @@ int usage() {
 }
 
 bool number(const std::string& flag, const char* v, double lo, double* out) {
-    char* end = nullptr;
-    const double x = v ? std::strtod(v, &end) : NAN;
-    if (!v || end == v || *end != '\0' || !std::isfinite(x) || x < lo) {
-        std::fprintf(stderr, "arm_sil: %s: expected a number >= %g, got '%s'\n", flag.c_str(), lo,
-                     v ? v : "");
-        return false;
-    }
-    *out = x;
-    return true;
+    return armsim::sil::parse_cli_number("arm_sil", flag, v, lo, out);
 }
 
 bool file_exists(const std::string& p) {
