@@ -11,6 +11,8 @@
 #   firmware/host/NAME.c        -> $(B)/bin/NAME         (host-side demos)
 #   lcm_types/*.lcm             -> C, C++, Python bindings in $(B)/gen/lcm
 #   host_sim/src/*.cpp          -> $(B)/lib/libarmsim.a  (plant, planner, ...)
+#   tools/tune/*.cpp            -> $(B)/lib/libarmtune.a (gain tuner, optimisers)
+#   tools/pil/*.cpp             -> $(B)/lib/libarmpil.a  (PIL bridge)
 #   host_sim/apps/NAME.cpp      -> $(B)/bin/NAME
 #   tools/apps/NAME.cpp         -> $(B)/bin/NAME
 #   tools/bench/NAME.{c,cpp}    -> $(B)/bench/NAME       (run by `make bench`)
@@ -52,6 +54,8 @@ FW_CFLAGS  := -std=c11 $(OPT) $(WARN) -Wpedantic -Wshadow -Wstrict-prototypes \
 HOST_CFLAGS = -std=c11 $(OPT) $(WARN) -Ifirmware/include -Itests -I$(B)/gen/lcm/c $(SYS_LCM)
 CXXFLAGS_ARM = -std=c++17 $(OPT) $(WARN) -Ihost_sim/include -Ifirmware/include -Ifirmware/sil -Itests \
                -I$(B)/gen/lcm/cpp -I$(B)/gen/lcm/c $(SYS_EIGEN) $(SYS_LCM) -pthread
+# Tools libraries: headers in tools/LIB/include/armLIB/, included as "armtune/x.hpp".
+CXXFLAGS_ARM += -Itools/tune/include -Itools/pil/include
 LDLIBS_ARM   = $(LCM_LIBS) -lm -pthread
 
 # ---- LCM bindings (generated, never committed) ---------------------------
@@ -129,9 +133,24 @@ $(SIM_LIB): $(SIM_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
 
+# ---- tools libraries: the gain tuner and the PIL bridge (C++17) ----------
+# Used by the tools' apps, benches and tests only; they sit on libarmsim.
+TUNE_SRC := $(wildcard tools/tune/*.cpp)
+TUNE_OBJ := $(patsubst %.cpp,$(B)/obj/%.o,$(TUNE_SRC))
+TUNE_LIB := $(B)/lib/libarmtune.a
+PIL_SRC  := $(wildcard tools/pil/*.cpp)
+PIL_OBJ  := $(patsubst %.cpp,$(B)/obj/%.o,$(PIL_SRC))
+PIL_LIB  := $(B)/lib/libarmpil.a
+$(TUNE_LIB): $(TUNE_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+$(PIL_LIB): $(PIL_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+
 APP_SRC := $(wildcard host_sim/apps/*.cpp tools/apps/*.cpp)
 APP_BIN := $(foreach s,$(APP_SRC),$(B)/bin/$(basename $(notdir $(s))))
-HOST_LIBS := $(SIM_LIB) $(if $(FW_SIL_SRC),$(FW_SIL_LIB)) $(FW_LIB) $(LCM_LIB)
+HOST_LIBS := $(TUNE_LIB) $(PIL_LIB) $(SIM_LIB) $(if $(FW_SIL_SRC),$(FW_SIL_LIB)) $(FW_LIB) $(LCM_LIB)
 define app_rule
 $(B)/bin/$(basename $(notdir $(1))): $(patsubst %.cpp,$(B)/obj/%.o,$(1)) $(HOST_LIBS)
 	@mkdir -p $$(@D)
@@ -179,7 +198,7 @@ $(foreach s,$(TEST_C_SRC) $(TEST_CXX_SRC),$(eval $(call test_rule,$(s))))
 
 # ---- header check: every public header compiles on its own ---------------
 FW_HDRS  := $(wildcard firmware/include/armfw/*.h)
-SIM_HDRS := $(wildcard host_sim/include/armsim/*.hpp)
+SIM_HDRS := $(wildcard host_sim/include/armsim/*.hpp tools/tune/include/armtune/*.hpp tools/pil/include/armpil/*.hpp)
 HDR_OK   := $(patsubst %,$(B)/hdr-check/%.ok,$(FW_HDRS) $(SIM_HDRS))
 $(B)/hdr-check/%.h.ok: %.h | $(B)/deps.mk
 	@mkdir -p $(@D)
@@ -195,7 +214,7 @@ hdr-check: $(HDR_OK)
 # ---- top-level targets ---------------------------------------------------
 ALL_BIN := $(FW_HOST_BIN) $(APP_BIN) $(SCRIPT_BIN) $(if $(FW_SIL_SRC),$(B)/bin/arm_firmware)
 .PHONY: all test bench run run-all clean lcm lcm-route
-all: $(FW_LIB) $(SIM_LIB) $(LCM_LIB) $(ALL_BIN) $(TEST_BIN) $(BENCH_BIN) fw-purity hdr-check
+all: $(FW_LIB) $(SIM_LIB) $(TUNE_LIB) $(PIL_LIB) $(LCM_LIB) $(ALL_BIN) $(TEST_BIN) $(BENCH_BIN) fw-purity hdr-check
 lcm: $(LCM_STAMP)
 
 lcm-route:

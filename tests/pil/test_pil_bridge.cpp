@@ -8,7 +8,7 @@
 // compiled for the host.  Both must publish the same messages, byte for
 // byte, in the same order.  (The QEMU run, tests/pil/test_pil_matches_sil.sh,
 // then only has to show that the cross-compiled code computes the same.)
-#include "../../tools/apps/pil_host_target.hpp"  // compiles pil_link.c; fw_node comes from libarmsim
+#include "armpil/pil_host_target.hpp"  // compiles pil_link.c; fw_node comes from libarmsim
 
 #include <cmath>
 #include <memory>

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "armsim/optimise.hpp"
+#include "armtune/optimise.hpp"
 
 namespace opttest {
 

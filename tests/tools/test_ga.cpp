@@ -1,4 +1,4 @@
-/* The Table 5-1 genetic algorithm (host_sim/src/ga.cpp) on standard test
+/* The Table 5-1 genetic algorithm (tools/tune/ga.cpp) on standard test
  * problems with known minima, and its structural promises: elitism, family
  * sizes, seeding, thread-count independence, bad-input errors. */
 #include "armsil_test.h"
@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "armsim/ga.hpp"
+#include "armtune/ga.hpp"
 #include "tools/opt_test_functions.hpp"
 
 namespace {

@@ -1,5 +1,5 @@
 /* Gain schedules through the firmware's C table format and back
- * (host_sim/src/gain_table_io.cpp): the generated source is compiled with
+ * (tools/tune/gain_table_io.cpp): the generated source is compiled with
  * the firmware's own strict flags, loaded, and read with the firmware's
  * gain_schedule_lookup(); the JSON copy parses back to the same schedule;
  * the committed tuned table matches its committed JSON copy. */
@@ -17,8 +17,8 @@
 #include <random>
 #include <string>
 
-#include "armsim/gain_table_io.hpp"
-#include "armsim/gain_tuner.hpp"
+#include "armtune/gain_table_io.hpp"
+#include "armtune/gain_tuner.hpp"
 
 #include "armfw/gain_table_tuned.h"
 

@@ -1,4 +1,4 @@
-/* The gain tuner (host_sim/src/gain_tuner.cpp): manoeuvres, the eq. 5.1
+/* The gain tuner (tools/tune/gain_tuner.cpp): manoeuvres, the eq. 5.1
  * fitness with the firmware servo in the loop, one cell tuned on a small
  * budget, warm-start order, checkpoints and settings validation. */
 // Library headers before CMocka: its fail() macro clashes with std::ios::fail().
@@ -16,7 +16,7 @@
 #include <string>
 
 #include "armsim/dynamics.hpp"
-#include "armsim/gain_tuner.hpp"
+#include "armtune/gain_tuner.hpp"
 
 using armsim::kDegPerRad;
 using armsim::kRadPerDeg;

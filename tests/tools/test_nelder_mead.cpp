@@ -1,4 +1,4 @@
-/* Nelder-Mead (host_sim/src/nelder_mead.cpp), the comparison optimiser, on
+/* Nelder-Mead (tools/tune/nelder_mead.cpp), the comparison optimiser, on
  * standard test problems from their classic starting points. */
 #include "armsil_test.h"
 
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "armsim/nelder_mead.hpp"
+#include "armtune/nelder_mead.hpp"
 #include "tools/opt_test_functions.hpp"
 
 namespace {

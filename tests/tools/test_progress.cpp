@@ -1,4 +1,4 @@
-/* The progress/ETA meter (host_sim/src/progress.cpp). */
+/* The progress/ETA meter (tools/tune/progress.cpp). */
 #include "armsil_test.h"
 
 #include <cstdio>
@@ -8,7 +8,7 @@
 #include <string>
 #include <thread>
 
-#include "armsim/progress.hpp"
+#include "armtune/progress.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-/* The random step-sequence test of thesis ch. 5.5 (host_sim/src/step_sequence.cpp)
+/* The random step-sequence test of thesis ch. 5.5 (tools/tune/step_sequence.cpp)
  * with the committed tuned schedule: the full 20 paths x 20 waypoints at
  * both of the thesis's tolerances, plus the waypoint generator. */
 #include <nlohmann/json.hpp>
@@ -8,7 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "armsim/step_sequence.hpp"
+#include "armtune/step_sequence.hpp"
 
 #include "armfw/gain_table_tuned.h"
 

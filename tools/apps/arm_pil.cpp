@@ -10,7 +10,7 @@
 // UART0 on a private Unix socket, waits for the firmware's HELLO, sends it
 // the configuration, then bridges the LCM bus (ARM_SENSOR, ARM_PLAN,
 // ARM_PLAN_REPLY in; ARM_STATUS, ARM_ACTUATOR out) to serial frames in
-// lockstep (armsim/pil_bridge.hpp).  --target host runs the same link and
+// lockstep (armpil/pil_bridge.hpp).  --target host runs the same link and
 // firmware code compiled for this machine instead of QEMU (to tell a
 // protocol problem from a cross-compilation one).
 //
@@ -42,7 +42,7 @@
 #include <vector>
 
 #define ARMSIL_HOST_TARGET_FW_NODE
-#include "pil_host_target.hpp"
+#include "armpil/pil_host_target.hpp"
 
 namespace {
 

@@ -1,5 +1,5 @@
 // arm_stepseq: the random step-sequence test of thesis ch. 5.5 with the
-// firmware servo driving the simulated plant (armsim/step_sequence.hpp).
+// firmware servo driving the simulated plant (armtune/step_sequence.hpp).
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "armsim/step_sequence.hpp"
+#include "armtune/step_sequence.hpp"
 
 #include "armfw/gain_table_tuned.h"
 

@@ -1,6 +1,6 @@
 // arm_tune: tune the (sigma, eta) gain schedule with the firmware's servo in
 // the loop (thesis ch. 5), write it as the firmware's gain-table C source and
-// a JSON copy.  Method: armsim/gain_tuner.hpp and docs/tuning.md.
+// a JSON copy.  Method: armtune/gain_tuner.hpp and docs/tuning.md.
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,8 +18,8 @@
 #include <sys/stat.h>
 #include <vector>
 
-#include "armsim/gain_tuner.hpp"
-#include "armsim/progress.hpp"
+#include "armtune/gain_tuner.hpp"
+#include "armtune/progress.hpp"
 
 using namespace armsim;
 

@@ -25,8 +25,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "armsim/gain_tuner.hpp"
-#include "armsim/step_sequence.hpp"
+#include "armtune/gain_tuner.hpp"
+#include "armtune/step_sequence.hpp"
 
 #include "armfw/gain_table_tuned.h"
 

@@ -62,8 +62,8 @@
 
 #include "armsim/arm_model.hpp"
 #include "armsim/eigen_types.hpp"
-#include "armsim/gain_table_io.hpp"
-#include "armsim/optimise.hpp"
+#include "armtune/gain_table_io.hpp"
+#include "armtune/optimise.hpp"
 
 namespace armsim {
 

@@ -14,7 +14,7 @@
 #include <deque>
 #include <stdexcept>
 
-#include "armsim/pil_bridge.hpp"
+#include "armpil/pil_bridge.hpp"
 
 // The firmware headers use C11 _Static_assert, which C++ spells static_assert.
 #ifndef _Static_assert

@@ -31,7 +31,7 @@
 
 #include "armsim/arm_model.hpp"
 #include "armsim/eigen_types.hpp"
-#include "armsim/gain_table_io.hpp"
+#include "armtune/gain_table_io.hpp"
 
 namespace armsim {
 

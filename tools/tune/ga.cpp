@@ -1,4 +1,4 @@
-#include "armsim/ga.hpp"
+#include "armtune/ga.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "armsim/progress.hpp"
+#include "armtune/progress.hpp"
 
 #include <unistd.h>
 

@@ -45,7 +45,7 @@
 #include <limits>
 #include <vector>
 
-#include "armsim/optimise.hpp"
+#include "armtune/optimise.hpp"
 
 namespace armsim {
 

@@ -1,4 +1,4 @@
-#include "armsim/optimise.hpp"
+#include "armtune/optimise.hpp"
 
 #include <algorithm>
 #include <atomic>

@@ -1,4 +1,4 @@
-#include "armsim/nelder_mead.hpp"
+#include "armtune/nelder_mead.hpp"
 
 #include <algorithm>
 #include <cmath>

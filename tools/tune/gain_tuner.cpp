@@ -1,4 +1,4 @@
-#include "armsim/gain_tuner.hpp"
+#include "armtune/gain_tuner.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,8 +10,8 @@
 #include <stdexcept>
 
 #include "armsim/dynamics.hpp"
-#include "armsim/ga.hpp"
-#include "armsim/nelder_mead.hpp"
+#include "armtune/ga.hpp"
+#include "armtune/nelder_mead.hpp"
 #include "armsim/plant.hpp"
 
 namespace armsim {

@@ -1,4 +1,4 @@
-#include "armsim/step_sequence.hpp"
+#include "armtune/step_sequence.hpp"
 
 #include <algorithm>
 #include <atomic>

@@ -1,4 +1,4 @@
-#include "armsim/gain_table_io.hpp"
+#include "armtune/gain_table_io.hpp"
 
 #include <cctype>
 #include <cmath>

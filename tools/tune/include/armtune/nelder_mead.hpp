@@ -16,7 +16,7 @@
 #include <functional>
 #include <vector>
 
-#include "armsim/optimise.hpp"
+#include "armtune/optimise.hpp"
 
 namespace armsim {
 

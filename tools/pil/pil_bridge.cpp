@@ -3,7 +3,7 @@
 // C decoders and encoders, because a PIL run must publish the bytes a SIL
 // run publishes: any difference between the two has to come from the
 // target, never from the bridge.
-#include "armsim/pil_bridge.hpp"
+#include "armpil/pil_bridge.hpp"
 
 #include <time.h>
 
