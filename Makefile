@@ -8,6 +8,7 @@
 # Everything is built out of tree into $(B)/.  Sources are found by directory,
 # so adding a file never needs an edit here:
 #   firmware/src/*.c            -> $(B)/lib/libarmfw.a   (the firmware core)
+#   docs/data/gain_table_tuned.json -> $(B)/gen/firmware/gain_table_tuned.c (into libarmfw)
 #   firmware/host/NAME.c        -> $(B)/bin/NAME         (host-side demos)
 #   lcm_types/*.lcm             -> C, C++, Python bindings in $(B)/gen/lcm
 #   host_sim/src/*.cpp          -> $(B)/lib/libarmsim.a  (plant, planner, ...)
@@ -79,11 +80,20 @@ $(LCM_LIB): $(LCM_C_OBJ)
 	$(AR) rcs $@ $^
 
 # ---- firmware core -------------------------------------------------------
-FW_SRC  := $(wildcard firmware/src/*.c)
+# The tuned gain table is generated, not committed: its one source is the
+# JSON schedule arm_tune installs (docs/data/gain_table_tuned.json).
+FW_GEN_SRC := $(B)/gen/firmware/gain_table_tuned.c
+# In file-name order, as the wildcard alone gave it: the generated table is
+# archived and linked where the committed one was (the same image bytes).
+FW_SRC  := $(foreach n,$(sort $(notdir $(wildcard firmware/src/*.c) $(FW_GEN_SRC))),\
+             $(filter %/$(n),$(wildcard firmware/src/*.c) $(FW_GEN_SRC)))
 FW_OBJ  := $(patsubst %.c,$(B)/obj/%.o,$(FW_SRC))
 FW_LIB  := $(B)/lib/libarmfw.a
 
 $(B)/obj/firmware/src/%.o: firmware/src/%.c | $(B)/deps.mk
+	@mkdir -p $(@D)
+	$(CC) $(FW_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(B)/obj/$(B)/gen/firmware/%.o: $(B)/gen/firmware/%.c | $(B)/deps.mk
 	@mkdir -p $(@D)
 	$(CC) $(FW_CFLAGS) $(DEPFLAGS) -c $< -o $@
 $(FW_LIB): $(FW_OBJ)
@@ -147,6 +157,20 @@ $(TUNE_LIB): $(TUNE_OBJ)
 $(PIL_LIB): $(PIL_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
+
+# The generator of the firmware's tuned table (armtune/tuned_table.hpp, the
+# writer arm_tune uses too).  It links no firmware code: libarmfw is built
+# from its output.
+GAIN_TABLE_GEN := $(B)/bin/arm_gain_table
+$(GAIN_TABLE_GEN): $(B)/obj/tools/tune/gen/arm_gain_table.o $(TUNE_LIB) $(SIM_LIB)
+	@mkdir -p $(@D)
+	$(CXX) $^ -o $@
+# Replaced only when its text changes, so that relinking the generator (any
+# change to libarmtune or libarmsim) does not rebuild the firmware.
+$(FW_GEN_SRC): docs/data/gain_table_tuned.json $(GAIN_TABLE_GEN)
+	@mkdir -p $(@D)
+	$(GAIN_TABLE_GEN) $< $@.new
+	@if cmp -s $@.new $@; then rm $@.new; else mv $@.new $@; fi
 
 APP_SRC := $(wildcard host_sim/apps/*.cpp tools/apps/*.cpp)
 APP_BIN := $(foreach s,$(APP_SRC),$(B)/bin/$(basename $(notdir $(s))))
@@ -231,6 +255,8 @@ run: all lcm-route
 	@tools/run-main.sh $(B) $(SCENARIO)
 
 # ---- gain schedule (issue 6): re-tune from scratch, install the table -------
+# --install writes docs/data/gain_table_tuned.json, from which the next build
+# generates the firmware's table.
 # TUNE_FLAGS=--resume continues an interrupted run from its checkpoint.
 TUNE_FLAGS ?=
 .PHONY: tune

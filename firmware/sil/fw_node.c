@@ -8,7 +8,7 @@ void fw_node_default_cfg(fw_node_cfg_t *cfg)
 {
     servo_default_cfg(&cfg->servo);
     /* In the loop (SIL, PIL) the arm runs the GA-tuned schedule that
-     * `make tune` writes (firmware/src/gain_table_tuned.c, docs/tuning.md). */
+     * `make tune` writes (docs/data/gain_table_tuned.json, docs/tuning.md). */
     cfg->servo.gain_table = &gain_table_tuned;
     cfg->heartbeat_timeout_ticks = FW_NODE_HEARTBEAT_TIMEOUT_TICKS_DEFAULT;
 }

@@ -2,7 +2,9 @@
 # arm_tune end to end on a tiny budget: the outputs are byte-identical
 # whether the run is whole, stopped after 5 cells and resumed on another
 # thread count, or interrupted with SIGINT (exit 130, checkpoint kept) and
-# resumed; a changed setting is refused on resume, naming the field.
+# resumed; a changed setting is refused on resume, naming the field.  The
+# build's generator (arm_gain_table) rebuilds the C table from the JSON alone,
+# byte for byte, and refuses a schedule that lacks its provenance.
 set -uo pipefail
 B=${ARMSIL_BUILD:-build}
 T=$B/bin/arm_tune
@@ -15,6 +17,16 @@ cp "$d/x.c" "$d/whole.c"; cp "$d/x.json" "$d/whole.json"; rm -f "$d/x.c" "$d/x.j
 grep -q "Command: $T --horizon 0.3" "$d/whole.c" || fail "header does not record the command"
 grep -q "Seed: 1" "$d/whole.c" || fail "header does not record the seed"
 echo "ok: whole run wrote the table and its header"
+G=$B/bin/arm_gain_table
+"$G" "$d/whole.json" "$d/regen.c" 2>>"$d/log" || fail "arm_gain_table on the run's JSON"
+cmp -s "$d/regen.c" "$d/whole.c" || fail "the table generated from the JSON differs from arm_tune's"
+echo "ok: arm_gain_table rebuilds arm_tune's C table from its JSON byte for byte"
+python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); del j["meta"]["first_cell"]; json.dump(j,open(sys.argv[2],"w"))' \
+  "$d/whole.json" "$d/nofirst.json"
+if "$G" "$d/nofirst.json" "$d/bad.c" 2>"$d/err"; then fail "schedule without meta.first_cell accepted"; fi
+grep -q "nofirst.json: meta.first_cell: expected .*missing" "$d/err" && [[ ! -e "$d/bad.c" ]] ||
+  fail "refusal does not name meta.first_cell or left a file: $(cat "$d/err")"
+echo "ok: a schedule without its provenance is refused, naming the field, nothing written"
 
 "$T" "${A[@]}" --out "$d/x.c" --max-cells 5 --threads 2 2>>"$d/log" || fail "partial run"
 [[ -f "$d/x.ckpt.json" && ! -f "$d/x.c" ]] || fail "a partial run must leave the checkpoint and no table"

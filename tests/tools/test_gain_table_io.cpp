@@ -2,7 +2,8 @@
  * (tools/tune/gain_table_io.cpp): the generated source is compiled with
  * the firmware's own strict flags, loaded, and read with the firmware's
  * gain_schedule_lookup(); the JSON copy parses back to the same schedule;
- * the committed tuned table matches its committed JSON copy. */
+ * the firmware's tuned table (generated from the committed JSON) matches
+ * that JSON. */
 // Library headers before CMocka: its fail() macro clashes with std::ios::fail().
 #include <fstream>
 #include <nlohmann/json.hpp>

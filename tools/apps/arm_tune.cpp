@@ -20,6 +20,7 @@
 
 #include "armtune/gain_tuner.hpp"
 #include "armtune/progress.hpp"
+#include "armtune/tuned_table.hpp"
 
 using namespace armsim;
 
@@ -60,7 +61,8 @@ const char* kUsage =
     "  --checkpoint FILE      checkpoint (default: FILE.c with .ckpt.json)\n"
     "  --resume               continue from the checkpoint if it exists\n"
     "  --max-cells N          stop (checkpoint only) after N cells of this run\n"
-    "  --install              also copy the table to firmware/src/SYMBOL.c and docs/data/SYMBOL.json\n"
+    "  --install              also copy the JSON to docs/data/SYMBOL.json, from which the build\n"
+    "                         generates the firmware's C table\n"
     "  --threads N            evaluation threads (default 2; the result does not depend on it)\n"
     "  --progress auto|tty|lines|none   progress display on stderr (default auto)\n"
     "  --stats FILE           write wall time and counts as JSON (not deterministic)\n";
@@ -135,61 +137,6 @@ double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     const std::size_t n = v.size();
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-std::string header_text(const std::string& command, const TuneSettings& s, const CellGrid& g,
-                        const std::vector<CellResult>& res, int first) {
-    std::ostringstream h;
-    h << "Gain schedule tuned by arm_tune (tools/apps/arm_tune.cpp; method in docs/tuning.md).\n"
-      << "Command: " << command << "\n"
-      << "Seed: " << s.seed << ".  Optimiser: ";
-    if (s.optimiser == "ga")
-        h << "GA of thesis Table 5-1, population " << s.population
-          << " (families of 2 parents + 8 chromosome combinations, parents kept),\n"
-          << "  genes log10(Kp, Ki, Kd) per joint; first cell " << s.first_restarts << " runs x "
-          << s.first_generations << " generations from the " << s.initial << " estimate,\n"
-          << "  other cells warm-started from a tuned neighbour, <= " << s.max_generations
-          << " generations, stop after " << s.stall_generations << " without "
-          << fmt("%g", 100 * s.stall_rel_tol) << " % gain.\n";
-    else
-        h << "Nelder-Mead, <= " << s.nm_max_evaluations << " evaluations per cell, warm-started from a neighbour.\n";
-    h << "Loop: firmware servo_step (fixed point, 1 kHz, gravity feed-forward on, servo_default_cfg)\n"
-      << "  driving armsim::Plant (rigid model, friction on, RK4 0.1 ms substeps).\n"
-      << "Manoeuvre per cell: raw step (TRACKER_SHAPING_STEP) from (alpha, sigma, eta) =\n"
-      << "  (0, sigma_lo, eta_lo) to (" << fmt("%g", s.alpha_step_deg) << ", sigma_lo + " << fmt("%g", s.spacing_deg)
-      << ", eta_lo + " << fmt("%g", s.spacing_deg) << ") deg across the cell"
-      << (s.directions == "both" ? ", and back down" : "") << ";\n"
-      << (s.alpha_light_step ? "  plus an alpha-only step at the cell's pose of least alpha inertia;\n" : "")
-      << "  the fitness is the mean over these manoeuvres.\n"
-      << "Fitness (eq. 5.1): mean over the joints of sum_ticks (q - q_ideal)^2 * 1 ms over "
-      << fmt("%g", s.horizon_s) << " s,\n"
-      << "  q_ideal = q0 + dq (1 - exp(-t / " << fmt("%g", s.tau_s) << " s)); unit rad^2 s.\n"
-      << "Breakpoints: the cell centres, sigma " << fmt("%g", g.sigma_centre_deg(0)) << ".."
-      << fmt("%g", g.sigma_centre_deg(g.n_sigma - 1)) << " deg (" << g.n_sigma << "), eta "
-      << fmt("%g", g.eta_centre_deg(0)) << ".." << fmt("%g", g.eta_centre_deg(g.n_eta - 1)) << " deg ("
-      << g.n_eta << "), " << fmt("%g", s.spacing_deg) << " deg apart;\n"
-      << "  the firmware interpolates between them and holds the edge values beyond.\n"
-      << "First (cold) cell: sigma " << fmt("%g", g.sigma_centre_deg(first / g.n_eta)) << ", eta "
-      << fmt("%g", g.eta_centre_deg(first % g.n_eta)) << " deg.\n";
-    std::vector<double> f(std::size_t(g.count()), 0.0);
-    long evals = 0;
-    for (const auto& r : res) {
-        f[std::size_t(r.cell)] = r.fitness;
-        evals += r.evaluations;
-    }
-    const double worst = *std::max_element(f.begin(), f.end());
-    h << "Fitness per cell, x 1e-4 rad^2 s (rows: sigma centre; columns: eta centre, deg):\n";
-    h << "  sigma\\eta";
-    for (int j = 0; j < g.n_eta; ++j) h << fmt("%7.0f", g.eta_centre_deg(j));
-    h << "\n";
-    for (int i = 0; i < g.n_sigma; ++i) {
-        h << fmt("  %8.0f ", g.sigma_centre_deg(i));
-        for (int j = 0; j < g.n_eta; ++j) h << fmt("%7.2f", 1e4 * f[std::size_t(g.index(i, j))]);
-        h << "\n";
-    }
-    h << "Median " << fmt("%.3e", median(f)) << ", worst " << fmt("%.3e", worst) << " rad^2 s; "
-      << evals << " evaluations in all.";
-    return h.str();
 }
 
 }  // namespace
@@ -367,21 +314,20 @@ int main(int argc, char** argv) {
                                {"fitness_worst", *std::max_element(fit.begin(), fit.end())},
                                {"evaluations", evals}};
         const GainSchedule sched = schedule_from_results(g, ck.done, meta);
-        const std::string csrc = gain_schedule_to_c(sched, symbol, header_text(command, s, g, ck.done, first));
+        const std::string csrc = tuned_table_source(sched, out);
         const std::string jtext = gain_schedule_to_json(sched).dump(1) + "\n";
         write_atomically(out, csrc);
         write_atomically(json_path, jtext);
-        if (install) {
-            write_atomically("firmware/src/" + symbol + ".c", csrc);
-            write_atomically("docs/data/" + symbol + ".json", jtext);
-        }
+        // The JSON is the one committed source: the build generates the
+        // firmware's C table from it (arm_gain_table, the same writer).
+        if (install) write_atomically("docs/data/" + symbol + ".json", jtext);
         meter.finish("done");
         std::fprintf(stderr,
                      "arm_tune: %d cells, fitness median %.3e worst %.3e rad^2 s, %ld evaluations; "
                      "%.1f s wall, %.1f s CPU this run (%d threads)\n  wrote %s and %s%s\n",
                      g.count(), median(fit), *std::max_element(fit.begin(), fit.end()), evals, wall, cpu_seconds(), threads,
                      out.c_str(), json_path.c_str(),
-                     install ? (", installed firmware/src/" + symbol + ".c and docs/data/" + symbol + ".json").c_str()
+                     install ? (", installed docs/data/" + symbol + ".json").c_str()
                              : "");
     } catch (const std::exception& e) {
         std::fprintf(stderr, "arm_tune: %s\n", e.what());
