@@ -15,7 +15,7 @@ debs=(
   liblcm-dev liblcm-bin libglib2.0-dev
   libosmesa6-dev libpng-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
-  nlohmann-json3-dev valgrind iproute2
+  nlohmann-json3-dev libcli11-dev valgrind iproute2
 )
 
 missing=()

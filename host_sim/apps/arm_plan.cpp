@@ -16,16 +16,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "armsim/cli.hpp"
 #include "armsim/planner.hpp"
 #include "armsim/scenario.hpp"
 
 namespace {
-void usage() {
-    std::fprintf(stderr,
-                 "usage: arm_plan SCENARIO.json [--out DIR] [--spacing DEG] [--planner dijkstra|astar|bfs|bellman_ford]\n"
-                 "                [--method certified|thesis_method2] [--progress]\n");
-}
-
 void mkdirs(const std::string& dir) {
     std::string cur;
     for (size_t i = 0; i <= dir.size(); ++i) {
@@ -39,47 +34,24 @@ void mkdirs(const std::string& dir) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    namespace cli = armsim::cli;
     std::string file, out, planner, method;
     double spacing = 0;
     bool progress = false;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto value = [&]() -> std::string {
-            if (i + 1 >= argc) {
-                std::fprintf(stderr, "arm_plan: %s needs a value\n", a.c_str());
-                std::exit(2);
-            }
-            return argv[++i];
-        };
-        if (a == "--out") out = value();
-        else if (a == "--spacing") {
-            const std::string v = value();
-            char* end = nullptr;
-            spacing = std::strtod(v.c_str(), &end);
-            if (end == v.c_str() || *end || !(spacing >= 0.1) || spacing > 30) {
-                std::fprintf(stderr, "arm_plan: --spacing: must be a number in [0.1, 30] deg, got \"%s\"\n", v.c_str());
-                return 2;
-            }
-        } else if (a == "--planner") planner = value();
-        else if (a == "--method") method = value();
-        else if (a == "--progress") progress = true;
-        else if (a == "-h" || a == "--help") {
-            usage();
-            return 0;
-        } else if (!a.empty() && a[0] == '-') {
-            std::fprintf(stderr, "arm_plan: unknown option %s\n", a.c_str());
-            usage();
-            return 2;
-        } else if (file.empty()) file = a;
-        else {
-            usage();
-            return 2;
-        }
-    }
-    if (file.empty()) {
-        usage();
-        return 2;
-    }
+    CLI::App app{"Plan one scenario and write its waypoints (degrees) to DIR/waypoints.csv and "
+                 "DIR/waypoints.json.  Exit 0 only when solved: 1 = no path / collision / reach / "
+                 "timeout, 2 = bad input.",
+                 "arm_plan"};
+    cli::setup(app);
+    app.add_option("SCENARIO", file, "scenario file (JSON)")->required();
+    app.add_option("--out", out, "output directory (default runs/plan/NAME)")->type_name("DIR");
+    cli::number(app, "--spacing", &spacing, "map spacing (default: the scenario's)", "DEG",
+                cli::within(0.1, 30, "a number in [0.1, 30] deg"));
+    app.add_option("--planner", planner, "dijkstra, astar, bfs or bellman_ford (default: the scenario's)")
+        ->type_name("P");
+    app.add_option("--method", method, "certified or thesis_method2 (default: the scenario's)")->type_name("M");
+    app.add_flag("--progress", progress, "print the map build's progress");
+    cli::parse(app, argc, argv);
     try {
         armsim::Scenario sc = armsim::load_scenario(file);
         armsim::PlannerConfig cfg = armsim::planner_config(sc);

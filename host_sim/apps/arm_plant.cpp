@@ -17,71 +17,42 @@
 #include "armsim/sil_lcm.hpp"
 #include "armsim/sil_plant_node.hpp"
 #include "armsim/sil_record.hpp"
+#include "armsim/sil_cli.hpp"
 #include "armsim/sil_scenario.hpp"
-
-namespace {
-
-int usage() {
-    std::fprintf(stderr,
-                 "usage: arm_plant SCENARIO.json --lcm-url URL --out DIR [--tolerance DEG] "
-                 "[--seed N] [--timeout S] [--plant-substep S] [--free-run SPEED] [--heartbeat-period K] "
-                 "[--reply-timeout S] [--command TEXT] [--no-log]\n");
-    return 2;
-}
-
-bool number(const std::string& flag, const char* v, double lo, double* out) {
-    return armsim::sil::parse_cli_number("arm_plant", flag, v, lo, out);
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
     using namespace armsim::sil;
+    namespace cli = armsim::cli;
     std::string scenario, url, out, command;
     SilOverrides ov;
     PlantNodeOptions popt;
-    bool log = true;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
-        double x = 0;
-        if (a == "--lcm-url" && v) {
-            url = v, ++i;
-        } else if (a == "--out" && v) {
-            out = v, ++i;
-        } else if (a == "--command" && v) {
-            command = v, ++i;
-        } else if (a == "--no-log") {
-            log = false;
-        } else if (a == "--tolerance") {
-            if (!number(a.c_str(), v, 1e-9, &x)) return 2;
-            ov.tolerance_deg = x, ++i;
-        } else if (a == "--seed") {
-            if (!number(a.c_str(), v, 0, &x)) return 2;
-            ov.seed = static_cast<uint64_t>(x), ++i;
-        } else if (a == "--timeout") {
-            if (!number(a.c_str(), v, 1e-9, &x)) return 2;
-            ov.timeout_s = x, ++i;
-        } else if (a == "--plant-substep") {
-            if (!number(a.c_str(), v, 1e-9, &x)) return 2;
-            ov.plant_substep_s = x, ++i;
-        } else if (a == "--free-run") {
-            if (!number(a.c_str(), v, 1e-3, &x)) return 2;
-            popt.lockstep = false, popt.speed = x, ++i;
-        } else if (a == "--heartbeat-period") {
-            if (!number(a.c_str(), v, 0, &x)) return 2;
-            popt.heartbeat_period_ticks = static_cast<int>(x), ++i;
-        } else if (a == "--reply-timeout") {
-            if (!number(a.c_str(), v, 1e-3, &x)) return 2;
-            popt.reply_timeout_s = x, ++i;
-        } else if (a[0] != '-' && scenario.empty()) {
-            scenario = a;
-        } else {
-            std::fprintf(stderr, "arm_plant: unknown or incomplete argument '%s'\n", a.c_str());
-            return usage();
-        }
-    }
-    if (scenario.empty() || url.empty() || out.empty()) return usage();
+    bool no_log = false;
+    CLI::App app{"The plant node of a three-process SIL run (normally started by arm_sil), the time "
+                 "master (docs/runs.md): publishes ARM_SENSOR, steps the simulated arm on each "
+                 "ARM_ACTUATOR, publishes scenario events as ARM_OBSTACLES, records every channel to "
+                 "DIR/lcm.log and writes the run directory.  Exit 0 goal reached without collision, "
+                 "1 run failed, 2 bad input.",
+                 "arm_plant"};
+    cli::setup(app);
+    app.add_option("SCENARIO", scenario, "scenario file (JSON)")->required();
+    app.add_option("--lcm-url", url, "the run's LCM bus")->type_name("URL")->required();
+    app.add_option("--out", out, "run directory to write")->type_name("DIR")->required();
+    app.add_option("--command", command, "the command recorded in result.json")->type_name("TEXT");
+    app.add_flag("--no-log", no_log, "do not record DIR/lcm.log");
+    add_override_options(app, &ov, true);
+    cli::number(
+        app, "--free-run",
+        [&](double x) {
+            popt.lockstep = false;
+            popt.speed = x;
+        },
+        "free-running at SPEED x real time instead of lockstep", "SPEED", cli::at_least(1e-3));
+    cli::number(app, "--heartbeat-period", [&](double x) { popt.heartbeat_period_ticks = static_cast<int>(x); },
+                "heartbeat period (ticks)", "K", cli::at_least(0));
+    cli::number(app, "--reply-timeout", [&](double x) { popt.reply_timeout_s = x; },
+                "re-send a sensor message after S without a reply", "S", cli::at_least(1e-3));
+    cli::parse(app, argc, argv);
+    const bool log = !no_log;
 
     SilSetup setup;
     try {

@@ -10,14 +10,10 @@
 
 #include <unistd.h>
 
+#include "armsim/cli.hpp"
 #include "armsim/plant_scenario.hpp"
 
 namespace {
-
-int usage(const char* argv0) {
-    std::fprintf(stderr, "usage: %s SCENARIO.json [--out FILE.csv]\n", argv0);
-    return 2;
-}
 
 // All-or-nothing: write a temporary file beside the target and rename it
 // over the target, so a failure never leaves a partial CSV behind.
@@ -41,23 +37,16 @@ bool write_atomically(const std::string& path, const std::string& data, std::str
 }  // namespace
 
 int main(int argc, char** argv) {
+    namespace cli = armsim::cli;
     std::string in, out;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "--out" && i + 1 < argc) {
-            out = argv[++i];
-        } else if (a == "-h" || a == "--help") {
-            usage(argv[0]);
-            return 0;
-        } else if (!a.empty() && a[0] == '-') {
-            return usage(argv[0]);
-        } else if (in.empty()) {
-            in = a;
-        } else {
-            return usage(argv[0]);
-        }
-    }
-    if (in.empty()) return usage(argv[0]);
+    CLI::App app{"Run an open-loop plant scenario (JSON) and write its CSV (formats: docs/plant.md).  "
+                 "Exit 0 ok, 1 bad input or diverged run (message on stderr, nothing written), "
+                 "2 bad command line.",
+                 "arm_plant_sim"};
+    cli::setup(app);
+    app.add_option("SCENARIO", in, "plant scenario file (JSON)")->required();
+    app.add_option("--out", out, "CSV to write (default: stdout)")->type_name("FILE.csv");
+    cli::parse(app, argc, argv);
     std::string csv;
     try {
         const armsim::PlantScenario s = armsim::load_plant_scenario(in);

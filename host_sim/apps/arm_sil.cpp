@@ -38,6 +38,7 @@
 #include "armsim/sil_batch.hpp"
 #include "armsim/sil_protocol.hpp"
 #include "armsim/sil_record.hpp"
+#include "armsim/sil_cli.hpp"
 #include "armsim/sil_scenario.hpp"
 
 namespace {
@@ -52,20 +53,6 @@ double mono_now() {
     timespec ts{};
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-int usage() {
-    std::fprintf(stderr,
-                 "usage: arm_sil SCENARIO.json [--out DIR] [--single-process] [--tolerance DEG] "
-                 "[--seed N] [--timeout S] [--plant-substep S] [--free-run SPEED] [--wall-timeout S] "
-                 "[--inject FAULT@S ...] [--quiet] [--firmware PROGRAM]\n"
-                 "  FAULT: kill-planner kill-firmware plan-range plan-fingerprint plan-truncated "
-                 "plan-too-long\n");
-    return 2;
-}
-
-bool number(const std::string& flag, const char* v, double lo, double* out) {
-    return armsim::sil::parse_cli_number("arm_sil", flag, v, lo, out);
 }
 
 bool file_exists(const std::string& p) {
@@ -123,6 +110,26 @@ void print_summary(const nlohmann::json& r, const std::string& dir, const std::s
                 dir.c_str());
 }
 
+const char* const kFaults[] = {"kill-planner", "kill-firmware", "plan-range", "plan-fingerprint", "plan-truncated",
+                               "plan-too-long"};
+
+// FAULT@SECONDS of --inject; an empty error when it is one.
+std::string parse_inject(const std::string& v, Inject* out) {
+    const size_t at = v.find('@');
+    char* end = nullptr;
+    const double t = at == std::string::npos ? NAN : std::strtod(v.c_str() + at + 1, &end);
+    if (at == std::string::npos || at + 1 == v.size() || *end != '\0' || !std::isfinite(t) || t < 0)
+        return "expected FAULT@SECONDS (SECONDS a number >= 0), got '" + v + "'";
+    const std::string k = v.substr(0, at);
+    for (const char* f : kFaults)
+        if (k == f) {
+            *out = Inject{k, t};
+            return "";
+        }
+    return "unknown fault '" + k +
+           "' (expected kill-planner, kill-firmware, plan-range, plan-fingerprint, plan-truncated or plan-too-long)";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -131,60 +138,43 @@ int main(int argc, char** argv) {
     double free_run = 0, wall_timeout = 0;
     SilOverrides ov;
     std::vector<Inject> injects;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
-        double x = 0;
-        if (a == "--out" && v) {
-            out = v, ++i;
-        } else if (a == "--firmware" && v) {
-            firmware_exe = v, ++i;
-        } else if (a == "--single-process") {
-            single = true;
-        } else if (a == "--quiet") {
-            quiet = true;
-        } else if (a == "--tolerance") {
-            if (!number(a, v, 1e-9, &x)) return 2;
-            ov.tolerance_deg = x, ++i;
-        } else if (a == "--seed") {
-            if (!number(a, v, 0, &x)) return 2;
-            ov.seed = static_cast<uint64_t>(x), ++i;
-        } else if (a == "--timeout") {
-            if (!number(a, v, 1e-9, &x)) return 2;
-            ov.timeout_s = x, ++i;
-        } else if (a == "--plant-substep") {
-            if (!number(a, v, 1e-9, &x)) return 2;
-            ov.plant_substep_s = x, ++i;
-        } else if (a == "--free-run") {
-            if (!number(a, v, 1e-3, &x)) return 2;
-            free_run = x, ++i;
-        } else if (a == "--wall-timeout") {
-            if (!number(a, v, 1e-3, &x)) return 2;
-            wall_timeout = x, ++i;
-        } else if (a == "--inject" && v) {
-            const std::string s = v;
-            const size_t at = s.find('@');
-            double t = 0;
-            if (at == std::string::npos || !number("--inject " + s, s.c_str() + at + 1, 0, &t)) {
-                std::fprintf(stderr, "arm_sil: --inject: expected FAULT@SECONDS, got '%s'\n", v);
-                return 2;
-            }
-            const std::string k = s.substr(0, at);
-            if (k != "kill-planner" && k != "kill-firmware" && k != "plan-range" &&
-                k != "plan-fingerprint" && k != "plan-truncated" && k != "plan-too-long") {
-                std::fprintf(stderr, "arm_sil: --inject: unknown fault '%s'\n", k.c_str());
-                return usage();
-            }
-            injects.push_back(Inject{k, t});
-            ++i;
-        } else if (a[0] != '-' && scenario.empty()) {
-            scenario = a;
-        } else {
-            std::fprintf(stderr, "arm_sil: unknown or incomplete argument '%s'\n", a.c_str());
-            return usage();
-        }
-    }
-    if (scenario.empty()) return usage();
+    CLI::App app{"Run a scenario software-in-the-loop in one command.  Three-process mode (default): "
+                 "arm_plant, arm_firmware and arm_planner (from this program's directory) on a private "
+                 "LCM bus; --single-process runs the same nodes in this process.  Outputs: docs/runs.md.  "
+                 "Exit 0 goal reached without collision, 1 run failed, 2 bad input, 130 interrupted.",
+                 "arm_sil"};
+    cli::setup(app);
+    app.add_option("SCENARIO", scenario, "scenario file (JSON)")->required();
+    app.add_option("--out", out, "run directory (default runs/NAME)")->type_name("DIR");
+    app.add_flag("--single-process", single, "run the nodes in this process");
+    add_override_options(app, &ov, true);
+    cli::number(app, "--free-run", &free_run, "free-running plant at SPEED x real time instead of lockstep", "SPEED",
+                cli::at_least(1e-3));
+    cli::number(app, "--wall-timeout", &wall_timeout,
+                "stop a run that takes longer than S of wall time (default 120 + 2 x the timeout)", "S",
+                cli::at_least(1e-3));
+    app.add_option("--inject", "fault injection (tests), repeatable: FAULT is kill-planner, kill-firmware, "
+                               "plan-range, plan-fingerprint, plan-truncated or plan-too-long, applied at "
+                               "sim time SECONDS (arm_inject)")
+        ->type_name("FAULT@SECONDS")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+        ->check(CLI::Validator(
+            [](std::string& v) {
+                Inject i;
+                return parse_inject(v, &i);
+            },
+            ""))
+        ->each([&](const std::string& v) {
+            Inject i;
+            parse_inject(v, &i);
+            injects.push_back(i);
+        });
+    app.add_flag("--quiet", quiet, "no summary on stdout");
+    app.add_option("--firmware", firmware_exe,
+                   "run PROGRAM (with arm_firmware's arguments) in place of arm_firmware, e.g. "
+                   "build/bin/arm_pil for a processor-in-the-loop run")
+        ->type_name("PROGRAM");
+    cli::parse(app, argc, argv);
     if (single && (!injects.empty() || free_run > 0 || !firmware_exe.empty())) {
         std::fprintf(stderr, "arm_sil: --inject, --free-run and --firmware need the three-process mode\n");
         return 2;

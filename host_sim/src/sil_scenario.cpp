@@ -1,8 +1,6 @@
 #include "armsim/sil_scenario.hpp"
 
 #include <chrono>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <fstream>
 #include <memory>
@@ -254,19 +252,6 @@ std::unique_ptr<PlantModel> make_arm_plant(const SilSetup& setup) {
     opt.encoder.seed = setup.seed;
     opt.substep_s = setup.plant_substep_s;
     return std::make_unique<ArmPlant>(setup, opt);
-}
-
-bool parse_cli_number(const char* prog, const std::string& flag, const char* v, double lo,
-                      double* out) {
-    char* end = nullptr;
-    const double x = v ? std::strtod(v, &end) : NAN;
-    if (!v || end == v || *end != '\0' || !std::isfinite(x) || x < lo) {
-        std::fprintf(stderr, "%s: %s: expected a number >= %g, got '%s'\n", prog, flag.c_str(), lo,
-                     v ? v : "");
-        return false;
-    }
-    *out = x;
-    return true;
 }
 
 }  // namespace armsim::sil

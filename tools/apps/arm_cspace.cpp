@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../render/run_data.hpp"
+#include "armsim/cli.hpp"
 #include "armsim/planner.hpp"
 #include "armsim/scenario.hpp"
 
@@ -25,20 +26,6 @@ using armsim::JointVec;
 using armsim::kDegPerRad;
 
 namespace {
-
-const char* kUsage = R"(usage: arm_cspace INPUT --out DIR [--spacing DEG]
-
-INPUT is a run directory (scenario.json, and waypoints.csv / trajectory.csv
-for the paths) or a scenario .json file (then the path is planned here).
-Writes DIR/cspace.json and DIR/cspace_blocked.u8 (see
-tools/render/cspace_scene.hpp) and prints one line describing the map.
-  --spacing DEG   build the map at this spacing instead of the scenario's
-)";
-
-[[noreturn]] void usage_error(const std::string& m) {
-    std::cerr << "arm_cspace: " << m << "\n(arm_cspace --help for usage)\n";
-    std::exit(2);
-}
 
 nlohmann::json deg3(const JointVec& q) {
     return {q[0] * kDegPerRad, q[1] * kDegPerRad, q[2] * kDegPerRad};
@@ -141,31 +128,22 @@ int run(const std::string& input, const std::string& out_dir, double spacing) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    namespace cli = armsim::cli;
     std::string input, out;
     double spacing = 0;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "-h" || a == "--help") {
-            std::cout << kUsage;
-            return 0;
-        } else if (a == "--out" || a == "-o") {
-            if (++i >= argc) usage_error(a + ": needs a value");
-            out = argv[i];
-        } else if (a == "--spacing") {
-            if (++i >= argc) usage_error(a + ": needs a value");
-            char* end = nullptr;
-            spacing = std::strtod(argv[i], &end);
-            if (*end || !(spacing > 0)) usage_error("--spacing: expected degrees > 0, got '" + std::string(argv[i]) + "'");
-        } else if (!a.empty() && a[0] == '-') {
-            usage_error("unknown option " + a);
-        } else if (input.empty()) {
-            input = a;
-        } else {
-            usage_error("more than one INPUT");
-        }
-    }
-    if (input.empty()) usage_error("missing INPUT");
-    if (out.empty()) usage_error("missing --out DIR");
+    CLI::App app{"Rebuild the planner's C-space map for a run or a scenario and export it with the planned "
+                 "and executed paths: writes DIR/cspace.json and DIR/cspace_blocked.u8 (see "
+                 "tools/render/cspace_scene.hpp) and prints one line describing the map.",
+                 "arm_cspace"};
+    cli::setup(app);
+    app.add_option("INPUT", input,
+                   "a run directory (scenario.json, and waypoints.csv / trajectory.csv for the paths) or a "
+                   "scenario .json file (then the path is planned here)")
+        ->required();
+    app.add_option("-o,--out", out, "output directory")->type_name("DIR")->required();
+    cli::number(app, "--spacing", &spacing, "build the map at this spacing instead of the scenario's", "DEG",
+                cli::above(0, "degrees > 0"));
+    cli::parse(app, argc, argv);
     try {
         return run(input, out, spacing);
     } catch (const std::exception& e) {

@@ -24,6 +24,7 @@
 #include "armsil/plan_t.hpp"
 #include "armsil/sensor_t.hpp"
 #include "armsil/status_t.hpp"
+#include "armsim/cli.hpp"
 #include "armsim/eigen_types.hpp"
 #include "armsim/sil_protocol.hpp"
 
@@ -63,57 +64,39 @@ armsil::plan_t make_plan(int32_t id, int count, double sigma_deg) {
     return p;
 }
 
-int usage() {
-    std::fprintf(stderr,
-                 "usage: arm_inject --lcm-url URL --at S "
-                 "(plan-range|plan-fingerprint|plan-truncated|plan-too-long|kill) [--pid PID] "
-                 "[--count N] [--wait S]\n");
-    return 2;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
+    namespace cli = armsim::cli;
     std::string url, kind;
     double at = -1, wait_s = 120;
     long pid = 0;
     int count = 1;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-        if (a == "--lcm-url") {
-            const char* v = next();
-            if (!v) return usage();
-            url = v;
-        } else if (a == "--at" || a == "--wait" || a == "--pid" || a == "--count") {
-            const char* v = next();
-            char* end = nullptr;
-            if (!v) return usage();
-            const double x = std::strtod(v, &end);
-            if (end == v || *end != '\0' || !std::isfinite(x) || x < 0) {
-                std::fprintf(stderr, "arm_inject: %s: expected a number >= 0, got '%s'\n", a.c_str(), v);
-                return 2;
-            }
-            if (a == "--at") at = x;
-            if (a == "--wait") wait_s = x;
-            if (a == "--pid") pid = static_cast<long>(x);
-            if (a == "--count") count = std::max(1, static_cast<int>(x));
-        } else if (kind.empty() && a[0] != '-') {
-            kind = a;
-        } else {
-            std::fprintf(stderr, "arm_inject: unknown argument '%s'\n", a.c_str());
-            return usage();
-        }
-    }
-    if (url.empty() || kind.empty() || at < 0) return usage();
+    CLI::App app{"Fault injection for SIL runs (tests/sil, arm_sil --inject): waits until the firmware's "
+                 "status_t reports sim time >= S, then applies KIND and exits 0; exits 1 if no status_t "
+                 "reaches S within --wait.",
+                 "arm_inject"};
+    cli::setup(app);
+    app.add_option("KIND", kind,
+                   "plan-range (a plan_t with sigma = 200 deg), plan-fingerprint (a sensor_t on ARM_PLAN), "
+                   "plan-truncated (a plan_t cut short by 5 bytes), plan-too-long (300 waypoints) or kill "
+                   "(SIGKILL to --pid)")
+        ->required();
+    app.add_option("--lcm-url", url, "the run's LCM bus")->type_name("URL")->required();
+    cli::number(app, "--at", &at, "sim time to act at", "S", cli::at_least(0))->required();
+    cli::number(app, "--wait", &wait_s, "give up after S without reaching --at (default 120)", "S", cli::at_least(0));
+    cli::number(app, "--pid", [&](double x) { pid = static_cast<long>(x); }, "process to kill", "PID",
+                cli::at_least(0));
+    cli::number(app, "--count", [&](double x) { count = std::max(1, static_cast<int>(x)); },
+                "messages to publish (default 1)", "N", cli::at_least(0));
+    cli::parse(app, argc, argv);
     if (kind == "kill" && pid <= 0) {
         std::fprintf(stderr, "arm_inject: kill needs --pid\n");
         return 2;
     }
     if (kind != "kill" && kind != "plan-range" && kind != "plan-fingerprint" &&
         kind != "plan-truncated" && kind != "plan-too-long") {
-        std::fprintf(stderr, "arm_inject: unknown fault '%s'\n", kind.c_str());
-        return usage();
+        cli::usage_error(app, "unknown fault '" + kind + "'");
     }
 
     lcm_t* lcm = lcm_create(url.c_str());

@@ -41,6 +41,8 @@
 #include <string>
 #include <vector>
 
+#include "armsim/cli.hpp"
+
 #define ARMSIL_HOST_TARGET_FW_NODE
 #include "armpil/pil_host_target.hpp"
 
@@ -213,31 +215,10 @@ void on_message(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
     }
 }
 
-bool parse_long(const char* flag, const char* v, long lo, long hi, long* out) {
-    char* end = nullptr;
-    errno = 0;
-    const long x = v ? std::strtol(v, &end, 10) : 0;
-    if (!v || errno != 0 || end == v || *end != '\0' || x < lo || x > hi) {
-        std::fprintf(stderr, "arm_pil: %s: expected an integer in [%ld, %ld], got '%s'\n", flag, lo, hi,
-                     v ? v : "");
-        return false;
-    }
-    *out = x;
-    return true;
-}
-
-int usage() {
-    std::fprintf(stderr,
-                 "usage: arm_pil --lcm-url URL [--heartbeat-timeout-ticks N] [--tick-us N]\n"
-                 "               [--elf IMAGE] [--qemu PROGRAM] [--machine NAME] [--target qemu|host]\n"
-                 "               [--reply-timeout S]\n"
-                 "  the firmware image on QEMU in place of arm_firmware (docs/target.md)\n");
-    return 2;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
+    namespace cli = armsim::cli;
     auto env = [](const char* k, const std::string& dflt) {
         const char* v = std::getenv(k);
         return v && *v ? std::string(v) : dflt;
@@ -253,46 +234,33 @@ int main(int argc, char** argv) {
     double reply_timeout = 0.2;
     fw_node_cfg_t cfg;
     fw_node_default_cfg(&cfg);
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
-        long x = 0;
-        if (a == "--lcm-url" && v) {
-            url = v, ++i;
-        } else if (a == "--heartbeat-timeout-ticks") {
-            if (!parse_long(argv[i], v, 0, 100000000L, &x)) return 2;
-            cfg.heartbeat_timeout_ticks = static_cast<int32_t>(x), ++i;
-        } else if (a == "--tick-us") {
-            if (!parse_long(argv[i], v, 1, 1000000L, &x)) return 2;
-            cfg.servo.tick_us = static_cast<uint32_t>(x), ++i;
-        } else if (a == "--elf" && v) {
-            elf = v, ++i;
-        } else if (a == "--qemu" && v) {
-            qemu = v, ++i;
-        } else if (a == "--machine" && v) {
-            machine = v, ++i;
-        } else if (a == "--target" && v && (std::string(v) == "qemu" || std::string(v) == "host")) {
-            target = v, ++i;
-        } else if (a == "--reply-timeout") {
-            char* end = nullptr;
-            reply_timeout = v ? std::strtod(v, &end) : 0;
-            if (!v || end == v || *end != '\0' || !(reply_timeout > 0)) {
-                std::fprintf(stderr, "arm_pil: --reply-timeout: expected seconds > 0, got '%s'\n", v ? v : "");
-                return 2;
-            }
-            ++i;
-        } else if (a == "--help" || a == "-h") {
-            usage();
-            return 0;
-        } else {
-            std::fprintf(stderr, "arm_pil: unknown or incomplete argument '%s'\n", a.c_str());
-            return usage();
-        }
-    }
-    if (url.empty()) {
-        std::fprintf(stderr, "arm_pil: --lcm-url is required\n");
-        return usage();
-    }
+    CLI::App app{"Processor-in-the-loop firmware node, in place of arm_firmware in a SIL run (arm_sil "
+                 "--firmware build/bin/arm_pil): runs the cross-compiled image on QEMU (mps2-an386) and "
+                 "bridges the LCM bus to its serial link in lockstep (docs/target.md).  Defaults from the "
+                 "environment: ARMSIL_PIL_ELF, ARMSIL_QEMU, ARMSIL_PIL_TARGET, ARMSIL_QEMU_EXTRA.  Runs "
+                 "until SIGINT/SIGTERM (exit 0), exit 2 on bad arguments, 1 if QEMU, the link or the bus "
+                 "fails.",
+                 "arm_pil"};
+    cli::setup(app);
+    app.add_option("--lcm-url", url, "the run's LCM bus")->type_name("URL")->required();
+    cli::integer(app, "--heartbeat-timeout-ticks", [&](long long x) { cfg.heartbeat_timeout_ticks = static_cast<int32_t>(x); },
+                 "firmware heartbeat timeout", "N", 0, 100000000LL);
+    cli::integer(app, "--tick-us", [&](long long x) { cfg.servo.tick_us = static_cast<uint32_t>(x); },
+                 "servo tick", "N", 1, 1000000LL);
+    app.add_option("--elf", elf, "firmware image (default <dir of this program>/../target/armsil_fw.elf)")
+        ->type_name("IMAGE");
+    app.add_option("--qemu", qemu, "QEMU program (default qemu-system-arm)")->type_name("PROGRAM");
+    app.add_option("--machine", machine, "QEMU machine (default mps2-an386)")->type_name("NAME");
+    app.add_option("--target", target, "qemu, or host: the same link and firmware code compiled for this machine")
+        ->type_name("qemu|host")
+        ->check(CLI::Validator(
+            [](std::string& v) -> std::string {
+                return v == "qemu" || v == "host" ? "" : "expected qemu or host, got '" + v + "'";
+            },
+            ""));
+    cli::number(app, "--reply-timeout", &reply_timeout, "wait for the target's reply (default 0.2)", "S",
+                cli::above(0, "seconds > 0"));
+    cli::parse(app, argc, argv);
     struct stat st {};
     if (target == "qemu" && ::stat(elf.c_str(), &st) != 0) {
         std::fprintf(stderr, "arm_pil: %s: no such firmware image (build it with make firmware-arm)\n",

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "armsim/cli.hpp"
+
 #include "../render/arm_scene.hpp"
 #include "../render/camera.hpp"
 #include "../render/cspace_scene.hpp"
@@ -30,73 +32,48 @@ using render::Vec3;
 
 namespace {
 
-const char* kUsage = R"(usage: arm_render INPUT [options]
-
-INPUT is a run directory (scenario.json, waypoints.csv, trajectory.csv; see
-docs/runs.md) or a scenario .json file.  Writes PNG files; nothing needs an X
-server (OSMesa software rendering).
-
-Output
-  -o, --out FILE        PNG to write (default render.png).  With several views
-                        FILE must contain {view}, e.g. out/{view}.png
-  --size WxH            output size in pixels (default 1280x720)
-  --ss N                supersampling per axis, the antialiasing (default 3)
-  --camera-json FILE    also write the camera (eye, target, matrices) as JSON;
-                        may contain {view}
-View
-  --view LIST           iso, top, side, front, comma separated (default iso)
-  --eye X,Y,Z --target X,Y,Z [--up X,Y,Z] [--fov DEG] [--ortho HEIGHT]
-                        a custom camera instead of --view (metres, base frame)
-Content
-  --time T              arm at simulated time T s (default: end of the run;
-                        for a scenario file: the start pose)
-  --pose A,S,E          arm at these joint angles (deg), overrides --time
-  --ghosts N            N faint poses spread evenly over the run
-  --planner-view        draw the obstacles as the planner saw them (LIDAR points)
-  --no-arm --no-planned --no-executed --no-elbow --no-ground --no-markers
-Frame sequence
-  --frames DIR          render --count frames over the run to DIR/frame_NNNN.png,
-                        the executed path drawn up to each frame's time
-  --count N             number of frames (default 60)
-C-space
-  --cspace DIR          render the C-space export in DIR (cspace.json written
-                        by arm_cspace) in 3-D instead of the arm scene
-  --cspace-zoom         only the part of the map around the paths
-Other
-  --info                print the GL renderer in use to stdout
-  --bench N             render the first view N times and print ms per frame
-  -h, --help
-)";
-
-[[noreturn]] void usage_error(const std::string& msg) {
-    std::cerr << "arm_render: " << msg << "\n(arm_render --help for usage)\n";
-    std::exit(2);
-}
-
-Vec3 parse_vec3(const std::string& opt, const std::string& s) {
-    Vec3 v;
+// X,Y,Z into *v; an empty string, or what is wrong with s.
+std::string read_vec3(const std::string& s, Vec3* v) {
     char c1 = 0, c2 = 0;
     std::istringstream in(s);
-    if (!(in >> v.x() >> c1 >> v.y() >> c2 >> v.z()) || c1 != ',' || c2 != ',' || !in.eof())
-        usage_error(opt + ": expected three comma-separated numbers X,Y,Z, got '" + s + "'");
-    if (!v.allFinite()) usage_error(opt + ": values must be finite, got '" + s + "'");
-    return v;
+    if (!(in >> v->x() >> c1 >> v->y() >> c2 >> v->z()) || c1 != ',' || c2 != ',' || !in.eof())
+        return "expected three comma-separated numbers X,Y,Z, got '" + s + "'";
+    if (!v->allFinite()) return "values must be finite, got '" + s + "'";
+    return "";
 }
 
-int parse_int(const std::string& opt, const std::string& s, int lo, int hi) {
-    char* end = nullptr;
-    const long v = std::strtol(s.c_str(), &end, 10);
-    if (s.empty() || *end || v < lo || v > hi)
-        usage_error(opt + ": expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" +
-                    s + "'");
-    return static_cast<int>(v);
+/** Option @p name taking X,Y,Z; @p set receives the accepted value. */
+CLI::Option* vec3_option(CLI::App& app, const std::string& name, std::function<void(const Vec3&)> set,
+                         const std::string& help, const std::string& metavar) {
+    return app.add_option(name, help)
+        ->type_name(metavar)
+        ->check(CLI::Validator(
+            [](std::string& v) {
+                Vec3 x;
+                return read_vec3(v, &x);
+            },
+            ""))
+        ->each([set](const std::string& v) {
+            Vec3 x;
+            read_vec3(v, &x);
+            set(x);
+        });
 }
 
-double parse_double(const std::string& opt, const std::string& s) {
-    char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (s.empty() || *end || !std::isfinite(v)) usage_error(opt + ": expected a number, got '" + s + "'");
-    return v;
+// WxH, each in [16, 8192]; an empty string, or what is wrong with s.
+std::string read_size(const std::string& s, int* w, int* h) {
+    const std::string bad = "expected WxH, each an integer in [16, 8192], got '" + s + "'";
+    const auto x = s.find('x');
+    if (x == std::string::npos) return bad;
+    const std::string part[2] = {s.substr(0, x), s.substr(x + 1)};
+    int* out[2] = {w, h};
+    for (int i = 0; i < 2; ++i) {
+        char* end = nullptr;
+        const long v = std::strtol(part[i].c_str(), &end, 10);
+        if (part[i].empty() || *end || v < 16 || v > 8192) return bad;
+        *out[i] = static_cast<int>(v);
+    }
+    return "";
 }
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -142,84 +119,104 @@ struct Options {
 };
 
 Options parse_args(int argc, char** argv) {
+    namespace cli = armsim::cli;
     Options o;
     std::optional<Vec3> eye, target, up;
     std::optional<double> fov, ortho;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto val = [&]() -> std::string {
-            if (i + 1 >= argc) usage_error(a + ": needs a value");
-            return argv[++i];
-        };
-        if (a == "-h" || a == "--help") {
-            std::cout << kUsage;
-            std::exit(0);
-        } else if (a == "-o" || a == "--out") {
-            o.out = val();
-        } else if (a == "--size") {
-            const std::string v = val();
-            const auto x = v.find('x');
-            if (x == std::string::npos) usage_error("--size: expected WxH, got '" + v + "'");
-            o.width = parse_int("--size", v.substr(0, x), 16, 8192);
-            o.height = parse_int("--size", v.substr(x + 1), 16, 8192);
-        } else if (a == "--ss") {
-            o.ss = parse_int(a, val(), 1, 4);
-        } else if (a == "--view") {
-            o.views = split(val(), ',');
-        } else if (a == "--eye") {
-            eye = parse_vec3(a, val());
-        } else if (a == "--target") {
-            target = parse_vec3(a, val());
-        } else if (a == "--up") {
-            up = parse_vec3(a, val());
-        } else if (a == "--fov") {
-            fov = parse_double(a, val());
-            if (*fov <= 1 || *fov >= 170) usage_error("--fov: expected degrees in (1, 170)");
-        } else if (a == "--ortho") {
-            ortho = parse_double(a, val());
-            if (*ortho <= 0) usage_error("--ortho: expected a visible height > 0 (m)");
-        } else if (a == "--camera-json") {
-            o.camera_json = val();
-        } else if (a == "--time") {
-            o.time = parse_double(a, val());
-        } else if (a == "--pose") {
-            o.pose = parse_vec3(a, val()) * kRadPerDeg;
-        } else if (a == "--ghosts") {
-            o.ghosts = parse_int(a, val(), 0, 100);
-        } else if (a == "--planner-view") {
-            o.planner_view = true;
-        } else if (a == "--no-arm") {
-            o.arm = false;
-        } else if (a == "--no-planned") {
-            o.planned = false;
-        } else if (a == "--no-executed") {
-            o.executed = false;
-        } else if (a == "--no-elbow") {
-            o.elbow = false;
-        } else if (a == "--no-ground") {
-            o.ground = false;
-        } else if (a == "--no-markers") {
-            o.markers = false;
-        } else if (a == "--frames") {
-            o.frames_dir = val();
-        } else if (a == "--count") {
-            o.count = parse_int(a, val(), 1, 10000);
-        } else if (a == "--cspace") {
-            o.cspace_dir = val();
-        } else if (a == "--cspace-zoom") {
-            o.cspace_zoom = true;
-        } else if (a == "--info") {
-            o.info = true;
-        } else if (a == "--bench") {
-            o.bench = parse_int(a, val(), 1, 100000);
-        } else if (!a.empty() && a[0] == '-') {
-            usage_error("unknown option " + a);
-        } else if (o.input.empty()) {
-            o.input = a;
-        } else {
-            usage_error("more than one INPUT ('" + o.input + "' and '" + a + "')");
-        }
-    }
+    bool no_arm = false, no_planned = false, no_executed = false, no_elbow = false, no_ground = false,
+         no_markers = false;
+    CLI::App app{"Offscreen (OSMesa) pictures of a run directory or a scenario.  INPUT is a run directory "
+                 "(scenario.json, waypoints.csv, trajectory.csv; see docs/runs.md) or a scenario .json "
+                 "file.  Writes PNG files; nothing needs an X server (OSMesa software rendering).",
+                 "arm_render"};
+    cli::setup(app);
+    app.add_option("INPUT", o.input, "run directory or scenario file");
+    const char* out = "Output";
+    app.add_option("-o,--out", o.out,
+                   "PNG to write (default render.png).  With several views FILE must contain {view}, e.g. "
+                   "out/{view}.png")
+        ->type_name("FILE")
+        ->group(out);
+    app.add_option("--size", "output size in pixels (default 1280x720)")
+        ->type_name("WxH")
+        ->group(out)
+        ->check(CLI::Validator(
+            [](std::string& v) {
+                int w, h;
+                return read_size(v, &w, &h);
+            },
+            ""))
+        ->each([&o](const std::string& v) { read_size(v, &o.width, &o.height); });
+    cli::integer(app, "--ss", [&](long long x) { o.ss = int(x); }, "supersampling per axis, the antialiasing (default 3)",
+                 "N", 1, 4)
+        ->group(out);
+    app.add_option("--camera-json", o.camera_json,
+                   "also write the camera (eye, target, matrices) as JSON; may contain {view}")
+        ->type_name("FILE")
+        ->group(out);
+    const char* view = "View";
+    app.add_option("--view", "iso, top, side, front, comma separated (default iso)")
+        ->type_name("LIST")
+        ->group(view)
+        ->each([&o](const std::string& v) { o.views = split(v, ','); });
+    vec3_option(app, "--eye", [&](const Vec3& v) { eye = v; },
+                "a custom camera instead of --view (metres, base frame), with --target", "X,Y,Z")
+        ->group(view);
+    vec3_option(app, "--target", [&](const Vec3& v) { target = v; }, "the custom camera's target", "X,Y,Z")
+        ->group(view);
+    vec3_option(app, "--up", [&](const Vec3& v) { up = v; }, "the custom camera's up", "X,Y,Z")->group(view);
+    cli::number(app, "--fov", [&](double x) { fov = x; }, "the custom camera's vertical field of view", "DEG",
+                {[](double x) { return x > 1 && x < 170; }, "degrees in (1, 170)"})
+        ->group(view);
+    cli::number(app, "--ortho", [&](double x) { ortho = x; }, "an orthographic custom camera of this visible height",
+                "HEIGHT", cli::above(0, "a visible height > 0 (m)"))
+        ->group(view);
+    const char* content = "Content";
+    cli::number(app, "--time", [&](double x) { o.time = x; },
+                "arm at simulated time T s (default: end of the run; for a scenario file: the start pose)", "T")
+        ->group(content);
+    vec3_option(app, "--pose", [&](const Vec3& v) { o.pose = v * kRadPerDeg; },
+                "arm at these joint angles (deg), overrides --time", "A,S,E")
+        ->group(content);
+    cli::integer(app, "--ghosts", [&](long long x) { o.ghosts = int(x); }, "N faint poses spread evenly over the run",
+                 "N", 0, 100)
+        ->group(content);
+    app.add_flag("--planner-view", o.planner_view, "draw the obstacles as the planner saw them (LIDAR points)")
+        ->group(content);
+    app.add_flag("--no-arm", no_arm, "leave out the arm")->group(content);
+    app.add_flag("--no-planned", no_planned, "leave out the planned path")->group(content);
+    app.add_flag("--no-executed", no_executed, "leave out the executed path")->group(content);
+    app.add_flag("--no-elbow", no_elbow, "leave out the elbow trace")->group(content);
+    app.add_flag("--no-ground", no_ground, "leave out the ground")->group(content);
+    app.add_flag("--no-markers", no_markers, "leave out the start and goal markers")->group(content);
+    const char* frames = "Frame sequence";
+    app.add_option("--frames", o.frames_dir,
+                   "render --count frames over the run to DIR/frame_NNNN.png, the executed path drawn up to "
+                   "each frame's time")
+        ->type_name("DIR")
+        ->group(frames);
+    cli::integer(app, "--count", [&](long long x) { o.count = int(x); }, "number of frames (default 60)", "N", 1, 10000)
+        ->group(frames);
+    const char* cspace = "C-space";
+    app.add_option("--cspace", o.cspace_dir,
+                   "render the C-space export in DIR (cspace.json written by arm_cspace) in 3-D instead of the "
+                   "arm scene")
+        ->type_name("DIR")
+        ->group(cspace);
+    app.add_flag("--cspace-zoom", o.cspace_zoom, "only the part of the map around the paths")->group(cspace);
+    const char* other = "Other";
+    app.add_flag("--info", o.info, "print the GL renderer in use to stdout")->group(other);
+    cli::integer(app, "--bench", [&](long long x) { o.bench = int(x); },
+                 "render the first view N times and print ms per frame", "N", 1, 100000)
+        ->group(other);
+    cli::parse(app, argc, argv);
+    o.arm = !no_arm;
+    o.planned = !no_planned;
+    o.executed = !no_executed;
+    o.elbow = !no_elbow;
+    o.ground = !no_ground;
+    o.markers = !no_markers;
+    auto usage_error = [&app](const std::string& m) { cli::usage_error(app, m); };
     if (eye || target) {
         if (!eye || !target) usage_error("--eye and --target go together");
         render::Camera c;

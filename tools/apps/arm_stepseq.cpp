@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -14,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "armsim/cli.hpp"
 #include "armtune/step_sequence.hpp"
 
 #include "armfw/gain_table_tuned.h"
@@ -22,61 +25,36 @@ using namespace armsim;
 
 namespace {
 
-const char* kUsage =
-    "usage: arm_stepseq [options]\n"
-    "Thesis ch. 5.5: PATHS paths of WAYPOINTS uniformly random joint-space waypoints inside the\n"
-    "operating ranges, each switched when all three joints are within the tolerance; the\n"
-    "firmware servo (tracker, gain schedule, PID, gravity feed-forward) drives the plant.\n"
-    "  --tolerance DEG            switch tolerance (default 2; the thesis also used 0.5)\n"
-    "  --gains default|tuned|fixed|FILE.json\n"
-    "                             gain_table_default, gain_table_tuned (the committed schedule),\n"
-    "                             one gain set everywhere (see --fixed-gains), or a JSON schedule\n"
-    "                             written by arm_tune (default tuned)\n"
-    "  --fixed-gains A;S;E        the fixed set, each joint kp,ki,kd (default: the tuned\n"
-    "                             schedule's gains at sigma = eta = -10 deg, its first cell)\n"
-    "  --seed N                   waypoint seed (default 1)\n"
-    "  --timeout-per-waypoint S   give up a path after S s at one waypoint (default 30)\n"
-    "  --paths N  --waypoints N   (default 20 and 20)\n"
-    "  --shaping lowpass|step|linear  reference shaping (default lowpass: the thesis's F(s) =\n"
-    "                             0.9091/(s + 0.9091); step: raw waypoint steps)\n"
-    "  --trace-period S           gains/reference CSV sample period (default 0.01; 0: no trace)\n"
-    "  --out DIR                  write summary.json, paths.csv, waypoints.csv, gains.csv\n"
-    "  --threads N                paths in parallel (default 2; results do not depend on it)\n"
-    "  --integrator-limit V       PID integrator clamp (default: servo_default_cfg's)\n"
-    "  --quiet                    no per-path table on stdout\n"
-    "exit status: 0 if every path reached all its waypoints, 3 if not, 1 on an error, 2 on bad usage\n";
-
-[[noreturn]] void usage_error(const std::string& m) {
-    std::fprintf(stderr, "arm_stepseq: %s\n\n%s", m.c_str(), kUsage);
-    std::exit(2);
-}
-
-double num(const std::string& opt, const std::string& v) {
+// A number of --fixed-gains; an empty string, or what is wrong with v.
+std::string read_gain(const std::string& v, double* x) {
     char* end = nullptr;
-    const double x = std::strtod(v.c_str(), &end);
-    if (v.empty() || *end) usage_error(opt + ": expected a number, got \"" + v + "\"");
-    return x;
+    *x = std::strtod(v.c_str(), &end);
+    if (v.empty() || *end || !std::isfinite(*x)) return "expected a number, got '" + v + "'";
+    return "";
 }
 
-GainSetQ16 parse_fixed(const std::string& text) {
+// A;S;E, each kp,ki,kd; an empty string, or what is wrong with text.
+std::string read_fixed(const std::string& text, GainSetQ16* out) {
     std::array<std::array<double, 3>, 3> g{};
     std::stringstream ss(text);
     std::string joint;
     int j = 0;
     while (std::getline(ss, joint, ';')) {
-        if (j >= 3) usage_error("--fixed-gains: expected 3 joints separated by ';'");
+        if (j >= 3) return "expected 3 joints separated by ';'";
         std::stringstream js(joint);
         std::string v;
         int k = 0;
         while (std::getline(js, v, ',')) {
-            if (k >= 3) usage_error("--fixed-gains: expected kp,ki,kd for each joint");
-            g[j][k++] = num("--fixed-gains", v);
+            if (k >= 3) return "expected kp,ki,kd for each joint";
+            const std::string e = read_gain(v, &g[j][k++]);
+            if (!e.empty()) return e;
         }
-        if (k != 3) usage_error("--fixed-gains: expected kp,ki,kd for each joint");
+        if (k != 3) return "expected kp,ki,kd for each joint";
         ++j;
     }
-    if (j != 3) usage_error("--fixed-gains: expected 3 joints separated by ';'");
-    return gains_to_q16(g);
+    if (j != 3) return "expected 3 joints separated by ';'";
+    *out = gains_to_q16(g);
+    return "";
 }
 
 void mkdirs(const std::string& dir) {
@@ -87,34 +65,57 @@ void mkdirs(const std::string& dir) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    namespace cli = armsim::cli;
     StepSeqOptions o;
-    std::string gains = "tuned", fixed_text, out_dir, shaping = "lowpass";
+    std::string gains = "tuned", out_dir, shaping = "lowpass";
+    std::optional<GainSetQ16> fixed;
     bool quiet = false;
     o.trace_period_s = 0.01;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto val = [&]() -> std::string {
-            if (i + 1 >= argc) usage_error(a + ": missing value");
-            return argv[++i];
-        };
-        if (a == "-h" || a == "--help") {
-            std::fputs(kUsage, stdout);
-            return 0;
-        } else if (a == "--tolerance") o.tolerance_deg = num(a, val());
-        else if (a == "--gains") gains = val();
-        else if (a == "--fixed-gains") fixed_text = val();
-        else if (a == "--seed") o.seed = std::uint64_t(num(a, val()));
-        else if (a == "--timeout-per-waypoint") o.timeout_per_waypoint_s = num(a, val());
-        else if (a == "--paths") o.paths = int(num(a, val()));
-        else if (a == "--waypoints") o.waypoints = int(num(a, val()));
-        else if (a == "--shaping") shaping = val();
-        else if (a == "--trace-period") o.trace_period_s = num(a, val());
-        else if (a == "--out") out_dir = val();
-        else if (a == "--threads") o.threads = int(num(a, val()));
-        else if (a == "--quiet") quiet = true;
-        else if (a == "--integrator-limit") o.integrator_limit_v = num(a, val());
-        else usage_error("unknown option " + a);
-    }
+    CLI::App app{"Thesis ch. 5.5: PATHS paths of WAYPOINTS uniformly random joint-space waypoints inside "
+                 "the operating ranges, each switched when all three joints are within the tolerance; the "
+                 "firmware servo (tracker, gain schedule, PID, gravity feed-forward) drives the plant.  "
+                 "Exit 0 if every path reached all its waypoints, 3 if not, 1 on an error, 2 on bad usage.",
+                 "arm_stepseq"};
+    cli::setup(app);
+    cli::number(app, "--tolerance", &o.tolerance_deg, "switch tolerance (default 2; the thesis also used 0.5)", "DEG");
+    app.add_option("--gains", gains,
+                   "gain_table_default, gain_table_tuned (the committed schedule), one gain set everywhere "
+                   "(see --fixed-gains), or a JSON schedule written by arm_tune (default tuned)")
+        ->type_name("default|tuned|fixed|FILE.json");
+    app.add_option("--fixed-gains",
+                   "the fixed set, each joint kp,ki,kd (default: the tuned schedule's gains at sigma = eta = "
+                   "-10 deg, its first cell)")
+        ->type_name("A;S;E")
+        ->check(CLI::Validator(
+            [](std::string& v) {
+                GainSetQ16 g;
+                return read_fixed(v, &g);
+            },
+            ""))
+        ->each([&fixed](const std::string& v) {
+            GainSetQ16 g;
+            read_fixed(v, &g);
+            fixed = g;
+        });
+    cli::number(app, "--seed", [&](double x) { o.seed = std::uint64_t(x); }, "waypoint seed (default 1)", "N");
+    cli::number(app, "--timeout-per-waypoint", &o.timeout_per_waypoint_s,
+                "give up a path after S s at one waypoint (default 30)", "S");
+    cli::number(app, "--paths", [&](double x) { o.paths = int(x); }, "paths (default 20)", "N");
+    cli::number(app, "--waypoints", [&](double x) { o.waypoints = int(x); }, "waypoints per path (default 20)", "N");
+    app.add_option("--shaping", shaping,
+                   "reference shaping (default lowpass: the thesis's F(s) = 0.9091/(s + 0.9091); step: raw "
+                   "waypoint steps)")
+        ->type_name("lowpass|step|linear");
+    cli::number(app, "--trace-period", &o.trace_period_s,
+                "gains/reference CSV sample period (default 0.01; 0: no trace)", "S");
+    app.add_option("--out", out_dir, "write summary.json, paths.csv, waypoints.csv, gains.csv")->type_name("DIR");
+    cli::number(app, "--threads", [&](double x) { o.threads = int(x); },
+                "paths in parallel (default 2; results do not depend on it)", "N");
+    app.add_flag("--quiet", quiet, "no per-path table on stdout");
+    cli::number(app, "--integrator-limit", &o.integrator_limit_v, "PID integrator clamp (default: servo_default_cfg's)",
+                "V");
+    cli::parse(app, argc, argv);
+    auto usage_error = [&app](const std::string& m) { cli::usage_error(app, m); };
     if (shaping == "step") o.shaping = TRACKER_SHAPING_STEP;
     else if (shaping == "lowpass") o.shaping = TRACKER_SHAPING_LOWPASS;
     else if (shaping == "linear") o.shaping = TRACKER_SHAPING_LINEAR;
@@ -132,7 +133,7 @@ int main(int argc, char** argv) {
         else if (gains == "tuned") table = &gain_table_tuned;
         else if (gains == "fixed") {
             GainSetQ16 g;
-            if (!fixed_text.empty()) g = parse_fixed(fixed_text);
+            if (fixed) g = *fixed;
             else {
                 gain_schedule_t gs;
                 if (gain_schedule_init(&gs, &gain_table_tuned) != ARMFW_OK)

@@ -11,13 +11,17 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <vector>
 
+#include "armsim/cli.hpp"
 #include "armtune/gain_tuner.hpp"
 #include "armtune/progress.hpp"
 #include "armtune/tuned_table.hpp"
@@ -30,61 +34,6 @@ volatile std::sig_atomic_t g_interrupted = 0;
 extern "C" void on_sigint(int) {
     g_interrupted = 1;
     std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the program at once
-}
-
-const char* kUsage =
-    "usage: arm_tune [options]\n"
-    "Tune the gain schedule cell by cell (GA of thesis Table 5-1, fitness eq. 5.1) with the\n"
-    "firmware's servo_step driving the simulated plant; write the firmware gain-table C source\n"
-    "and a JSON copy.  Ctrl-C stops after saving the checkpoint; --resume continues from it.\n"
-    "\n"
-    "result-defining options (recorded in the output):\n"
-    "  --spacing DEG          cell size in sigma and eta (default 20: 11 x 16 cells)\n"
-    "  --tau S                time constant of the ideal response 1/(tau s + 1) (default 1)\n"
-    "  --horizon S            simulated seconds per evaluation (default 5)\n"
-    "  --alpha-step DEG       alpha's step in each manoeuvre (default 20)\n"
-    "  --directions up|both   step each cell up only (thesis) or up and back down (default both)\n"
-    "  --no-alpha-light-step  omit the alpha-only step at the cell's pose of least alpha inertia\n"
-    "  --seed N               master seed (default 1)\n"
-    "  --optimiser ga|nm      GA (default) or Nelder-Mead\n"
-    "  --initial default|random  first cell's initial estimate (default: gain_table_default)\n"
-    "  --population N         GA population (default 50)\n"
-    "  --generations N        GA generations per warm-started cell (default 60)\n"
-    "  --first-generations N  GA generations per run on the first cell (default 60)\n"
-    "  --first-restarts N     GA runs on the first cell, best kept (default 4)\n"
-    "  --stall N              GA stops after N generations without 0.1 % improvement (default 12)\n"
-    "  --nm-evaluations N     Nelder-Mead budget per cell (default 2000)\n"
-    "  --symbol NAME          C symbol of the table (default gain_table_tuned)\n"
-    "output and run options (do not change the result):\n"
-    "  --out FILE.c           C source (default build/gen/gain_table_tuned.c)\n"
-    "  --json FILE            JSON copy (default: FILE.c with .json)\n"
-    "  --checkpoint FILE      checkpoint (default: FILE.c with .ckpt.json)\n"
-    "  --resume               continue from the checkpoint if it exists\n"
-    "  --max-cells N          stop (checkpoint only) after N cells of this run\n"
-    "  --install              also copy the JSON to docs/data/SYMBOL.json, from which the build\n"
-    "                         generates the firmware's C table\n"
-    "  --threads N            evaluation threads (default 2; the result does not depend on it)\n"
-    "  --progress auto|tty|lines|none   progress display on stderr (default auto)\n"
-    "  --stats FILE           write wall time and counts as JSON (not deterministic)\n";
-
-[[noreturn]] void usage_error(const std::string& msg) {
-    std::fprintf(stderr, "arm_tune: %s\n\n%s", msg.c_str(), kUsage);
-    std::exit(2);
-}
-
-double parse_double(const std::string& opt, const std::string& sv) {
-    const char* v = sv.c_str();
-    char* end = nullptr;
-    const double x = std::strtod(v, &end);
-    if (!end || *end || end == v) usage_error(opt + ": expected a number, got \"" + v + "\"");
-    return x;
-}
-long long parse_int(const std::string& opt, const std::string& sv) {
-    const char* v = sv.c_str();
-    char* end = nullptr;
-    const long long x = std::strtoll(v, &end, 10);
-    if (!end || *end || end == v) usage_error(opt + ": expected an integer, got \"" + v + "\"");
-    return x;
 }
 
 std::string with_extension(const std::string& path, const std::string& ext) {
@@ -142,61 +91,88 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    namespace cli = armsim::cli;
     TuneSettings s;
     std::string out = "build/gen/gain_table_tuned.c", json_path, ckpt_path, symbol = "gain_table_tuned";
     std::string progress_mode = "auto", stats_path;
-    bool resume = false, install = false;
+    bool resume = false, install = false, no_alpha_light_step = false;
     int threads = 2;
     long max_cells = -1;
+    CLI::App app{"Tune the gain schedule cell by cell (GA of thesis Table 5-1, fitness eq. 5.1) with the "
+                 "firmware's servo_step driving the simulated plant; write the firmware gain-table C source "
+                 "and a JSON copy.  Ctrl-C stops after saving the checkpoint; --resume continues from it.",
+                 "arm_tune"};
+    cli::setup(app);
+    // The result-defining options are recorded, in command-line order, in
+    // the reproducing command of the output.
+    std::set<const CLI::Option*> recorded;
+    const std::string result = "result-defining options (recorded in the output)";
+    const std::string run = "output and run options (do not change the result)";
+    auto rec = [&](CLI::Option* o) {
+        recorded.insert(o);
+        return o->group(result);
+    };
+    // An integer field; its range is checked by TuneSettings::validate().
+    auto integer = [&](const std::string& name, auto* field, const std::string& help) {
+        using T = std::remove_pointer_t<decltype(field)>;
+        return cli::integer(app, name, [field](long long x) { *field = T(x); }, help, "N",
+                            std::numeric_limits<T>::min(), std::numeric_limits<T>::max(), "an integer");
+    };
+    rec(cli::number(app, "--spacing", &s.spacing_deg, "cell size in sigma and eta (default 20: 11 x 16 cells)", "DEG"));
+    rec(cli::number(app, "--tau", &s.tau_s, "time constant of the ideal response 1/(tau s + 1) (default 1)", "S"));
+    rec(cli::number(app, "--horizon", &s.horizon_s, "simulated seconds per evaluation (default 5)", "S"));
+    rec(cli::number(app, "--alpha-step", &s.alpha_step_deg, "alpha's step in each manoeuvre (default 20)", "DEG"));
+    rec(app.add_option("--directions", s.directions,
+                       "step each cell up only (thesis) or up and back down (default both)")
+            ->type_name("up|both"));
+    rec(app.add_flag("--no-alpha-light-step", no_alpha_light_step,
+                     "omit the alpha-only step at the cell's pose of least alpha inertia"));
+    rec(cli::integer(app, "--seed", [&](long long x) { s.seed = std::uint64_t(x); }, "master seed (default 1)", "N",
+                     0));
+    rec(app.add_option("--optimiser", s.optimiser, "GA (default) or Nelder-Mead")->type_name("ga|nm"));
+    rec(app.add_option("--initial", s.initial, "first cell's initial estimate (default: gain_table_default)")
+            ->type_name("default|random"));
+    rec(integer("--population", &s.population, "GA population (default 50)"));
+    rec(integer("--generations", &s.max_generations, "GA generations per warm-started cell (default 60)"));
+    rec(integer("--first-generations", &s.first_generations, "GA generations per run on the first cell (default 60)"));
+    rec(integer("--first-restarts", &s.first_restarts, "GA runs on the first cell, best kept (default 4)"));
+    rec(integer("--stall", &s.stall_generations,
+                "GA stops after N generations without 0.1 % improvement (default 12)"));
+    rec(integer("--nm-evaluations", &s.nm_max_evaluations, "Nelder-Mead budget per cell (default 2000)"));
+    rec(app.add_option("--symbol", symbol, "C symbol of the table (default gain_table_tuned)")->type_name("NAME"));
+    rec(app.add_option("--out", out, "C source (default build/gen/gain_table_tuned.c)")->type_name("FILE.c"));
+    rec(app.add_option("--json", json_path, "JSON copy (default: FILE.c with .json)")->type_name("FILE"));
+    app.add_option("--checkpoint", ckpt_path, "checkpoint (default: FILE.c with .ckpt.json)")
+        ->type_name("FILE")
+        ->group(run);
+    app.add_flag("--resume", resume, "continue from the checkpoint if it exists")->group(run);
+    integer("--max-cells", &max_cells, "stop (checkpoint only) after N cells of this run")->group(run);
+    app.add_flag("--install", install,
+                 "also copy the JSON to docs/data/SYMBOL.json, from which the build generates the firmware's "
+                 "C table")
+        ->group(run);
+    cli::integer(app, "--threads", [&](long long x) { threads = int(x); },
+                 "evaluation threads (default 2; the result does not depend on it)", "N", 1, 256)
+        ->group(run);
+    app.add_option("--progress", progress_mode, "progress display on stderr (default auto)")
+        ->type_name("auto|tty|lines|none")
+        ->group(run);
+    app.add_option("--stats", stats_path, "write wall time and counts as JSON (not deterministic)")
+        ->type_name("FILE")
+        ->group(run);
+    cli::parse(app, argc, argv);
+    if (no_alpha_light_step) s.alpha_light_step = false;
     std::string command = "build/bin/arm_tune";
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto val = [&]() -> const char* {
-            if (i + 1 >= argc) usage_error(a + ": missing value");
-            return argv[++i];
-        };
-        bool recorded = true;  // part of the reproducing command?
-        std::string v;
-        if (a == "-h" || a == "--help") {
-            std::fputs(kUsage, stdout);
-            return 0;
-        } else if (a == "--spacing") s.spacing_deg = parse_double(a, v = val());
-        else if (a == "--tau") s.tau_s = parse_double(a, v = val());
-        else if (a == "--horizon") s.horizon_s = parse_double(a, v = val());
-        else if (a == "--alpha-step") s.alpha_step_deg = parse_double(a, v = val());
-        else if (a == "--directions") s.directions = v = val();
-        else if (a == "--no-alpha-light-step") s.alpha_light_step = false;
-        else if (a == "--seed") {
-            const long long x = parse_int(a, v = val());
-            if (x < 0) usage_error("--seed: expected a non-negative integer");
-            s.seed = std::uint64_t(x);
-        } else if (a == "--optimiser") s.optimiser = v = val();
-        else if (a == "--initial") s.initial = v = val();
-        else if (a == "--population") s.population = int(parse_int(a, v = val()));
-        else if (a == "--generations") s.max_generations = int(parse_int(a, v = val()));
-        else if (a == "--first-generations") s.first_generations = int(parse_int(a, v = val()));
-        else if (a == "--first-restarts") s.first_restarts = int(parse_int(a, v = val()));
-        else if (a == "--stall") s.stall_generations = int(parse_int(a, v = val()));
-        else if (a == "--nm-evaluations") s.nm_max_evaluations = long(parse_int(a, v = val()));
-        else if (a == "--symbol") symbol = v = val();
-        else if (a == "--out") out = v = val();
-        else if (a == "--json") json_path = v = val();
-        else {
-            recorded = false;
-            if (a == "--checkpoint") ckpt_path = val();
-            else if (a == "--resume") resume = true;
-            else if (a == "--install") install = true;
-            else if (a == "--threads") threads = int(parse_int(a, val()));
-            else if (a == "--max-cells") max_cells = long(parse_int(a, val()));
-            else if (a == "--progress") progress_mode = val();
-            else if (a == "--stats") stats_path = val();
-            else usage_error("unknown option " + a);
-        }
-        if (recorded) command += " " + a + (v.empty() ? "" : " " + v);
+    std::map<const CLI::Option*, std::size_t> nth;
+    for (const CLI::Option* o : app.parse_order()) {
+        if (!recorded.count(o)) continue;
+        const std::string& v = o->results().at(nth[o]++);
+        command += " " + o->get_name();
+        if (o->get_expected_max() > 0 && !v.empty()) command += " " + v;
     }
+    auto usage_error = [&app](const std::string& m) { cli::usage_error(app, m); };
     if (json_path.empty()) json_path = with_extension(out, ".json");
     if (ckpt_path.empty()) ckpt_path = with_extension(out, ".ckpt.json");
-    if (threads < 1 || threads > 256) usage_error("--threads: expected 1..256");
     int tty = -1;
     if (progress_mode == "tty") tty = 1;
     else if (progress_mode == "lines") tty = 0;

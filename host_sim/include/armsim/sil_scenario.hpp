@@ -28,12 +28,6 @@ struct SilOverrides {
  * validation (so LIDAR sampling and every other seeded choice follow it).
  * @throws std::runtime_error "FILE: FIELD: reason" (see load_scenario).
  */
-/// Parse a command-line option value of the SIL programs (arm_sil, arm_plant,
-/// arm_planner): a finite number >= lo.  On failure prints
-/// "PROG: FLAG: expected a number >= LO, got 'V'" to stderr and returns false.
-bool parse_cli_number(const char* prog, const std::string& flag, const char* v, double lo,
-                      double* out);
-
 Scenario load_scenario_with_seed(const std::string& path, std::optional<uint64_t> seed);
 
 /**

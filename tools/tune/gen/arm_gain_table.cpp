@@ -13,14 +13,19 @@
 #include <stdexcept>
 #include <string>
 
+#include "armsim/cli.hpp"
 #include "armtune/tuned_table.hpp"
 
 int main(int argc, char** argv) {
-    if (argc != 3) {
-        std::fprintf(stderr, "usage: arm_gain_table SCHEDULE.json OUT.c\n");
-        return 2;
-    }
-    const std::string in = argv[1], out = argv[2], tmp = out + ".tmp";
+    std::string in, out;
+    CLI::App app{"Write the firmware's C gain table (with its provenance header) from a JSON schedule "
+                 "written by arm_tune.",
+                 "arm_gain_table"};
+    armsim::cli::setup(app);
+    app.add_option("SCHEDULE", in, "the schedule (JSON)")->required();
+    app.add_option("OUT", out, "the C source to write")->required();
+    armsim::cli::parse(app, argc, argv);
+    const std::string tmp = out + ".tmp";
     try {
         const std::string src = armsim::tuned_table_source(armsim::load_gain_schedule(in), in);
         {

@@ -1,0 +1,33 @@
+/**
+ * @file sil_cli.hpp
+ * @brief The command-line options the SIL programs share (arm_sil, arm_plant,
+ *        arm_planner; conventions: armsim/cli.hpp).
+ *
+ * arm_sil passes the same options on to the nodes it starts, at full
+ * precision, so that every process runs the same overrides.
+ */
+#pragma once
+
+#include <cstdint>
+
+#include "armsim/cli.hpp"
+#include "armsim/sil_scenario.hpp"
+
+namespace armsim::sil {
+
+/** --tolerance DEG (> 0) and --seed N (>= 0) into @p ov; with @p timing
+ *  also --timeout S and --plant-substep S (> 0), which only the programs
+ *  that simulate take. */
+inline void add_override_options(CLI::App& app, SilOverrides* ov, bool timing) {
+    cli::number(app, "--tolerance", [ov](double x) { ov->tolerance_deg = x; },
+                "tube tolerance (default: the scenario's)", "DEG", cli::at_least(1e-9));
+    cli::number(app, "--seed", [ov](double x) { ov->seed = static_cast<uint64_t>(x); },
+                "scenario seed (default: the scenario's)", "N", cli::at_least(0));
+    if (!timing) return;
+    cli::number(app, "--timeout", [ov](double x) { ov->timeout_s = x; },
+                "simulated time limit (default: the scenario's sil.timeout_s)", "S", cli::at_least(1e-9));
+    cli::number(app, "--plant-substep", [ov](double x) { ov->plant_substep_s = x; }, "plant integration substep",
+                "S", cli::at_least(1e-9));
+}
+
+}  // namespace armsim::sil
