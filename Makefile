@@ -8,6 +8,10 @@
 # Everything is built out of tree into $(B)/.  Sources are found by directory,
 # so adding a file never needs an edit here:
 #   firmware/src/*.c            -> $(B)/lib/libarmfw.a   (the firmware core)
+#   firmware/app/*.c            -> $(B)/lib/libarmfw_app.a   (fw_node: in-the-loop rules)
+#   firmware/proto/*.c          -> $(B)/lib/libarmproto.a    (serial link: frames, messages, pil_link)
+#   firmware/hal/lcm/*.c        -> $(B)/lib/libarmfw_hal_lcm.a + $(B)/bin/arm_firmware (LCM HAL)
+#   firmware/targets/           -> the Cortex-M image (firmware/targets/target.mk)
 #   firmware/host/NAME.c        -> $(B)/bin/NAME         (host-side demos)
 #   lcm_types/*.lcm             -> C, C++, Python bindings in $(B)/gen/lcm
 #   host_sim/src/*.cpp          -> $(B)/lib/libarmsim.a  (plant, planner, ...)
@@ -44,14 +48,18 @@ SYS_LCM    = $(patsubst -I%,-isystem %,$(LCM_CFLAGS))
 # The firmware core: strict C11, and no floating point at all.  On x86-64
 # -mgeneral-regs-only makes any float/double operation a compile error, so the
 # build itself proves the control path is integer-only.  fw-purity (below)
-# additionally checks the library links nothing but a tiny libc allowlist.
+# additionally checks that the firmware libraries (core, app layer, serial
+# protocol) link nothing but a tiny libc allowlist.
 FW_CFLAGS  := -std=c11 $(OPT) $(WARN) -Wpedantic -Wshadow -Wstrict-prototypes \
               -Wmissing-prototypes -Wdouble-promotion -Wvla -fno-common \
               -mgeneral-regs-only -Ifirmware/include
-# Host C (demos, firmware SIL adapter, C tests): floating point allowed.
-HOST_CFLAGS = -std=c11 $(OPT) $(WARN) -Ifirmware/include -Itests -I$(B)/gen/lcm/c $(SYS_LCM)
-CXXFLAGS_ARM = -std=c++17 $(OPT) $(WARN) -Ihost_sim/include -Ifirmware/include -Ifirmware/sil -Itests \
+# Host C (demos, the LCM HAL, benches): floating point allowed.
+HOST_CFLAGS = -std=c11 $(OPT) $(WARN) -Ifirmware/include -I$(B)/gen/lcm/c $(SYS_LCM)
+CXXFLAGS_ARM = -std=c++17 $(OPT) $(WARN) -Ihost_sim/include -Ifirmware/include \
                -I$(B)/gen/lcm/cpp -I$(B)/gen/lcm/c $(SYS_EIGEN) $(SYS_LCM) -pthread
+# Only the tests see tests/ (armsil_test.h and the per-suite helpers).
+TEST_CFLAGS   = $(HOST_CFLAGS) -Itests
+TEST_CXXFLAGS = $(CXXFLAGS_ARM) -Itests
 LDLIBS_ARM   = $(LCM_LIBS) -lm -pthread
 
 # ---- LCM bindings (generated, never committed) ---------------------------
@@ -86,10 +94,6 @@ $(FW_LIB): $(FW_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
 
-.PHONY: fw-purity
-fw-purity: $(FW_LIB)
-	@tools/fw-purity.sh $(FW_LIB)
-
 FW_HOST_SRC := $(wildcard firmware/host/*.c)
 FW_HOST_BIN := $(patsubst firmware/host/%.c,$(B)/bin/%,$(FW_HOST_SRC))
 $(B)/obj/firmware/host/%.o: firmware/host/%.c | $(B)/deps.mk
@@ -99,23 +103,49 @@ $(B)/bin/%: $(B)/obj/firmware/host/%.o $(FW_LIB)
 	@mkdir -p $(@D)
 	$(CC) $^ -lm -o $@
 
-# ---- firmware SIL adapter (C, LCM transport) -----------------------------
-FW_SIL_SRC := $(wildcard firmware/sil/*.c)
-FW_SIL_OBJ := $(patsubst %.c,$(B)/obj/%.o,$(FW_SIL_SRC))
-$(B)/obj/firmware/sil/%.o: firmware/sil/%.c $(LCM_STAMP) | $(B)/deps.mk
+# ---- firmware application layer and serial protocol (C, like the core) --
+# fw_node (the in-the-loop rules) and the serial link run on the target too:
+# the same strict, integer-only flags as the core, and fw-purity checks them
+# with it.
+FW_APP_SRC := $(wildcard firmware/app/*.c)
+FW_APP_OBJ := $(patsubst %.c,$(B)/obj/%.o,$(FW_APP_SRC))
+FW_APP_LIB := $(B)/lib/libarmfw_app.a
+PROTO_SRC  := $(wildcard firmware/proto/*.c)
+PROTO_OBJ  := $(patsubst %.c,$(B)/obj/%.o,$(PROTO_SRC))
+PROTO_LIB  := $(B)/lib/libarmproto.a
+
+$(B)/obj/firmware/app/%.o: firmware/app/%.c | $(B)/deps.mk
+	@mkdir -p $(@D)
+	$(CC) $(FW_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(B)/obj/firmware/proto/%.o: firmware/proto/%.c | $(B)/deps.mk
+	@mkdir -p $(@D)
+	$(CC) $(FW_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(FW_APP_LIB): $(FW_APP_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+$(PROTO_LIB): $(PROTO_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+
+.PHONY: fw-purity
+fw-purity: $(FW_LIB) $(FW_APP_LIB) $(PROTO_LIB)
+	@tools/fw-purity.sh $^
+
+# ---- firmware LCM HAL (C, host only: the SIL transport) -------------------
+FW_HAL_LCM_SRC := $(wildcard firmware/hal/lcm/*.c)
+FW_HAL_LCM_OBJ := $(patsubst %.c,$(B)/obj/%.o,$(FW_HAL_LCM_SRC))
+$(B)/obj/firmware/hal/lcm/%.o: firmware/hal/lcm/%.c $(LCM_STAMP) | $(B)/deps.mk
 	@mkdir -p $(@D)
 	$(CC) $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
 # Everything but main_lcm.c is also archived for in-process use by libarmsim
 # (the single-process SIL mode runs exactly these objects).
-FW_SIL_LIB := $(B)/lib/libarmfw_sil.a
-$(FW_SIL_LIB): $(filter-out %/main_lcm.o,$(FW_SIL_OBJ))
+FW_HAL_LCM_LIB := $(B)/lib/libarmfw_hal_lcm.a
+$(FW_HAL_LCM_LIB): $(filter-out %/main_lcm.o,$(FW_HAL_LCM_OBJ))
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
-ifneq ($(FW_SIL_SRC),)
-$(B)/bin/arm_firmware: $(FW_SIL_OBJ) $(FW_LIB) $(LCM_LIB)
+$(B)/bin/arm_firmware: $(FW_HAL_LCM_OBJ) $(FW_APP_LIB) $(FW_LIB) $(LCM_LIB)
 	@mkdir -p $(@D)
 	$(CC) $^ $(LCM_LIBS) -lm -o $@
-endif
 
 # ---- host simulation library and apps (C++17, Eigen) ---------------------
 SIM_SRC := $(wildcard host_sim/src/*.cpp)
@@ -131,7 +161,8 @@ $(SIM_LIB): $(SIM_OBJ)
 
 APP_SRC := $(wildcard host_sim/apps/*.cpp tools/apps/*.cpp)
 APP_BIN := $(foreach s,$(APP_SRC),$(B)/bin/$(basename $(notdir $(s))))
-HOST_LIBS := $(SIM_LIB) $(if $(FW_SIL_SRC),$(FW_SIL_LIB)) $(FW_LIB) $(LCM_LIB)
+# Link order: each library before the ones it calls.
+HOST_LIBS := $(SIM_LIB) $(FW_HAL_LCM_LIB) $(PROTO_LIB) $(FW_APP_LIB) $(FW_LIB) $(LCM_LIB)
 define app_rule
 $(B)/bin/$(basename $(notdir $(1))): $(patsubst %.cpp,$(B)/obj/%.o,$(1)) $(HOST_LIBS)
 	@mkdir -p $$(@D)
@@ -169,7 +200,10 @@ TEST_BIN := $(patsubst tests/%.c,$(B)/tests/%,$(TEST_C_SRC)) \
             $(patsubst tests/%.cpp,$(B)/tests/%,$(TEST_CXX_SRC))
 $(B)/obj/tests/%.o: tests/%.c $(LCM_STAMP) | $(B)/deps.mk
 	@mkdir -p $(@D)
-	$(CC) $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
+	$(CC) $(TEST_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(B)/obj/tests/%.o: tests/%.cpp $(LCM_STAMP) | $(B)/deps.mk
+	@mkdir -p $(@D)
+	$(CXX) $(TEST_CXXFLAGS) $(DEPFLAGS) -c $< -o $@
 define test_rule
 $(B)/tests/$(basename $(1:tests/%=%)): $(patsubst %,$(B)/obj/%.o,$(basename $(1))) $(HOST_LIBS)
 	@mkdir -p $$(@D)
@@ -178,7 +212,7 @@ endef
 $(foreach s,$(TEST_C_SRC) $(TEST_CXX_SRC),$(eval $(call test_rule,$(s))))
 
 # ---- header check: every public header compiles on its own ---------------
-FW_HDRS  := $(wildcard firmware/include/armfw/*.h)
+FW_HDRS  := $(wildcard firmware/include/armfw/*.h firmware/include/armfw/*/*.h)
 SIM_HDRS := $(wildcard host_sim/include/armsim/*.hpp)
 HDR_OK   := $(patsubst %,$(B)/hdr-check/%.ok,$(FW_HDRS) $(SIM_HDRS))
 $(B)/hdr-check/%.h.ok: %.h | $(B)/deps.mk
@@ -193,9 +227,9 @@ $(B)/hdr-check/%.hpp.ok: %.hpp $(LCM_STAMP) | $(B)/deps.mk
 hdr-check: $(HDR_OK)
 
 # ---- top-level targets ---------------------------------------------------
-ALL_BIN := $(FW_HOST_BIN) $(APP_BIN) $(SCRIPT_BIN) $(if $(FW_SIL_SRC),$(B)/bin/arm_firmware)
+ALL_BIN := $(FW_HOST_BIN) $(APP_BIN) $(SCRIPT_BIN) $(B)/bin/arm_firmware
 .PHONY: all test bench run run-all clean lcm lcm-route
-all: $(FW_LIB) $(SIM_LIB) $(LCM_LIB) $(ALL_BIN) $(TEST_BIN) $(BENCH_BIN) fw-purity hdr-check
+all: $(FW_LIB) $(FW_APP_LIB) $(PROTO_LIB) $(FW_HAL_LCM_LIB) $(SIM_LIB) $(LCM_LIB) $(ALL_BIN) $(TEST_BIN) $(BENCH_BIN) fw-purity hdr-check
 lcm: $(LCM_STAMP)
 
 lcm-route:

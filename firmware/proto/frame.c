@@ -1,4 +1,4 @@
-#include "armfw/frame.h"
+#include "armfw/proto/frame.h"
 
 #include <string.h>
 

@@ -1,4 +1,4 @@
-#include "pil_link.h"
+#include "armfw/proto/pil_link.h"
 
 #include <string.h>
 

@@ -1,4 +1,4 @@
-#include "armfw/pil_msg.h"
+#include "armfw/proto/pil_msg.h"
 
 /* Explicit byte-by-byte little-endian access: the payload sits at an odd
  * offset in the frame, and the host (x86-64) and the target (Cortex-M4)

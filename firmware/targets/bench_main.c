@@ -12,7 +12,7 @@
  */
 #include "board.h"
 
-#include "../proto/pil_link.h"
+#include "armfw/proto/pil_link.h"
 #include "armfw/servo.h"
 
 #define BENCH_TICKS 3000u

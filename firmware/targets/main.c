@@ -14,7 +14,7 @@
  */
 #include "board.h"
 
-#include "../proto/pil_link.h"
+#include "armfw/proto/pil_link.h"
 
 /* Far above the 0.2 ms a 35-byte frame takes on the line, so that a host
  * that stalls for a moment (QEMU on a loaded machine: its virtual clock

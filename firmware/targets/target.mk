@@ -1,5 +1,5 @@
-# firmware/targets/target.mk -- the Cortex-M target image and the serial
-# protocol, included by the top-level Makefile (`include firmware/targets/target.mk`).
+# firmware/targets/target.mk -- the Cortex-M target image, included by the
+# top-level Makefile (`include firmware/targets/target.mk`).
 #
 #   make firmware-arm   build/target/armsil_fw.elf + .bin (MPS2 AN386, Cortex-M4,
 #                       QEMU -M mps2-an386) and build/target/armsil_bench.elf,
@@ -7,11 +7,11 @@
 #                       a blown budget (tools/target-check.sh)
 #
 # The image is the UNCHANGED firmware core (firmware/src/*.c) and its
-# in-the-loop layer (firmware/sil/fw_node.c), cross-compiled -mfloat-abi=soft
+# in-the-loop layer (firmware/app/fw_node.c), cross-compiled -mfloat-abi=soft
 # so that any float operation would need a soft-float helper the check finds,
 # plus the serial protocol (firmware/proto/) and the board (firmware/targets/).
-# The protocol is also built for the host as $(B)/lib/libarmproto.a, which
-# every host program and test links (the bridge arm_pil and the tests use it).
+# The host builds of the same layers (libarmfw_app.a, libarmproto.a) are
+# rules of the top-level Makefile.
 
 ARM_PREFIX  ?= arm-none-eabi-
 ARM_CC      := $(ARM_PREFIX)gcc
@@ -46,8 +46,7 @@ ARM_LDLIBS  := -Wl,--start-group -lc_nano -lgcc -Wl,--end-group
 
 ARM_CORE_OBJ  := $(patsubst %.c,$(TGT_OBJ)/%.o,$(FW_SRC))
 ARM_CORE_LIB  := $(TGT_DIR)/libarmfw_arm.a
-ARM_APP_SRC   := firmware/sil/fw_node.c firmware/proto/frame.c firmware/proto/pil_msg.c \
-                 firmware/proto/pil_link.c $(TGT_BOARD)/startup.c $(TGT_BOARD)/board.c
+ARM_APP_SRC   := $(FW_APP_SRC) $(PROTO_SRC) $(TGT_BOARD)/startup.c $(TGT_BOARD)/board.c
 ARM_APP_OBJ   := $(patsubst %.c,$(TGT_OBJ)/%.o,$(ARM_APP_SRC))
 ARM_FW_ELF    := $(TGT_DIR)/armsil_fw.elf
 ARM_BENCH_ELF := $(TGT_DIR)/armsil_bench.elf
@@ -77,23 +76,3 @@ firmware-arm: $(ARM_FW_ELF) $(TGT_DIR)/armsil_fw.bin $(ARM_BENCH_ELF)
 	  --code-max $(TGT_CODE_MAX) --ram-max $(TGT_RAM_MAX)
 
 all: firmware-arm
-
-# ---- the protocol on the host ------------------------------------------------
-PROTO_SRC := firmware/proto/frame.c firmware/proto/pil_msg.c
-PROTO_OBJ := $(patsubst %.c,$(B)/obj/%.o,$(PROTO_SRC))
-PROTO_LIB := $(B)/lib/libarmproto.a
-
-$(B)/obj/firmware/proto/%.o: firmware/proto/%.c | $(B)/deps.mk
-	@mkdir -p $(@D)
-	$(CC) $(FW_CFLAGS) $(DEPFLAGS) -c $< -o $@
-$(PROTO_LIB): $(PROTO_OBJ)
-	@mkdir -p $(@D)
-	rm -f $@ && $(AR) rcs $@ $^
-
-# HOST_LIBS was already expanded into the link rules above (they are
-# generated with $(eval) when the Makefile reads them), so appending to it
-# here would change nothing.  An extra prerequisite does: those rules link
-# with $^, which also lists prerequisites added by a later rule, after the
-# rule's own (so libarmproto comes after libarmsim, which may call it).
-$(TEST_BIN) $(APP_BIN) $(BENCH_BIN): $(PROTO_LIB)
-all: $(PROTO_LIB)

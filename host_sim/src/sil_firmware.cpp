@@ -1,11 +1,11 @@
-// The firmware's SIL HAL is C (firmware/sil/).  libarmsim runs it in-process
-// by linking the same C objects that arm_firmware links (libarmfw_sil.a), so
+// The firmware's SIL HAL is C (firmware/hal/lcm/).  libarmsim runs it in-process
+// by linking the same C objects that arm_firmware links (libarmfw_hal_lcm.a), so
 // the single-process and three-process runs execute identical code.
 #include "armsim/sil_firmware.hpp"
 
 #include <stdexcept>
 
-#include "hal_lcm.h"  // firmware/sil: C, linked from libarmfw_sil.a
+#include "armfw/hal/hal_lcm.h"  // firmware/hal/lcm: C, linked from libarmfw_hal_lcm.a
 
 #include "armsim/sil_protocol.hpp"
 

@@ -1,10 +1,10 @@
-/* Tests of the serial framing (firmware/proto/frame.c, armfw/frame.h). */
+/* Tests of the serial framing (firmware/proto/frame.c, armfw/proto/frame.h). */
 #include "armsil_test.h"
 
 #include <stdlib.h>
 #include <string.h>
 
-#include "armfw/frame.h"
+#include "armfw/proto/frame.h"
 
 /* ---- helpers ------------------------------------------------------------- */
 

@@ -1,14 +1,14 @@
 /* Tests of the target's link layer (firmware/proto/pil_link.c): frames in,
  * the firmware node, frames out; and that no damage on the line reaches the
- * servo's output.  The link and the firmware node are compiled into this
- * test from their sources, as the target image compiles them. */
+ * servo's output.  The link (libarmproto) and the firmware node
+ * (libarmfw_app) are the libraries every host program links; the target
+ * image compiles the same sources. */
 #include "armsil_test.h"
 
 #include <stdlib.h>
 #include <string.h>
 
-#include "../../firmware/proto/pil_link.c"
-#include "../../firmware/sil/fw_node.c"
+#include "armfw/proto/pil_link.h"
 
 /* ---- a host "board": what the link writes is decoded back ---------------- */
 

@@ -3,12 +3,12 @@
 // long, empty, straight-line), heartbeats, and the malformed messages
 // hal_lcm.c refuses (wrong fingerprint, truncated, garbage), repeated, stale
 // and skipped ticks, and a planner that goes silent -- goes once to the SIL
-// firmware node (firmware/sil/hal_lcm.c over the unchanged core) and once
+// firmware node (firmware/hal/lcm/hal_lcm.c over the unchanged core) and once
 // through the bridge and the serial protocol to the target's link layer
 // compiled for the host.  Both must publish the same messages, byte for
 // byte, in the same order.  (The QEMU run, tests/pil/test_pil_matches_sil.sh,
 // then only has to show that the cross-compiled code computes the same.)
-#include "../../tools/apps/pil_host_target.hpp"  // compiles pil_link.c; fw_node comes from libarmsim
+#include "../../tools/apps/pil_host_target.hpp"  // pil_link + fw_node, linked from libarmproto, libarmfw_app
 
 #include <cmath>
 #include <memory>

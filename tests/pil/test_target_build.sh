@@ -65,7 +65,7 @@ hello=$(od -An -tx1 -N5 "$tmp/uart.bin" | tr -d ' \n')
 
 # ---- the checker catches what it must ------------------------------------------------
 CC="arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfloat-abi=soft -Os -ffunction-sections -fdata-sections"
-objs=$(ls "$B"/obj/arm/firmware/targets/main.o "$B"/obj/arm/firmware/sil/fw_node.o "$B"/obj/arm/firmware/proto/*.o \
+objs=$(ls "$B"/obj/arm/firmware/targets/main.o "$B"/obj/arm/firmware/app/*.o "$B"/obj/arm/firmware/proto/*.o \
   "$B"/obj/arm/firmware/targets/mps2_an386/*.o)
 link() { # link the real image plus one extra object that must be kept
   arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfloat-abi=soft -nostdlib \

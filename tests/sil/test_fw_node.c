@@ -1,12 +1,12 @@
-/* The firmware's in-the-loop application layer (firmware/sil/fw_node.c):
+/* The firmware's in-the-loop application layer (firmware/app/fw_node.c):
  * one step per new tick, repeats answered from the cache, deferred plans,
- * the sim-time heartbeat watchdog.  fw_node.c is compiled into libarmsim
- * (host_sim/src/sil_firmware.cpp) with C linkage, which is what this links. */
+ * the sim-time heartbeat watchdog.  Linked from libarmfw_app.a, the library
+ * the LCM HAL and the serial link run on. */
 #include "armsil_test.h"
 
 #include <string.h>
 
-#include "../../firmware/sil/fw_node.h"
+#include "armfw/app/fw_node.h"
 
 static fw_node_t node;
 

@@ -41,7 +41,6 @@
 #include <string>
 #include <vector>
 
-#define ARMSIL_HOST_TARGET_FW_NODE
 #include "pil_host_target.hpp"
 
 namespace {

@@ -1,35 +1,17 @@
-// A "target" compiled for the host: the same link layer (firmware/proto/
-// pil_link.c) and firmware node the Cortex-M image runs, behind a
-// TargetPort, with no QEMU in between.  arm_pil --target host uses it to
-// tell a protocol difference from a cross-compilation one, and the bridge
-// tests use it to compare PIL with SIL message by message.
-//
-// Include it in ONE translation unit: it compiles pil_link.c there (as C, with
-// C linkage).  The firmware node (fw_node.c) comes from libarmsim's in-process
-// SIL firmware, or, with ARMSIL_HOST_TARGET_FW_NODE defined, is compiled here
-// too (for a program that does not link FirmwareNode).
+// A "target" compiled for the host: the same link layer (libarmproto's
+// pil_link.c) and firmware node (libarmfw_app's fw_node.c) the Cortex-M
+// image runs, behind a TargetPort, with no QEMU in between.  arm_pil
+// --target host uses it to tell a protocol difference from a
+// cross-compilation one, and the bridge tests use it to compare PIL with SIL
+// message by message.  Both libraries are linked, as host C objects.
 #pragma once
 
 #include <cstring>
 #include <deque>
 #include <stdexcept>
 
+#include "armfw/proto/pil_link.h"
 #include "armsim/pil_bridge.hpp"
-
-// The firmware headers use C11 _Static_assert, which C++ spells static_assert.
-#ifndef _Static_assert
-#define _Static_assert static_assert
-#define ARMSIL_HOST_TARGET_DEFINED_STATIC_ASSERT
-#endif
-extern "C" {
-#ifdef ARMSIL_HOST_TARGET_FW_NODE
-#include "../../firmware/sil/fw_node.c"
-#endif
-#include "../../firmware/proto/pil_link.c"
-}
-#ifdef ARMSIL_HOST_TARGET_DEFINED_STATIC_ASSERT
-#undef _Static_assert
-#endif
 
 namespace armsim::pil {
 

@@ -4,9 +4,9 @@
  *        the firmware's part on the LCM bus while the real firmware runs on
  *        the target (QEMU's Cortex-M4, or a board on a serial port).
  *
- * Every LCM message the SIL firmware (firmware/sil/hal_lcm.c) would receive
+ * Every LCM message the SIL firmware (firmware/hal/lcm/hal_lcm.c) would receive
  * is checked exactly as hal_lcm.c checks it and forwarded as frames
- * (armfw/pil_msg.h): a sensor_t as one SENSOR frame, a plan_t as PLAN_BEGIN
+ * (armfw/proto/pil_msg.h): a sensor_t as one SENSOR frame, a plan_t as PLAN_BEGIN
  * plus PLAN_POINTS frames, a plan_reply_t (the planner's heartbeat) as a
  * HEARTBEAT; a message hal_lcm.c would refuse (wrong fingerprint, wrong
  * size, a plan longer than the target's queue) is sent as a REJECT with the
@@ -27,8 +27,8 @@
 #include <string>
 #include <vector>
 
-#include "armfw/frame.h"
-#include "armfw/pil_msg.h"
+#include "armfw/proto/frame.h"
+#include "armfw/proto/pil_msg.h"
 
 namespace armsim::pil {
 

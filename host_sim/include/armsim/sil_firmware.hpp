@@ -1,7 +1,7 @@
 /**
  * @file sil_firmware.hpp
  * @brief The firmware node in-process: the unchanged firmware core behind
- *        the same LCM HAL (firmware/sil/hal_lcm.c) that arm_firmware runs,
+ *        the same LCM HAL (firmware/hal/lcm/hal_lcm.c) that arm_firmware runs,
  *        attached to a Transport instead of a UDP socket.
  *
  * Used by the single-process batch mode, so both modes run the same C code

@@ -1,13 +1,13 @@
 /**
  * @file pil_link.h
  * @brief The target's side of the serial link: bytes in, the firmware's
- *        in-the-loop application layer (firmware/sil/fw_node.h, the same
+ *        in-the-loop application layer (armfw/app/fw_node.h, the same
  *        code the SIL firmware runs), bytes out.
  *
  * The board's main loop hands every received byte to pil_link_rx() and calls
  * pil_link_idle() when the line has been quiet for a few milliseconds; the
  * link writes its answers through the board's UART write function.  Each
- * request frame (pil_msg.h) is handled exactly as firmware/sil/hal_lcm.c
+ * request frame (pil_msg.h) is handled exactly as firmware/hal/lcm/hal_lcm.c
  * handles the LCM message it stands for, so that a PIL run publishes the
  * same messages as a SIL run:
  *  - SENSOR: fw_node_on_sensor(); STATUS then ACTUATOR unless the tick was
@@ -44,9 +44,13 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "../sil/fw_node.h"
-#include "armfw/frame.h"
-#include "armfw/pil_msg.h"
+#include "armfw/app/fw_node.h"
+#include "armfw/proto/frame.h"
+#include "armfw/proto/pil_msg.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 /** DONE result of a PLAN_BEGIN / PLAN_POINTS that leaves waypoints to come. */
 #define PIL_LINK_MORE_POINTS 100
@@ -118,5 +122,9 @@ void pil_link_set_counters(pil_link_t *l, pil_link_counters_fn fn);
 
 /** The link counters as LINK_STATS reports them. */
 void pil_link_stats(const pil_link_t *l, pil_link_stats_t *out);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* ARMSIL_PIL_LINK_H */

@@ -17,7 +17,7 @@
 #include <string.h>
 #include <sys/select.h>
 
-#include "hal_lcm.h"
+#include "armfw/hal/hal_lcm.h"
 
 static volatile sig_atomic_t g_stop = 0;
 

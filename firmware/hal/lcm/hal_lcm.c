@@ -1,4 +1,4 @@
-#include "hal_lcm.h"
+#include "armfw/hal/hal_lcm.h"
 
 #include <string.h>
 

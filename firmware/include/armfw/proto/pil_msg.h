@@ -53,7 +53,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "armfw/frame.h"
+#include "armfw/proto/frame.h"
 
 #ifdef __cplusplus
 extern "C" {

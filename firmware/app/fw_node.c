@@ -1,4 +1,4 @@
-#include "fw_node.h"
+#include "armfw/app/fw_node.h"
 
 #include <string.h>
 

@@ -25,7 +25,7 @@
 
 #include <stdint.h>
 
-#include "fw_node.h"
+#include "armfw/app/fw_node.h"
 
 #ifdef __cplusplus
 extern "C" {
