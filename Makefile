@@ -106,7 +106,7 @@ $(B)/bin/%: $(B)/obj/firmware/host/%.o $(FW_LIB)
 # ---- firmware application layer and serial protocol (C, like the core) --
 # fw_node (the in-the-loop rules) and the serial link run on the target too:
 # the same strict, integer-only flags as the core, and fw-purity checks them
-# with it.
+# together with it.
 FW_APP_SRC := $(wildcard firmware/app/*.c)
 FW_APP_OBJ := $(patsubst %.c,$(B)/obj/%.o,$(FW_APP_SRC))
 FW_APP_LIB := $(B)/lib/libarmfw_app.a
@@ -127,16 +127,19 @@ $(PROTO_LIB): $(PROTO_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
 
-.PHONY: fw-purity
-fw-purity: $(FW_LIB) $(FW_APP_LIB) $(PROTO_LIB)
-	@tools/fw-purity.sh $^
-
 # ---- firmware LCM HAL (C, host only: the SIL transport) -------------------
 FW_HAL_LCM_SRC := $(wildcard firmware/hal/lcm/*.c)
 FW_HAL_LCM_OBJ := $(patsubst %.c,$(B)/obj/%.o,$(FW_HAL_LCM_SRC))
 $(B)/obj/firmware/hal/lcm/%.o: firmware/hal/lcm/%.c $(LCM_STAMP) | $(B)/deps.mk
 	@mkdir -p $(@D)
 	$(CC) $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
+# The wire layer is pure C (no LCM library, no heap, no floating point): it is
+# built with the core's flags, which have no LCM include path, and fw-purity
+# checks it with the firmware libraries.
+LCM_WIRE_OBJ := $(B)/obj/firmware/hal/lcm/lcm_wire.o
+$(LCM_WIRE_OBJ): firmware/hal/lcm/lcm_wire.c | $(B)/deps.mk
+	@mkdir -p $(@D)
+	$(CC) $(FW_CFLAGS) $(DEPFLAGS) -c $< -o $@
 # Everything but main_lcm.c is also archived for in-process use by libarmsim
 # (the single-process SIL mode runs exactly these objects).
 FW_HAL_LCM_LIB := $(B)/lib/libarmfw_hal_lcm.a
@@ -146,6 +149,10 @@ $(FW_HAL_LCM_LIB): $(filter-out %/main_lcm.o,$(FW_HAL_LCM_OBJ))
 $(B)/bin/arm_firmware: $(FW_HAL_LCM_OBJ) $(FW_APP_LIB) $(FW_LIB) $(LCM_LIB)
 	@mkdir -p $(@D)
 	$(CC) $^ $(LCM_LIBS) -lm -o $@
+
+.PHONY: fw-purity
+fw-purity: $(FW_LIB) $(FW_APP_LIB) $(PROTO_LIB) $(LCM_WIRE_OBJ)
+	@tools/fw-purity.sh $^
 
 # ---- host simulation library and apps (C++17, Eigen) ---------------------
 SIM_SRC := $(wildcard host_sim/src/*.cpp)

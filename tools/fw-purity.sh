@@ -6,10 +6,10 @@
 # half: the linked objects reference no symbol outside a small allowlist of
 # compiler-emitted libc helpers -- no malloc/free, no printf, no libm, and no
 # soft-float helper (__adddf3, __aeabi_dmul, ...).
-#   usage: fw-purity.sh LIB.a...   (NM=tool in the environment, default nm)
-# Several libraries are checked as one firmware: a symbol one of them defines
-# may be referenced by the others (the app layer calls the core, the serial
-# link calls the app layer).
+#   usage: fw-purity.sh LIB.a|OBJ.o...   (NM=tool in the environment, default nm)
+# Several libraries (or objects) are checked as one firmware: a symbol one
+# of them defines may be referenced by the others (the app layer calls the
+# core, the serial link calls the app layer).
 set -euo pipefail
 nm=${NM:-nm}
 allowed='^(memcpy|memset|memmove)$'

@@ -38,28 +38,13 @@ int fw_node_init(fw_node_t *n, const fw_node_cfg_t *cfg)
 void fw_node_status(const fw_node_t *n, fw_status_msg_t *st)
 {
     servo_status_t s;
-    int j;
+    const servo_status_t *src = &s;
+    fw_status_msg_t *dst = st;
     servo_get_status(&n->servo, &s);
     memset(st, 0, sizeof *st);
     st->utime = n->last_utime;
     st->tick = n->last_tick;
-    st->mode = s.mode;
-    st->plan_id = s.plan_id;
-    st->waypoint_index = s.waypoint_index;
-    st->waypoint_count = s.waypoint_count;
-    for (j = 0; j < ARM_NUM_JOINTS; ++j) {
-        st->reference_q16[j] = s.reference_q16[j];
-        st->measured_q16[j] = s.measured_q16[j];
-        st->error_q16[j] = s.error_q16[j];
-        st->voltage_q16[j] = s.voltage_q16[j];
-        st->kp_q16[j] = s.kp_q16[j];
-        st->ki_q16[j] = s.ki_q16[j];
-        st->kd_q16[j] = s.kd_q16[j];
-    }
-    st->fault_flags = s.fault_flags;
-    st->last_error = s.last_error;
-    st->rejected_plans = s.rejected_plans;
-    st->rejected_messages = s.rejected_messages;
+    ARMFW_STATUS_COPY_FIELDS(ARMFW_SERVO_STATUS_FIELDS);
     st->missed_ticks = n->missed_ticks;
 }
 

@@ -11,29 +11,11 @@ static void tx_frame(pil_link_t *l, uint8_t id, size_t len)
     }
 }
 
-static void send_status(pil_link_t *l, const fw_status_msg_t *s)
+static void send_status(pil_link_t *l, const fw_status_msg_t *src)
 {
     pil_status_t m;
-    m.utime = s->utime;
-    m.tick = s->tick;
-    m.mode = s->mode;
-    m.plan_id = s->plan_id;
-    m.waypoint_index = s->waypoint_index;
-    m.waypoint_count = s->waypoint_count;
-    for (int j = 0; j < ARM_NUM_JOINTS; j++) {
-        m.reference_q16[j] = s->reference_q16[j];
-        m.measured_q16[j] = s->measured_q16[j];
-        m.error_q16[j] = s->error_q16[j];
-        m.voltage_q16[j] = s->voltage_q16[j];
-        m.kp_q16[j] = s->kp_q16[j];
-        m.ki_q16[j] = s->ki_q16[j];
-        m.kd_q16[j] = s->kd_q16[j];
-    }
-    m.fault_flags = s->fault_flags;
-    m.last_error = s->last_error;
-    m.rejected_plans = s->rejected_plans;
-    m.rejected_messages = s->rejected_messages;
-    m.missed_ticks = s->missed_ticks;
+    pil_status_t *dst = &m;
+    ARMFW_STATUS_COPY_FIELDS(ARMFW_STATUS_MSG_FIELDS);
     tx_frame(l, PIL_MSG_STATUS, pil_pack_status(l->payload, &m));
 }
 

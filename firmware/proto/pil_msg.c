@@ -272,27 +272,17 @@ int pil_unpack_actuator(const uint8_t *p, size_t len, pil_actuator_t *m)
     return 0;
 }
 
+/* STATUS: the fields of ARMFW_STATUS_MSG_FIELDS in order, each at its width
+ * (the arrays are int32: put32s/get32s). */
+#define PACK_FIELD(name, bits) q = put##bits(q, (uint##bits##_t)m->name);
+#define PACK_ARRAY(name, bits) q = put##bits##s(q, m->name, ARM_NUM_JOINTS);
+#define UNPACK_FIELD(name, bits) m->name = s##bits(get##bits(&p));
+#define UNPACK_ARRAY(name, bits) get##bits##s(&p, m->name, ARM_NUM_JOINTS);
+
 size_t pil_pack_status(uint8_t *p, const pil_status_t *m)
 {
     uint8_t *q = p;
-    q = put64(q, (uint64_t)m->utime);
-    q = put64(q, (uint64_t)m->tick);
-    q = put8(q, (uint8_t)m->mode);
-    q = put32(q, (uint32_t)m->plan_id);
-    q = put16(q, (uint16_t)m->waypoint_index);
-    q = put16(q, (uint16_t)m->waypoint_count);
-    q = put32s(q, m->reference_q16, 3);
-    q = put32s(q, m->measured_q16, 3);
-    q = put32s(q, m->error_q16, 3);
-    q = put32s(q, m->voltage_q16, 3);
-    q = put32s(q, m->kp_q16, 3);
-    q = put32s(q, m->ki_q16, 3);
-    q = put32s(q, m->kd_q16, 3);
-    q = put32(q, (uint32_t)m->fault_flags);
-    q = put32(q, (uint32_t)m->last_error);
-    q = put32(q, (uint32_t)m->rejected_plans);
-    q = put32(q, (uint32_t)m->rejected_messages);
-    q = put32(q, (uint32_t)m->missed_ticks);
+    ARMFW_STATUS_MSG_FIELDS(PACK_FIELD, PACK_ARRAY)
     return (size_t)(q - p);
 }
 
@@ -300,24 +290,7 @@ int pil_unpack_status(const uint8_t *p, size_t len, pil_status_t *m)
 {
     if (len != PIL_LEN_STATUS)
         return -1;
-    m->utime = s64(get64(&p));
-    m->tick = s64(get64(&p));
-    m->mode = s8(get8(&p));
-    m->plan_id = s32(get32(&p));
-    m->waypoint_index = s16(get16(&p));
-    m->waypoint_count = s16(get16(&p));
-    get32s(&p, m->reference_q16, 3);
-    get32s(&p, m->measured_q16, 3);
-    get32s(&p, m->error_q16, 3);
-    get32s(&p, m->voltage_q16, 3);
-    get32s(&p, m->kp_q16, 3);
-    get32s(&p, m->ki_q16, 3);
-    get32s(&p, m->kd_q16, 3);
-    m->fault_flags = s32(get32(&p));
-    m->last_error = s32(get32(&p));
-    m->rejected_plans = s32(get32(&p));
-    m->rejected_messages = s32(get32(&p));
-    m->missed_ticks = s32(get32(&p));
+    ARMFW_STATUS_MSG_FIELDS(UNPACK_FIELD, UNPACK_ARRAY)
     return 0;
 }
 

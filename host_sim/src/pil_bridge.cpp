@@ -1,8 +1,8 @@
-// The host half of the PIL serial link.  The LCM-side checks below are
-// those of firmware/sil/hal_lcm.c, line for line and with the same generated
-// C decoders and encoders, because a PIL run must publish the bytes a SIL
-// run publishes: any difference between the two has to come from the
-// target, never from the bridge.
+// The host half of the PIL serial link.  The LCM-side checks are those of
+// firmware/hal/lcm/hal_lcm.c: the same raw checks (armfw/hal/lcm_wire.h) and
+// the same generated C decoders and encoders, because a PIL run must publish
+// the bytes a SIL run publishes: any difference between the two has to come
+// from the target, never from the bridge.
 #include "armsim/pil_bridge.hpp"
 
 #include <time.h>
@@ -11,6 +11,7 @@
 #include <cstring>
 #include <string>
 
+#include "armfw/hal/lcm_wire.h"
 #include "armfw/status.h"
 #include "armsil_actuator_t.h"
 #include "armsil_plan_reply_t.h"
@@ -22,30 +23,7 @@ namespace armsim::pil {
 
 namespace {
 
-constexpr const char* kChSensor = "ARM_SENSOR";
-constexpr const char* kChActuator = "ARM_ACTUATOR";
-constexpr const char* kChPlan = "ARM_PLAN";
-constexpr const char* kChStatus = "ARM_STATUS";
-constexpr const char* kChPlanReply = "ARM_PLAN_REPLY";
-
-// plan_t and plan_reply_t wire offsets, as in hal_lcm.c.
-constexpr int kPlanCountOffset = 49;
-constexpr int kPlanHeaderBytes = 51;
-constexpr int kPlanWaypointBytes = 12;
-constexpr int kReplyStringOffset = 25;
-constexpr int kReplyFixedBytes = 59;
-
 constexpr int32_t kTimedOut = INT32_MIN;
-
-uint32_t be32(const uint8_t* p) {
-    return (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | p[3];
-}
-
-int64_t be64(const uint8_t* p) {
-    uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
-    return static_cast<int64_t>(v);
-}
 
 }  // namespace
 
@@ -71,29 +49,14 @@ void PilBridge::on_frame(const frame_t& f) {
         pil_unpack_status(f.payload, f.len, &s);
         armsil_status_t m;
         std::memset(&m, 0, sizeof m);
-        m.utime = s.utime;
-        m.tick = s.tick;
-        m.mode = s.mode;
-        m.plan_id = s.plan_id;
-        m.waypoint_index = s.waypoint_index;
-        m.waypoint_count = s.waypoint_count;
-        for (int j = 0; j < 3; ++j) {
-            m.reference_q16[j] = s.reference_q16[j];
-            m.measured_q16[j] = s.measured_q16[j];
-            m.error_q16[j] = s.error_q16[j];
-            m.voltage_q16[j] = s.voltage_q16[j];
-            m.kp_q16[j] = s.kp_q16[j];
-            m.ki_q16[j] = s.ki_q16[j];
-            m.kd_q16[j] = s.kd_q16[j];
-        }
-        m.fault_flags = s.fault_flags;
-        m.last_error = s.last_error;
-        m.rejected_plans = s.rejected_plans;
-        m.rejected_messages = s.rejected_messages;
-        m.missed_ticks = s.missed_ticks;
+        // Field for field from the one list (hal_lcm.c checks at compile time
+        // that the generated status_t has exactly its fields, types and order).
+        const pil_status_t* src = &s;
+        armsil_status_t* dst = &m;
+        ARMFW_STATUS_COPY_FIELDS(ARMFW_STATUS_MSG_FIELDS);
         const int n = armsil_status_t_encode(enc_.data(), 0, static_cast<int>(enc_.size()), &m);
         if (n > 0) {
-            publish_(kChStatus, enc_.data(), static_cast<size_t>(n));
+            publish_(LCM_WIRE_CH_STATUS, enc_.data(), static_cast<size_t>(n));
             ++counters_.published;
         }
         break;
@@ -109,7 +72,7 @@ void PilBridge::on_frame(const frame_t& f) {
         m.mode = a.mode;
         const int n = armsil_actuator_t_encode(enc_.data(), 0, static_cast<int>(enc_.size()), &m);
         if (n > 0) {
-            publish_(kChActuator, enc_.data(), static_cast<size_t>(n));
+            publish_(LCM_WIRE_CH_ACTUATOR, enc_.data(), static_cast<size_t>(n));
             ++counters_.published;
         }
         break;
@@ -216,13 +179,13 @@ pil_link_stats_t PilBridge::link_stats() {
 }
 
 void PilBridge::on_lcm(const std::string& channel, const uint8_t* data, size_t size) {
-    if (channel == kChSensor) {
+    if (channel == LCM_WIRE_CH_SENSOR) {
         ++counters_.lcm_messages;
         on_sensor(data, size);
-    } else if (channel == kChPlan) {
+    } else if (channel == LCM_WIRE_CH_PLAN) {
         ++counters_.lcm_messages;
         on_plan(data, size);
-    } else if (channel == kChPlanReply) {
+    } else if (channel == LCM_WIRE_CH_PLAN_REPLY) {
         ++counters_.lcm_messages;
         on_plan_reply(data, size);
     }
@@ -251,21 +214,10 @@ void PilBridge::on_sensor(const uint8_t* data, size_t size) {
 
 void PilBridge::on_plan(const uint8_t* b, size_t usize) {
     const int size = static_cast<int>(usize);
-    if (size < 8 || be64(b) != __armsil_plan_t_get_hash()) {
-        reject(ARMFW_E_MESSAGE);  // wrong fingerprint: not a plan_t
-        return;
-    }
-    if (size < kPlanHeaderBytes) {
-        reject(ARMFW_E_MESSAGE);  // truncated header
-        return;
-    }
-    const int count = static_cast<int16_t>((unsigned(b[kPlanCountOffset]) << 8) | b[kPlanCountOffset + 1]);
-    if (count < 0 || size != kPlanHeaderBytes + kPlanWaypointBytes * count) {
-        reject(ARMFW_E_MESSAGE);  // truncated, or bytes after the message
-        return;
-    }
-    if (count > hello_.queue_capacity) {
-        reject(ARMFW_E_PLAN_TOO_LONG);
+    // The target's queue, as HELLO announced it, stands for TRACKER_CAPACITY.
+    const int rc = lcm_wire_check_plan(b, usize, __armsil_plan_t_get_hash(), hello_.queue_capacity, nullptr);
+    if (rc != ARMFW_OK) {
+        reject(rc);
         return;
     }
     armsil_plan_t m;
@@ -304,12 +256,7 @@ void PilBridge::on_plan(const uint8_t* b, size_t usize) {
 
 void PilBridge::on_plan_reply(const uint8_t* b, size_t usize) {
     const int size = static_cast<int>(usize);
-    if (size < 8 || be64(b) != __armsil_plan_reply_t_get_hash() || size < kReplyStringOffset + 4) {
-        reject(ARMFW_E_MESSAGE);
-        return;
-    }
-    const int32_t len = static_cast<int32_t>(be32(b + kReplyStringOffset));
-    if (len < 1 || len > size || size != kReplyFixedBytes + len) {
+    if (lcm_wire_check_plan_reply(b, usize, __armsil_plan_reply_t_get_hash()) != ARMFW_OK) {
         reject(ARMFW_E_MESSAGE);
         return;
     }

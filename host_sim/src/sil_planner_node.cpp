@@ -3,6 +3,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "armfw/hal/lcm_wire.h"
 #include "armsil/obstacles_t.hpp"
 #include "armsim/sil_protocol.hpp"
 
@@ -10,24 +11,6 @@ namespace armsim::sil {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-int64_t be64(const uint8_t* p) {
-    uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
-    return static_cast<int64_t>(v);
-}
-
-// status_t is fixed-size; its first fields after the fingerprint are utime
-// and tick (LCM: big-endian, no padding).  Reading those two without a full
-// decode keeps the planner cheap on the every-tick status stream.
-bool peek_status(const uint8_t* d, size_t n, int64_t* utime, int64_t* tick) {
-    static const size_t kSize = static_cast<size_t>(armsil::status_t().getEncodedSize());
-    static const int64_t kHash = armsil::status_t::getHash();
-    if (n != kSize || be64(d) != kHash) return false;
-    *utime = be64(d + 8);
-    *tick = be64(d + 16);
-    return true;
-}
 }  // namespace
 
 PlannerNode::PlannerNode(const SilSetup& setup, PlanFn plan, PlannerNodeOptions opt)
@@ -121,8 +104,12 @@ void PlannerNode::send_reply(Transport& t) {
 void PlannerNode::on_message(Transport& t, const std::string& channel, const uint8_t* data,
                              size_t size) {
     if (channel == kChStatus) {
+        // Only utime and tick now, without a full decode (the wire layer
+        // knows where they are): the planner stays cheap on the every-tick
+        // status stream, and decodes the rest when it needs it.
         int64_t utime = 0, tick = 0;
-        if (!peek_status(data, size, &utime, &tick)) return;
+        if (lcm_wire_status_clock(data, size, armsil::status_t::getHash(), &utime, &tick) != ARMFW_OK)
+            return;
         latest_bytes_.assign(data, data + size);
         latest_decoded_ = false;
         latest_.utime = utime;

@@ -1,76 +1,42 @@
 #include "armfw/hal/hal_lcm.h"
 
+#include <stddef.h>
 #include <string.h>
 
+#include "armfw/hal/lcm_wire.h"
 #include "armsil_actuator_t.h"
 #include "armsil_plan_reply_t.h"
 #include "armsil_plan_t.h"
 #include "armsil_sensor_t.h"
 #include "armsil_status_t.h"
 
-#define CH_SENSOR "ARM_SENSOR"
-#define CH_ACTUATOR "ARM_ACTUATOR"
-#define CH_PLAN "ARM_PLAN"
-#define CH_STATUS "ARM_STATUS"
-#define CH_PLAN_REPLY "ARM_PLAN_REPLY"
+/* The generated status_t has the fields of ARMFW_STATUS_MSG_FIELDS, of the
+ * same types, in the same order (so fw_status_msg_t, declared from the list,
+ * has its layout field for field), and no other field. */
+#define SAME_AS_LCM(name, bits)                                                           \
+    _Static_assert(_Generic(((armsil_status_t *)0)->name, int##bits##_t: 1, default: 0) &&  \
+                       offsetof(armsil_status_t, name) == offsetof(fw_status_msg_t, name), \
+                   "status_t." #name " is not the int" #bits "_t of ARMFW_STATUS_MSG_FIELDS");
+#define SAME_AS_LCM_ARRAY(name, bits)                                                       \
+    _Static_assert(_Generic(((armsil_status_t *)0)->name[0], int##bits##_t: 1, default: 0) && \
+                       sizeof(((armsil_status_t *)0)->name) ==                               \
+                           sizeof(((fw_status_msg_t *)0)->name) &&                           \
+                       offsetof(armsil_status_t, name) == offsetof(fw_status_msg_t, name),   \
+                   "status_t." #name " is not the int" #bits "_t[3] of ARMFW_STATUS_MSG_FIELDS");
+ARMFW_STATUS_MSG_FIELDS(SAME_AS_LCM, SAME_AS_LCM_ARRAY)
+_Static_assert(sizeof(armsil_status_t) == sizeof(fw_status_msg_t),
+               "status_t has a field that ARMFW_STATUS_MSG_FIELDS lacks");
 
-/* plan_t on the wire (LCM: big-endian, no padding): fingerprint 8, utime 8,
- * plan_id 4, shaping 1, tolerance 4, velocity 12, accel 12, count 2, then
- * 12 bytes per waypoint. */
-#define PLAN_COUNT_OFFSET 49
-#define PLAN_HEADER_BYTES 51
-#define PLAN_WAYPOINT_BYTES 12
-
-/* plan_reply_t: fingerprint 8, utime 8, request_id 4, plan_id 4, status 1,
- * message (int32 length incl. NUL, bytes), map 8, plan 8, expanded 4,
- * length 8, waypoint_count 2. */
-#define REPLY_STRING_OFFSET 25
-#define REPLY_FIXED_BYTES 59
-
-static uint32_t be32(const uint8_t *p)
-{
-    return ((uint32_t)p[0] << 24) | ((uint32_t)p[1] << 16) | ((uint32_t)p[2] << 8) | p[3];
-}
-
-static int64_t be64(const uint8_t *p)
-{
-    uint64_t v = 0;
-    int i;
-    for (i = 0; i < 8; ++i) {
-        v = (v << 8) | p[i];
-    }
-    return (int64_t)v;
-}
-
-static void publish_status(hal_lcm_t *h, const fw_status_msg_t *s)
+static void publish_status(hal_lcm_t *h, const fw_status_msg_t *src)
 {
     armsil_status_t m;
-    int j;
+    armsil_status_t *dst = &m;
     int n;
     memset(&m, 0, sizeof m);
-    m.utime = s->utime;
-    m.tick = s->tick;
-    m.mode = s->mode;
-    m.plan_id = s->plan_id;
-    m.waypoint_index = s->waypoint_index;
-    m.waypoint_count = s->waypoint_count;
-    for (j = 0; j < ARM_NUM_JOINTS; ++j) {
-        m.reference_q16[j] = s->reference_q16[j];
-        m.measured_q16[j] = s->measured_q16[j];
-        m.error_q16[j] = s->error_q16[j];
-        m.voltage_q16[j] = s->voltage_q16[j];
-        m.kp_q16[j] = s->kp_q16[j];
-        m.ki_q16[j] = s->ki_q16[j];
-        m.kd_q16[j] = s->kd_q16[j];
-    }
-    m.fault_flags = s->fault_flags;
-    m.last_error = s->last_error;
-    m.rejected_plans = s->rejected_plans;
-    m.rejected_messages = s->rejected_messages;
-    m.missed_ticks = s->missed_ticks;
+    ARMFW_STATUS_COPY_FIELDS(ARMFW_STATUS_MSG_FIELDS);
     n = armsil_status_t_encode(h->st_buf, 0, (int)sizeof h->st_buf, &m);
     if (n > 0) {
-        h->publish(h->ctx, CH_STATUS, h->st_buf, n);
+        h->publish(h->ctx, LCM_WIRE_CH_STATUS, h->st_buf, n);
         ++h->published;
     }
 }
@@ -89,9 +55,15 @@ static void publish_actuator(hal_lcm_t *h, const fw_actuator_msg_t *a)
     m.mode = a->mode;
     n = armsil_actuator_t_encode(h->act_buf, 0, (int)sizeof h->act_buf, &m);
     if (n > 0) {
-        h->publish(h->ctx, CH_ACTUATOR, h->act_buf, n);
+        h->publish(h->ctx, LCM_WIRE_CH_ACTUATOR, h->act_buf, n);
         ++h->published;
     }
+}
+
+/* LCM hands sizes as int; a negative one is an empty message. */
+static size_t wire_size(int size)
+{
+    return size < 0 ? 0u : (size_t)size;
 }
 
 static void reject(hal_lcm_t *h, int code)
@@ -135,30 +107,17 @@ static void on_sensor(hal_lcm_t *h, const void *data, int size)
 
 static void on_plan(hal_lcm_t *h, const void *data, int size)
 {
-    const uint8_t *b = (const uint8_t *)data;
     armsil_plan_t m;
     fw_status_msg_t ack;
-    int count;
     int i;
     int j;
     int r;
     /* Checked on the raw bytes first: the generated decoder allocates per
      * waypoint and cannot be cleaned up after a failure part-way through. */
-    if (size < 8 || be64(b) != __armsil_plan_t_get_hash()) {
-        reject(h, ARMFW_E_MESSAGE); /* wrong fingerprint: not a plan_t */
-        return;
-    }
-    if (size < PLAN_HEADER_BYTES) {
-        reject(h, ARMFW_E_MESSAGE); /* truncated header */
-        return;
-    }
-    count = (int16_t)(((unsigned)b[PLAN_COUNT_OFFSET] << 8) | b[PLAN_COUNT_OFFSET + 1]);
-    if (count < 0 || size != PLAN_HEADER_BYTES + PLAN_WAYPOINT_BYTES * count) {
-        reject(h, ARMFW_E_MESSAGE); /* truncated, or bytes after the message */
-        return;
-    }
-    if ((unsigned)count > TRACKER_CAPACITY) {
-        reject(h, ARMFW_E_PLAN_TOO_LONG);
+    r = lcm_wire_check_plan(data, wire_size(size), __armsil_plan_t_get_hash(), TRACKER_CAPACITY,
+                            NULL);
+    if (r != ARMFW_OK) {
+        reject(h, r);
         return;
     }
     if (armsil_plan_t_decode(data, 0, size, &m) != size) {
@@ -192,17 +151,11 @@ static void on_plan_reply(hal_lcm_t *h, const void *data, int size)
 {
     armsil_plan_reply_t m;
     int64_t utime;
-    const uint8_t *b = (const uint8_t *)data;
-    int32_t len;
     int n;
     /* The generated decoder allocates the message string before checking
      * its length against the buffer, so the length is checked here first. */
-    if (size < 8 || be64(b) != __armsil_plan_reply_t_get_hash() || size < REPLY_STRING_OFFSET + 4) {
-        reject(h, ARMFW_E_MESSAGE);
-        return;
-    }
-    len = (int32_t)be32(b + REPLY_STRING_OFFSET);
-    if (len < 1 || len > size || size != REPLY_FIXED_BYTES + len) {
+    if (lcm_wire_check_plan_reply(data, wire_size(size), __armsil_plan_reply_t_get_hash()) !=
+        ARMFW_OK) {
         reject(h, ARMFW_E_MESSAGE);
         return;
     }
@@ -234,11 +187,11 @@ int hal_lcm_init(hal_lcm_t *h, const fw_node_cfg_t *cfg, hal_lcm_publish_fn publ
 void hal_lcm_receive(hal_lcm_t *h, const char *channel, const void *data, int size)
 {
     ++h->received;
-    if (strcmp(channel, CH_SENSOR) == 0) {
+    if (strcmp(channel, LCM_WIRE_CH_SENSOR) == 0) {
         on_sensor(h, data, size);
-    } else if (strcmp(channel, CH_PLAN) == 0) {
+    } else if (strcmp(channel, LCM_WIRE_CH_PLAN) == 0) {
         on_plan(h, data, size);
-    } else if (strcmp(channel, CH_PLAN_REPLY) == 0) {
+    } else if (strcmp(channel, LCM_WIRE_CH_PLAN_REPLY) == 0) {
         on_plan_reply(h, data, size);
     }
 }

@@ -18,6 +18,7 @@
 #include <sys/select.h>
 
 #include "armfw/hal/hal_lcm.h"
+#include "armfw/hal/lcm_wire.h"
 
 static volatile sig_atomic_t g_stop = 0;
 
@@ -121,9 +122,9 @@ int main(int argc, char **argv)
     sigaction(SIGTERM, &sa, 0);
 
     /* LCM drops messages beyond 30 queued per subscription by default. */
-    lcm_subscription_set_queue_capacity(lcm_subscribe(lcm, "ARM_SENSOR", on_message, &hal), 100000);
-    lcm_subscription_set_queue_capacity(lcm_subscribe(lcm, "ARM_PLAN", on_message, &hal), 100000);
-    lcm_subscription_set_queue_capacity(lcm_subscribe(lcm, "ARM_PLAN_REPLY", on_message, &hal), 100000);
+    lcm_subscription_set_queue_capacity(lcm_subscribe(lcm, LCM_WIRE_CH_SENSOR, on_message, &hal), 100000);
+    lcm_subscription_set_queue_capacity(lcm_subscribe(lcm, LCM_WIRE_CH_PLAN, on_message, &hal), 100000);
+    lcm_subscription_set_queue_capacity(lcm_subscribe(lcm, LCM_WIRE_CH_PLAN_REPLY, on_message, &hal), 100000);
 
     rc = 0;
     while (!g_stop) {

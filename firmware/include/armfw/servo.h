@@ -40,6 +40,7 @@
 #include "armfw/gain_schedule.h"
 #include "armfw/pid.h"
 #include "armfw/status.h"
+#include "armfw/status_fields.h"
 #include "armfw/tracker.h"
 
 #ifdef __cplusplus
@@ -82,27 +83,13 @@ typedef struct {
 } servo_t;
 
 /**
- * Status/telemetry.  Fields and types mirror lcm_types/status_t.lcm (all but
- * utime, tick and missed_ticks, which belong to the transport) so an
- * adapter can copy them one to one; rejects_by_code and ticks are extra.
+ * Status/telemetry.  The fields of ARMFW_SERVO_STATUS_FIELDS (status_fields.h,
+ * which says what each means): those of lcm_types/status_t.lcm but utime,
+ * tick and missed_ticks, which belong to the transport, so an adapter copies
+ * them one to one from the list.  rejects_by_code and ticks are extra.
  */
 typedef struct {
-    int8_t mode;                          /**< enum tracker_mode (= status_t.MODE_*) */
-    int32_t plan_id;                      /**< plan being tracked, 0: none */
-    int16_t waypoint_index;               /**< index of the current waypoint (saturated at INT16_MAX) */
-    int16_t waypoint_count;               /**< waypoints received for the plan (saturated at INT16_MAX) */
-    int32_t reference_q16[ARM_NUM_JOINTS]; /**< shaped reference, Q16.16 rad */
-    int32_t measured_q16[ARM_NUM_JOINTS];  /**< measured angle, Q16.16 rad */
-    int32_t error_q16[ARM_NUM_JOINTS];     /**< current waypoint - measured, Q16.16 rad */
-    int32_t voltage_q16[ARM_NUM_JOINTS];   /**< commanded voltage, Q16.16 V */
-    int32_t kp_q16[ARM_NUM_JOINTS];        /**< gains in use, Q16.16 V/rad */
-    int32_t ki_q16[ARM_NUM_JOINTS];        /**< Q16.16 V/(rad s) */
-    int32_t kd_q16[ARM_NUM_JOINTS];        /**< Q16.16 V s/rad */
-    int32_t fault_flags;                   /**< ARMFW_FAULT_* bits */
-    int32_t last_error;                    /**< last rejection code (negative), 0 if none */
-    int32_t rejected_plans;                /**< plans and appends refused */
-    int32_t rejected_messages;             /**< other inputs refused (tolerance, gain table,
-                                                servo_reject_message()) */
+    ARMFW_SERVO_STATUS_FIELDS(ARMFW_STATUS_DECLARE, ARMFW_STATUS_DECLARE_ARRAY)
     int32_t rejects_by_code[ARMFW_STATUS_COUNT]; /**< refusals per reason, index = -code */
     uint32_t ticks;                        /**< servo_step() calls since init/reset */
 } servo_status_t;

@@ -16,21 +16,22 @@
 #include <string>
 #include <vector>
 
+#include "armfw/hal/lcm_wire.h"
 #include "armsil/obstacles_t.hpp"
 #include "armsim/eigen_types.hpp"
 #include "armsim/obstacles.hpp"
 
 namespace armsim::sil {
 
-/// @name LCM channels (BRIEF.md, "Run directory contract")
+/// @name LCM channels (defined once, in armfw/hal/lcm_wire.h, for the firmware and the host)
 ///@{
-inline constexpr const char* kChSensor = "ARM_SENSOR";              ///< sensor_t, plant -> firmware
-inline constexpr const char* kChActuator = "ARM_ACTUATOR";          ///< actuator_t, firmware -> plant
-inline constexpr const char* kChPlan = "ARM_PLAN";                  ///< plan_t, planner -> firmware
-inline constexpr const char* kChStatus = "ARM_STATUS";              ///< status_t, firmware -> all
-inline constexpr const char* kChObstacles = "ARM_OBSTACLES";        ///< obstacles_t, plant -> planner
-inline constexpr const char* kChPlanRequest = "ARM_PLAN_REQUEST";   ///< plan_request_t, any -> planner
-inline constexpr const char* kChPlanReply = "ARM_PLAN_REPLY";       ///< plan_reply_t, planner -> all
+inline constexpr const char* kChSensor = LCM_WIRE_CH_SENSOR;             ///< sensor_t, plant -> firmware
+inline constexpr const char* kChActuator = LCM_WIRE_CH_ACTUATOR;         ///< actuator_t, firmware -> plant
+inline constexpr const char* kChPlan = LCM_WIRE_CH_PLAN;                 ///< plan_t, planner -> firmware
+inline constexpr const char* kChStatus = LCM_WIRE_CH_STATUS;             ///< status_t, firmware -> all
+inline constexpr const char* kChObstacles = LCM_WIRE_CH_OBSTACLES;       ///< obstacles_t, plant -> planner
+inline constexpr const char* kChPlanRequest = LCM_WIRE_CH_PLAN_REQUEST;  ///< plan_request_t, any -> planner
+inline constexpr const char* kChPlanReply = LCM_WIRE_CH_PLAN_REPLY;      ///< plan_reply_t, planner -> all
 ///@}
 
 /** One Q16.16 unit (2^-16). */

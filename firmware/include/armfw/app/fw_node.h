@@ -32,6 +32,7 @@
 #include <stdint.h>
 
 #include "armfw/servo.h"
+#include "armfw/status_fields.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -56,26 +57,9 @@ typedef struct {
     int8_t mode;
 } fw_actuator_msg_t;
 
-/** status_t */
+/** status_t: the fields of ARMFW_STATUS_MSG_FIELDS (armfw/status_fields.h). */
 typedef struct {
-    int64_t utime;
-    int64_t tick;
-    int8_t mode;
-    int32_t plan_id;
-    int16_t waypoint_index;
-    int16_t waypoint_count;
-    int32_t reference_q16[ARM_NUM_JOINTS];
-    int32_t measured_q16[ARM_NUM_JOINTS];
-    int32_t error_q16[ARM_NUM_JOINTS];
-    int32_t voltage_q16[ARM_NUM_JOINTS];
-    int32_t kp_q16[ARM_NUM_JOINTS];
-    int32_t ki_q16[ARM_NUM_JOINTS];
-    int32_t kd_q16[ARM_NUM_JOINTS];
-    int32_t fault_flags;
-    int32_t last_error;
-    int32_t rejected_plans;
-    int32_t rejected_messages;
-    int32_t missed_ticks;
+    ARMFW_STATUS_MSG_FIELDS(ARMFW_STATUS_DECLARE, ARMFW_STATUS_DECLARE_ARRAY)
 } fw_status_msg_t;
 
 /** plan_t, with room for a full waypoint queue. */

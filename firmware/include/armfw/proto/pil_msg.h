@@ -54,6 +54,7 @@
 #include <stdint.h>
 
 #include "armfw/proto/frame.h"
+#include "armfw/status_fields.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -100,6 +101,8 @@ enum pil_msg_id {
 PIL_STATIC_ASSERT(PIL_LEN_POINTS_HEADER + PIL_POINTS_PER_FRAME * PIL_LEN_WAYPOINT <= FRAME_MAX_PAYLOAD,
                "a PLAN_POINTS frame must fit in one frame");
 PIL_STATIC_ASSERT(PIL_LEN_STATUS <= FRAME_MAX_PAYLOAD, "STATUS must fit in one frame");
+PIL_STATIC_ASSERT(PIL_LEN_STATUS == ARMFW_STATUS_MSG_WIRE_BYTES,
+                  "STATUS carries exactly the fields of ARMFW_STATUS_MSG_FIELDS");
 
 /** Frame rules (ids and lengths) of the host -> target direction. */
 extern const frame_rule_t pil_rules_to_target[];
@@ -144,26 +147,10 @@ typedef struct {
     int8_t mode;
 } pil_actuator_t;
 
-/** status_t (same fields, same order). */
+/** status_t: the fields of ARMFW_STATUS_MSG_FIELDS (armfw/status_fields.h),
+ *  which also drive pil_pack_status() and pil_unpack_status(). */
 typedef struct {
-    int64_t utime;
-    int64_t tick;
-    int8_t mode;
-    int32_t plan_id;
-    int16_t waypoint_index;
-    int16_t waypoint_count;
-    int32_t reference_q16[3];
-    int32_t measured_q16[3];
-    int32_t error_q16[3];
-    int32_t voltage_q16[3];
-    int32_t kp_q16[3];
-    int32_t ki_q16[3];
-    int32_t kd_q16[3];
-    int32_t fault_flags;
-    int32_t last_error;
-    int32_t rejected_plans;
-    int32_t rejected_messages;
-    int32_t missed_ticks;
+    ARMFW_STATUS_MSG_FIELDS(ARMFW_STATUS_DECLARE, ARMFW_STATUS_DECLARE_ARRAY)
 } pil_status_t;
 
 /** What starts a control tick on the target. */
