@@ -9,9 +9,9 @@
  * connects it to the in-process bus, so both run exactly this code on
  * exactly the same bytes.
  *
- * Input checks before anything reaches the servo (each refusal is counted
- * through fw_node_reject(), i.e. in status_t.rejected_messages, and answered
- * with a status_t):
+ * Input checks before anything reaches the servo (the raw ones are those of
+ * armfw/hal/lcm_wire.h; each refusal is counted through fw_node_reject(),
+ * i.e. in status_t.rejected_messages, and answered with a status_t):
  *  - wrong fingerprint (the message is not the type the channel carries);
  *  - truncated or over-long buffer (its length does not match its count
  *    fields), checked before the generated decoder runs;
