@@ -211,7 +211,7 @@ SCENARIO ?=
 run: all lcm-route
 	@tools/run-main.sh $(B) $(SCENARIO)
 
-# ---- gain schedule (issue 6): re-tune from scratch, install the table -------
+# ---- gain schedule (docs/tuning.md): re-tune from scratch, install the table
 # TUNE_FLAGS=--resume continues an interrupted run from its checkpoint.
 TUNE_FLAGS ?=
 .PHONY: tune

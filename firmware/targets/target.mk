@@ -26,7 +26,8 @@ TGT_OBJ   := $(B)/obj/arm
 TGT_BOARD := firmware/targets/mps2_an386
 TGT_LDS   := $(TGT_BOARD)/mps2_an386.ld
 
-# Budget (issue 8): code <= 32 KB of flash, static RAM (data + bss, the
+# Budget the image is held to, so that it fits a small real Cortex-M4
+# (docs/target.md): code <= 32 KB of flash, static RAM (data + bss, the
 # waypoint queue and the stack reservation included) <= 16 KB.
 TGT_CODE_MAX  := 32768
 TGT_RAM_MAX   := 16384

@@ -108,7 +108,7 @@ void test_fitness_is_the_eq_5_1_error_integral_and_early_exit_is_safe(void** st)
     assert_true(armsim::step_fitness(arm, s, m, default_gains()) == f);
 }
 
-/* The issue's acceptance test: one cell tuned with a small budget (GA,
+/* The tuner's acceptance test: one cell tuned with a small budget (GA,
  * population 20, <= 10 generations, 3 s horizon, tau 0.25 s) beats the
  * default table's gains on that cell's manoeuvres by a wide margin (the
  * default's uniform gains limit-cycle on the coupled sigma/eta joints; see

@@ -1,6 +1,6 @@
 // Real-time factor of armsim::Plant: simulated seconds per wall-clock second
 // at a 0.1 ms RK4 substep, voltage-driven through the motor model, one core.
-// Target (issue 3): >= 2000x real time for the default (rigid) model.
+// Target (docs/benchmarks.md, Plant): >= 2000x real time for the default (rigid) model.
 //
 // Two loads, both with the command changing every 1 ms tick as from the
 // firmware: a closed PD loop making smooth moves (what the SIL and the tuner

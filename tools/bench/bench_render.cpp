@@ -1,6 +1,6 @@
 // bench_render: render time per frame (arm_render --bench, at the report's
 // 1280x720 and other settings) and wall time of a whole report (arm_report)
-// per run directory.  Target (issue 7): a full report in under 20 s.
+// per run directory.  Target (docs/reports.md): a full report in under 20 s.
 //
 //   bench_render [--run DIR]...     (tools/bench/bench_render.sh supplies runs)
 //

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Render and report timing (issue 7).  $1 = build/bench/bench_render.
+# Render and report timing (docs/benchmarks.md, Renderer and reports).  $1 = build/bench/bench_render.
 # Reports are timed on real SIL runs when arm_sil is built (a fresh run of
 # each listed scenario in a temporary directory), else on a fabricated run.
 set -euo pipefail

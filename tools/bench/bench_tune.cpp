@@ -1,4 +1,4 @@
-// bench_tune: the gain tuner's figures (issue 6).
+// bench_tune: the gain tuner's figures (docs/benchmarks.md, Gain tuning).
 //
 //  1. The committed schedule (docs/data/gain_table_tuned.json + .stats.json,
 //     written by `make tune`): cells, fitness median / worst next to the
@@ -88,7 +88,7 @@ void stepseq_row(const char* name, const gain_table_t* table, double tol, int sh
 
 int main() {
     const ArmModel arm;
-    std::printf("# Gain tuning (issue 6)\n\n");
+    std::printf("# Gain tuning\n\n");
 
     // ---- 1. the committed schedule --------------------------------------
     const nlohmann::json sched = read_json("docs/data/gain_table_tuned.json");
