@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# tools/run-tests.sh against tiny fake test programs in a scratch tree:
+# it counts TAP results in order (a program's own "ok" lines do not count),
+# names a program that hangs (timed out, even one that ignores SIGTERM) and
+# one that is killed by a signal, counts their unfinished tests as failed,
+# counts a shell test and a program without TAP as one test each, keeps the
+# directory order, and ends with the line CI reads.  About 4 s.
+set -uo pipefail
+runner=$(cd "$(dirname "$0")/../.." && pwd)/tools/run-tests.sh
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fails=0
+check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fails=$((fails + 1)); fi; }
+# True when the process whose pid is in file $1 was started and has ended
+# (a zombie has ended: its parent is gone and only init has yet to reap it).
+ended() {
+  local pid state
+  pid=$(cat "$1" 2>/dev/null) && [[ -n "$pid" ]] || return 1
+  state=$(awk '{print $3}' "/proc/$pid/stat" 2>/dev/null)
+  [[ -z "$state" || "$state" == Z ]]
+}
+
+mkdir -p "$tmp/fb/tests/firmware" "$tmp/fb/tests/sil" "$tmp/tests/host_sim" "$tmp/tests/pil"
+fake() {  # fake DIR/NAME BODY: an executable bash script
+  printf '#!/usr/bin/env bash\n%s\n' "$2" >"$tmp/$1"
+  chmod +x "$tmp/$1"
+}
+fake fb/tests/firmware/test_a_pass 'echo "ok 7 - looks like a result"; printf "1..2\nok 1 - one\nok 2 - two\n"'
+fake fb/tests/firmware/test_b_fail 'printf "1..4\nok 1 - one\nnot ok 2 - two\n# 1 != 2\nok 3 - three\nnot ok 4 - four\nok 5 - past the plan\n"; exit 1'
+fake fb/tests/firmware/test_c_skip 'printf "1..2\nok 1 - one\nnot ok 2 # SKIP two\n"'
+fake fb/tests/firmware/test_d_plain 'echo no TAP here'
+fake fb/tests/sil/test_e_hang "printf '1..2\\nok 1 - one\\n'; sleep 60 & echo \$! >'$tmp/e_child'; wait"
+fake fb/tests/sil/test_f_stubborn 'trap "" TERM; printf "1..1\n"; sleep 60'
+fake fb/tests/sil/test_g_crash 'printf "1..3\nok 1 - one\n"; kill -SEGV $$'
+fake tests/host_sim/test_h_ok.sh 'echo fine'
+fake tests/pil/test_i_bad.sh 'exit 3'
+
+out=$(cd "$tmp" && env -u ARMSIL_TEST_TIMEOUT ARMSIL_TEST_TIMEOUT_test_e_hang=1 ARMSIL_TEST_TIMEOUT_test_f_stubborn=1 \
+      ARMSIL_TEST_KILL_AFTER=1 "$runner" fb fb/tests/firmware/test_{a_pass,b_fail,c_skip,d_plain} \
+      fb/tests/sil/test_{e_hang,f_stubborn,g_crash} 2>&1); rc=$?
+echo "$out" | sed 's/^/  | /'
+# passed+failed: a 2, b 2+2, c 1 (+1 skipped), d 1, e 1+1 unfinished, f 0+1, g 1+2, h 1, i 0+1
+check "last line counts every case" "[[ \$(tail -n 1 <<<\"\$out\") == 'tests: 9 passed, 7 failed' ]]"
+check "exits non-zero" "((rc != 0))"
+check "a program's own ok line is not a result" "grep -q '^--- test_a_pass: 2 passed, 0 failed ' <<<\"\$out\""
+check "a failed case and an unreported one count" "grep -q '^--- test_b_fail: 2 passed, 2 failed (failed: two, four).*exit status 1' <<<\"\$out\""
+check "a skipped case counts neither way" "grep -q '^--- test_c_skip: 1 passed, 0 failed, 1 skipped ' <<<\"\$out\""
+check "a program without TAP is one test" "grep -q '^--- test_d_plain: passed ' <<<\"\$out\""
+check "a hang is named, timed out" "grep -q '^--- test_e_hang: 1 passed, 1 failed; only 1 of 2 tests finished; TIMED OUT after 1 s' <<<\"\$out\""
+check "a hang's whole process group is stopped" "ended '$tmp/e_child'"
+check "a hang ignoring SIGTERM is killed and named" "grep -q '^--- test_f_stubborn: .*TIMED OUT after 1 s' <<<\"\$out\""
+check "a crash is named with its signal" "grep -q '^--- test_g_crash: 1 passed, 2 failed; only 1 of 3 tests finished; CRASHED: killed by signal 11 (SIGSEGV)' <<<\"\$out\""
+check "shell tests count one each" "grep -q '^--- test_h_ok.sh: passed ' <<<\"\$out\" && grep -q '^--- test_i_bad.sh: FAILED (exit status 3)' <<<\"\$out\""
+check "the summary lists the failed programs" \
+  "grep -q '^  fb/tests/sil/test_g_crash (CRASHED: killed by signal 11 (SIGSEGV))' <<<\"\$out\" && grep -q '^  tests/pil/test_i_bad.sh (exit status 3)' <<<\"\$out\""
+order=$(grep '^=== ' <<<"$out" | sed 's#.*/##' | tr '\n' ' ')
+check "order: firmware, host_sim, tools, sil, pil; programs before scripts" \
+  "[[ '$order' == 'test_a_pass test_b_fail test_c_skip test_d_plain test_h_ok.sh test_e_hang test_f_stubborn test_g_crash test_i_bad.sh ' ]]"
+
+# Stopping the runner (Ctrl-C reaches the runner, not the program's own
+# process group): the program and its children stop, the runner exits 130.
+mkdir -p "$tmp/stop/fb/tests/firmware"
+printf '#!/usr/bin/env bash\nsleep 60 & echo $! >"%s"; wait\n' "$tmp/stop_child" >"$tmp/stop/fb/tests/firmware/test_wait"
+chmod +x "$tmp/stop/fb/tests/firmware/test_wait"
+(cd "$tmp/stop" && exec timeout --preserve-status -s INT 1 "$runner" fb fb/tests/firmware/test_wait) >"$tmp/stop.out" 2>&1; rc=$?
+sed 's/^/  | /' "$tmp/stop.out"
+check "a stopped run exits 130 and names the program" "((rc == 130)) && grep -q 'stopped by SIGINT during fb/tests/firmware/test_wait' \"$tmp/stop.out\""
+check "a stopped run leaves no process behind" "ended '$tmp/stop_child'"
+((fails == 0))
