@@ -3,7 +3,7 @@
  *     J_j qdd_j = (N km / Ra) V_j - (N^2 km kb / Ra + b) qd_j - g_j(q),
  * with the joint inertia of the stretched arm, the motor constants and the
  * kinetic friction b of arm_params.h, and (optionally) the gravity torques
- * of ARM_MODEL.md section 2.  The motor inductance, the static friction and
+ * of docs/arm_model.md section 3.  The motor inductance, the static friction and
  * the inertial coupling are left out: it is the "double integrator with
  * damping" the servo is designed around, not the real plant. */
 #ifndef ARMSIL_TOY_ARM_H

@@ -1,7 +1,7 @@
 /* Gravity torque and holding voltage.  Equations in armfw/gravity.h. */
 #include "armfw/gravity.h"
 
-/* Torque amplitudes, N m (ARM_MODEL.md section 2). */
+/* Torque amplitudes, N m (docs/arm_model.md section 3). */
 #define G_LINK23_NM (ARM_GRAVITY_MPS2 * (ARM_M2_KG * ARM_C2_M + ARM_M3_KG * ARM_L2_M))
 #define G_LINK3_NM (ARM_GRAVITY_MPS2 * ARM_M3_KG * ARM_C3_M)
 /* Ohm per N m of joint torque at stall: V = tau * Ra / (N km). */

@@ -313,7 +313,7 @@ ArmChecker::ArmChecker(const ArmModel& arm, const ObstacleSet& obs, const ArmChe
     for (const Mesh& m : obs.meshes) tris.insert(tris.end(), m.triangles.begin(), m.triangles.end());
     im.triangles.build(std::move(tris));
     im.points.build(obs.points);
-    // Lever arm of each joint over any arm point (ARM_MODEL.md section 6):
+    // Lever arm of each joint over any arm point (docs/arm_model.md section 7):
     // alpha turns everything about the base axis, at most l1 + l2 + l3 away;
     // sigma turns links 2 and 3 about joint 2; eta turns link 3 about joint 3.
     const JointVec l = arm.length.cwiseAbs();

@@ -1,4 +1,4 @@
-/* Gravity feed-forward against the double formula of ARM_MODEL.md section 2. */
+/* Gravity feed-forward against the double formula of docs/arm_model.md section 3. */
 #include "armsil_test.h"
 
 #include <math.h>
@@ -63,7 +63,7 @@ static void test_gravity_feed_forward_volts_match_double_formula(void **state)
     assert_true(worst <= q16_d(GRAVITY_VOLTS_MAX_ERR));
 }
 
-/* ARM_MODEL.md section 2, eqs. 4.44-4.46: 7.06 N m and 2.69 N m. */
+/* docs/arm_model.md section 3, eqs. 4.44-4.46: 7.06 N m and 2.69 N m. */
 static void test_holding_torques_of_the_horizontal_arm_match_the_thesis(void **state)
 {
     (void)state;

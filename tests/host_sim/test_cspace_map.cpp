@@ -11,7 +11,7 @@
 
 using namespace armsim;
 
-// ARM_MODEL.md section 6: nodes at the breakpoints, sigma and eta inclusive
+// docs/arm_model.md section 7: nodes at the breakpoints, sigma and eta inclusive
 // of both ends, alpha wrapping without a node at +180.
 static void test_node_counts_match_the_arm_model_table(void** state) {
     (void)state;

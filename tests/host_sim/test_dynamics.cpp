@@ -1,7 +1,7 @@
 // Equations of motion: the rigid model against independent point-mass
 // physics (Jacobians, potential, energy), the plant's fast integrator against
 // the readable reference, friction/stiction, and the thesis's chapter-4
-// scenarios 1-7 (ARM_MODEL.md section 2) on every model.
+// scenarios 1-7 (docs/arm_model.md section 3) on every model.
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -95,7 +95,7 @@ static void test_gravity_torque_is_gradient_of_potential(void** state) {
 
 static void test_holding_torques_match_arm_model_md(void** state) {
     (void)state;
-    // ARM_MODEL.md / thesis eqs. 4.44-4.46 at sigma = eta = 0: 7.06 and 2.69 N m.
+    // docs/arm_model.md section 3 / thesis eqs. 4.44-4.46 at sigma = eta = 0: 7.06 and 2.69 N m.
     const JointVec g = gravity_torque(kArm, JointVec::Zero());
     print_message("holding torques at sigma = eta = 0: %.4f %.4f N m\n", g[1], g[2]);
     assert_true(std::fabs(g[0]) < 1e-15);

@@ -167,7 +167,7 @@ static void test_each_failure_status_comes_from_a_scene_built_for_it(void** stat
 }
 
 // Thesis ch. 7.2: 0.47 m spheres leave a gap the arm fits through with link
-// radius + margin to spare, 0.48 m spheres do not (ARM_MODEL.md section 7).
+// radius + margin to spare, 0.48 m spheres do not (docs/arm_model.md section 8).
 static void test_ch7_gap_047_has_a_path_and_048_has_none(void** state) {
     (void)state;
     const Scenario s47 = load_scenario(scenario_path("ch7_gap_047"));

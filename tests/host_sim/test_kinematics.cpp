@@ -41,7 +41,7 @@ static void test_fk_straight_out_along_x(void** state) {
     assert_near_vec(p.p1, Vec3(l1, 0, 0), 1e-15);
     assert_near_vec(p.p2, Vec3(l1 + l2, 0, 0), 1e-15);
     assert_near_vec(p.pf, Vec3(l1 + l2 + l3, 0, 0), 1e-15);
-    // ARM_MODEL.md: full reach 0.96 m.
+    // docs/arm_model.md section 1: full reach 0.96 m.
     assert_true(std::fabs(p.pf.norm() - 0.96) < 1e-12);
 }
 

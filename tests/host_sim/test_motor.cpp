@@ -1,4 +1,4 @@
-// Servo drives (ARM_MODEL.md section 3): La di/dt = V - Ra i - kb N qd,
+// Servo drives (docs/arm_model.md section 5): La di/dt = V - Ra i - kb N qd,
 // joint torque N km i, supply clamp +/-55 V, and the torque-mode bypass.
 #include <cmath>
 

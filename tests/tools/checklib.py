@@ -105,7 +105,7 @@ def arm_params():
 
 
 def fk(q_deg):
-    """Base, shoulder, elbow, tip (ARM_MODEL.md section 1), base at the origin."""
+    """Base, shoulder, elbow, tip (docs/arm_model.md section 2), base at the origin."""
     p = arm_params()
     a, s, e = (math.radians(v) for v in q_deg)
     u = np.array([math.cos(a), math.sin(a), 0.0])

@@ -5,7 +5,7 @@ waypoints.csv and lcm.log.
 
 The motion is a stand-in for the SIL loop, simple enough to be obviously
 right: the reference is each waypoint step passed through the thesis shaping
-filter F(s) = 0.9091 / (s + 0.9091) (ARM_MODEL.md section 5), the measured
+filter F(s) = 0.9091 / (s + 0.9091) (docs/arm_model.md section 6), the measured
 angle follows the reference through a critically damped second-order lag, and
 the tracker switches waypoint when all three joints are within the tolerance
 of the waypoint.  Deterministic: the same arguments give the same bytes.
@@ -62,7 +62,7 @@ def wrap_deg(a):
 
 
 def fk(q_deg, p):
-    """Forward kinematics of ARM_MODEL.md section 1: shoulder, elbow, tip."""
+    """Forward kinematics of docs/arm_model.md section 2: shoulder, elbow, tip."""
     a, s, e = (math.radians(v) for v in q_deg)
     u = (math.cos(a), math.sin(a), 0.0)
     p1 = tuple(p["ARM_L1_M"] * c for c in u)

@@ -7,8 +7,8 @@
  * to fixed point at compile time), the host plant and planner (as the defaults
  * of armsim::ArmModel, which a scenario file may override), the tuner and the
  * renderer.  Values are SI unless the name says otherwise.  Source: thesis
- * Tables 3-1/3-2/4-1/4-3 with the corrections of shared/ARM_MODEL.md (motor
- * inertia 4.38e-5 kg m^2, not 0.00438).
+ * Tables 3-1/3-2/4-1/4-3 with the corrections of docs/arm_model.md section 9
+ * (motor inertia 4.38e-5 kg m^2, not 0.00438); its section 1 explains each value.
  *
  * Plain macros so that the same header serves freestanding C11 and C++17;
  * the literals are only ever folded at compile time in the firmware.

@@ -3,7 +3,7 @@
  * @brief Gravity torque of the arm and the motor voltage that holds it
  *        (feed-forward, thesis Fig. 5-18).
  *
- * From ARM_MODEL.md section 2 (lumped masses, eta relative to link 2):
+ * From docs/arm_model.md section 3 (lumped masses, eta relative to link 2):
  *
  *     g1 = 0
  *     g2 = g (m2 c2 + m3 l2) cos(sigma) + g m3 c3 cos(sigma + eta)

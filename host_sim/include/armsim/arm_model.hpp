@@ -33,7 +33,7 @@ struct ArmModel {
     double friction_kinetic = ARM_FRICTION_KINETIC_NMS;   ///< N m s/rad
     double friction_static = ARM_FRICTION_STATIC_NM;      ///< N m
 
-    // Servo drive per joint (thesis Table 4-3, ARM_MODEL.md section 3).
+    // Servo drive per joint (thesis Table 4-3, docs/arm_model.md section 5).
     double gear_ratio = ARM_GEAR_RATIO;                   ///< N
     double motor_ra = ARM_MOTOR_RA_OHM;                   ///< ohm
     double motor_la = ARM_MOTOR_LA_H;                     ///< H

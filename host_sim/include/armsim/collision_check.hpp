@@ -39,7 +39,7 @@
  * point of the arm moves by at most
  *     B(dq) = (l1 + l2 + l3)|d alpha| + (l2 + l3)|d sigma| + l3 |d eta|
  * (the lever arm of each joint times its rotation; 0.96, 0.87, 0.538 m per
- * rad with the default lengths, ARM_MODEL.md section 6), so every clearance
+ * rad with the default lengths, docs/arm_model.md section 7), so every clearance
  * above, self-clearances included (alpha rotates the whole arm and the
  * column is round about the same axis), is B-Lipschitz along a segment.
  * Sampling alone can miss a thin contact between samples; the checker is

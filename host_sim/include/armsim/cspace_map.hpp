@@ -3,7 +3,7 @@
  * @brief The configuration-space map: a bit-packed occupancy grid over the
  *        joint ranges, certified so that a free node's whole cell is clear.
  *
- * Grid (ARM_MODEL.md section 6): nodes at lo + k * spacing on each axis.
+ * Grid (docs/arm_model.md section 7): nodes at lo + k * spacing on each axis.
  * alpha wraps when its range is the full circle (no node duplicated at
  * +180 deg); sigma and eta include both ends.  At the default ranges:
  * 10 deg -> 36 x 23 x 33, 5 deg -> 72 x 45 x 65, 2 deg -> 180 x 111 x 161,
@@ -26,7 +26,7 @@
  * likewise).  The box is certified when each link's exact clearance at the
  * centre exceeds the required clearance plus that bound; a box that fails is
  * split (coarse-to-fine above the grid, sub-cells below it, up to
- * refine_depth levels).  This is the bound of ARM_MODEL.md section 6
+ * refine_depth levels).  This is the bound of docs/arm_model.md section 7
  * (0.96|da| + 0.87|ds| + 0.538|de|) made configuration-dependent.
  *
  * Thesis "method 2" (ch. 6.1.2, 6.1.3) is available for comparison:

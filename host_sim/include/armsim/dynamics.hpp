@@ -1,7 +1,7 @@
 /**
  * @file dynamics.hpp
  * @brief Equations of motion of the arm: the rigid-body model and the
- *        thesis's chapter-4 model (ARM_MODEL.md section 2).
+ *        thesis's chapter-4 model (docs/arm_model.md section 3).
  *
  * Both are written in our joint coordinates q = (alpha, sigma, eta), eta
  * RELATIVE to link 2, and both take the joint torques tau (N m) that the

@@ -1,6 +1,6 @@
 /**
  * @file kinematics.hpp
- * @brief Forward and inverse kinematics of the 3-DoF arm (ARM_MODEL.md section 1).
+ * @brief Forward and inverse kinematics of the 3-DoF arm (docs/arm_model.md section 2).
  *
  * Joint vector q = (alpha, sigma, eta) in radians: alpha is the yaw of link 1
  * about +Z from +X, sigma the elevation of link 2 above the horizontal, eta

@@ -4,7 +4,7 @@
  *        integrated with fixed-step RK4.  Used by the SIL plant node, the gain
  *        tuner and arm_plant_sim.
  *
- * Physics (ARM_MODEL.md sections 2-3):
+ * Physics (docs/arm_model.md sections 3-5):
  *  - Equations of motion: DynamicsModel::kRigid (default) or kThesis, see
  *    dynamics.hpp.
  *  - Friction per joint: while a joint slides, kinetic b qd plus static

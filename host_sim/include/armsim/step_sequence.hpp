@@ -11,7 +11,7 @@
  * moves to the next waypoint only when all three joint errors are inside the
  * tolerance (thesis: 2 deg, then 0.5 deg).  Shaping: the default is the
  * thesis's reference filter F(s) = 0.9091 / (s + 0.9091)
- * (TRACKER_SHAPING_LOWPASS, ARM_MODEL.md section 5), through which the
+ * (TRACKER_SHAPING_LOWPASS, docs/arm_model.md section 6), through which the
  * thesis passes waypoint demands; raw steps (ch. 5.5 describes each waypoint
  * as a new demand) and the straight-line profile can be chosen instead.  A
  * path stops early when a waypoint is not reached within
