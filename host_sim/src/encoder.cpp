@@ -6,7 +6,8 @@ namespace armsim {
 
 std::int32_t encoder_count(double q, int n, bool wrap) {
     // int64 so that a long-spinning alpha (many turns) cannot overflow before
-    // the wrap; floor(x + 0.5) is the BRIEF's rounding (ties up), not rint().
+    // the wrap; floor(x + 0.5) is the wire convention's rounding (ties up,
+    // docs/messages.md), not rint().
     const std::int64_t raw = static_cast<std::int64_t>(std::floor(q / (2.0 * kPi) * n + 0.5));
     if (!wrap) return static_cast<std::int32_t>(raw);
     const std::int64_t half = n / 2;

@@ -2,7 +2,7 @@
  * @file encoder.hpp
  * @brief Absolute joint encoders: quantised counts, optional noise and bias.
  *
- * Wire convention (BRIEF.md, sensor_t.encoder_counts): with N counts per
+ * Wire convention (docs/messages.md, sensor_t.encoder_counts): with N counts per
  * revolution, count = floor(q / (2 pi) * N + 0.5), i.e. the nearest count,
  * ties rounding up.  alpha's count is wrapped to [-N/2, N/2) (alpha turns
  * without limit); sigma's and eta's are not (their ranges are under a turn).

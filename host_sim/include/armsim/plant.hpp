@@ -119,8 +119,8 @@ public:
     /** State after the last step (or reset). */
     const PlantState& state() const { return state_; }
 
-    /** Encoder counts of the current angles (BRIEF.md convention, see
-     *  encoder.hpp); draws encoder noise if configured, hence non-const. */
+    /** Encoder counts of the current angles (the wire convention of
+     *  docs/messages.md, see encoder.hpp); draws encoder noise if configured, hence non-const. */
     std::array<std::int32_t, 3> encoder_counts();
 
     /** Joint accelerations (rad/s^2) at the current state under the last

@@ -22,7 +22,7 @@
 
 namespace armsim::sil {
 
-/// @name LCM channels (BRIEF.md, "Run directory contract")
+/// @name LCM channels (the channel table of docs/messages.md)
 ///@{
 inline constexpr const char* kChSensor = "ARM_SENSOR";              ///< sensor_t, plant -> firmware
 inline constexpr const char* kChActuator = "ARM_ACTUATOR";          ///< actuator_t, firmware -> plant

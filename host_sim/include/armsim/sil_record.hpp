@@ -6,7 +6,7 @@
  * fill the same RunRecord from the same decoded messages, and both write the
  * run directory through write_run_dir(), so their files agree byte for byte.
  * The run directory layout and every column are documented in docs/runs.md
- * (the "Run directory contract" of BRIEF.md).
+ * ("The run directory"): that section is the contract.
  */
 #pragma once
 
