@@ -6,15 +6,15 @@
 # verdict line per program, and a closing "tests: N passed, N failed" line
 # (CI reads it); exits non-zero if any test program failed.
 #
-# Counting.  A CMocka program runs with CMOCKA_MESSAGE_OUTPUT=TAP and is
-# counted from its TAP lines: the plan "1..N", then "ok K - name",
-# "not ok K - name" or "not ok K # SKIP name" for K = 1, 2, ... in order.
-# Only the line numbered K counts as the K-th result, so a program's own
-# output cannot pass for a result.  Skipped tests count neither way.  Tests
-# that never reported (the program hung or died part way) count as failed; a
-# program that exits non-zero with nothing else failed counts one failure.
-# A program without a TAP plan, and every shell test, counts as one test,
-# passed when it exits 0.
+# Counting.  Every program runs with CMOCKA_MESSAGE_OUTPUT=TAP and is counted
+# from its TAP lines (CMocka's, or tests/tools/checklib.py's in the Python
+# checks): the plan "1..N", then "ok K - name", "not ok K - name" or
+# "not ok K # SKIP name" for K = 1, 2, ... in order.  Only the line numbered
+# K counts as the K-th result, so a program's own output cannot pass for a
+# result.  Skipped tests count neither way.  Tests that never reported (the
+# program hung or died part way) count as failed; a program that exits
+# non-zero with nothing else failed counts one failure.  A program without a
+# TAP plan (most shell tests) counts as one test, passed when it exits 0.
 #
 # Time limit.  Each program runs under timeout(1): after its limit it gets
 # SIGTERM, ARMSIL_TEST_KILL_AFTER seconds later (default 10) SIGKILL, sent to
@@ -109,14 +109,13 @@ run_one() {
   echo "=== $t"
   start=$SECONDS
   if [[ "$t" == *.sh ]]; then
-    run_limited "$limit" "$t"; rc=$?
-    plan=0
+    run_limited "$limit" env CMOCKA_MESSAGE_OUTPUT=TAP "$t"; rc=$?
   else
     # Line-buffered stdout, so that the results of a program that hangs or
     # dies are in the log up to that point.
     run_limited "$limit" env CMOCKA_MESSAGE_OUTPUT=TAP stdbuf -oL "$t"; rc=$?
-    read -r plan seen p f s names < <(tap_counts)
   fi
+  read -r plan seen p f s names < <(tap_counts)
   took=$((SECONDS - start))
   why=
   if ((stop_signal)); then

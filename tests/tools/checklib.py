@@ -1,5 +1,5 @@
-"""Small helpers shared by the tools/ test scripts: a CMocka-style runner
-(so tools/run-tests.sh counts each check), image loading and pixel
+"""Small helpers shared by the tools/ test scripts: a runner that reports in
+TAP like CMocka (so tools/run-tests.sh counts each check), image loading and pixel
 classification, and a textbook pinhole projection that is independent of the
 renderer's own camera code."""
 import colorsys
@@ -27,25 +27,23 @@ def tool(name):
 
 
 def run_checks(checks):
-    """Run each check(tmpdir); print CMocka-like lines; exit 1 on failure."""
-    failed = []
-    print("[==========] Running %d test(s)." % len(checks))
-    for fn in checks:
-        print("[ RUN      ] %s" % fn.__name__, flush=True)
+    """Run each check(tmpdir) and report in TAP, as CMocka does under
+    tools/run-tests.sh: the plan "1..N", then "ok K - name" or
+    "not ok K - name" with the failure as "# " lines; exit 1 on failure."""
+    failed = 0
+    print("1..%d" % len(checks), flush=True)
+    for k, fn in enumerate(checks, 1):
         with tempfile.TemporaryDirectory(prefix="armsil_tools_") as tmp:
             try:
                 fn(tmp)
-                print("[       OK ] %s" % fn.__name__, flush=True)
+                print("ok %d - %s" % (k, fn.__name__), flush=True)
             except Exception:  # noqa: BLE001 -- report any failure of the check
-                traceback.print_exc(file=sys.stdout)
-                print("[  FAILED  ] %s" % fn.__name__, flush=True)
-                failed.append(fn.__name__)
-    print("[==========] %d test(s) run." % len(checks))
-    print("[  PASSED  ] %d test(s)." % (len(checks) - len(failed)))
+                failed += 1
+                print("not ok %d - %s" % (k, fn.__name__))
+                for line in traceback.format_exc().splitlines():
+                    print("# " + line)
+                sys.stdout.flush()
     if failed:
-        print("[  FAILED  ] %d test(s), listed below:" % len(failed))
-        for f in failed:
-            print("[  FAILED  ] %s" % f)
         sys.exit(1)
 
 

@@ -3,8 +3,9 @@
 # it counts TAP results in order (a program's own "ok" lines do not count),
 # names a program that hangs (timed out, even one that ignores SIGTERM) and
 # one that is killed by a signal, counts their unfinished tests as failed,
-# counts a shell test and a program without TAP as one test each, keeps the
-# directory order, and ends with the line CI reads.  About 4 s.
+# counts a shell test or a program without TAP as one test (a shell test
+# with TAP by its cases), keeps the directory order, stops cleanly when the
+# run is interrupted, and ends with the line CI reads.  About 5 s.
 set -uo pipefail
 runner=$(cd "$(dirname "$0")/../.." && pwd)/tools/run-tests.sh
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
@@ -32,14 +33,15 @@ fake fb/tests/sil/test_e_hang "printf '1..2\\nok 1 - one\\n'; sleep 60 & echo \$
 fake fb/tests/sil/test_f_stubborn 'trap "" TERM; printf "1..1\n"; sleep 60'
 fake fb/tests/sil/test_g_crash 'printf "1..3\nok 1 - one\n"; kill -SEGV $$'
 fake tests/host_sim/test_h_ok.sh 'echo fine'
+fake tests/host_sim/test_h_tap.sh 'printf "1..3\nok 1 - one\nok 2 - two\nok 3 - three\n"'
 fake tests/pil/test_i_bad.sh 'exit 3'
 
 out=$(cd "$tmp" && env -u ARMSIL_TEST_TIMEOUT ARMSIL_TEST_TIMEOUT_test_e_hang=1 ARMSIL_TEST_TIMEOUT_test_f_stubborn=1 \
       ARMSIL_TEST_KILL_AFTER=1 "$runner" fb fb/tests/firmware/test_{a_pass,b_fail,c_skip,d_plain} \
       fb/tests/sil/test_{e_hang,f_stubborn,g_crash} 2>&1); rc=$?
 echo "$out" | sed 's/^/  | /'
-# passed+failed: a 2, b 2+2, c 1 (+1 skipped), d 1, e 1+1 unfinished, f 0+1, g 1+2, h 1, i 0+1
-check "last line counts every case" "[[ \$(tail -n 1 <<<\"\$out\") == 'tests: 9 passed, 7 failed' ]]"
+# passed+failed: a 2, b 2+2, c 1 (+1 skipped), d 1, e 1+1 unfinished, f 0+1, g 1+2, h 1, h_tap 3, i 0+1
+check "last line counts every case" "[[ \$(tail -n 1 <<<\"\$out\") == 'tests: 12 passed, 7 failed' ]]"
 check "exits non-zero" "((rc != 0))"
 check "a program's own ok line is not a result" "grep -q '^--- test_a_pass: 2 passed, 0 failed ' <<<\"\$out\""
 check "a failed case and an unreported one count" "grep -q '^--- test_b_fail: 2 passed, 2 failed (failed: two, four).*exit status 1' <<<\"\$out\""
@@ -49,12 +51,13 @@ check "a hang is named, timed out" "grep -q '^--- test_e_hang: 1 passed, 1 faile
 check "a hang's whole process group is stopped" "ended '$tmp/e_child'"
 check "a hang ignoring SIGTERM is killed and named" "grep -q '^--- test_f_stubborn: .*TIMED OUT after 1 s' <<<\"\$out\""
 check "a crash is named with its signal" "grep -q '^--- test_g_crash: 1 passed, 2 failed; only 1 of 3 tests finished; CRASHED: killed by signal 11 (SIGSEGV)' <<<\"\$out\""
-check "shell tests count one each" "grep -q '^--- test_h_ok.sh: passed ' <<<\"\$out\" && grep -q '^--- test_i_bad.sh: FAILED (exit status 3)' <<<\"\$out\""
+check "a shell test counts one, or its TAP cases" \
+  "grep -q '^--- test_h_ok.sh: passed ' <<<\"\$out\" && grep -q '^--- test_i_bad.sh: FAILED (exit status 3)' <<<\"\$out\" && grep -q '^--- test_h_tap.sh: 3 passed, 0 failed ' <<<\"\$out\""
 check "the summary lists the failed programs" \
   "grep -q '^  fb/tests/sil/test_g_crash (CRASHED: killed by signal 11 (SIGSEGV))' <<<\"\$out\" && grep -q '^  tests/pil/test_i_bad.sh (exit status 3)' <<<\"\$out\""
 order=$(grep '^=== ' <<<"$out" | sed 's#.*/##' | tr '\n' ' ')
 check "order: firmware, host_sim, tools, sil, pil; programs before scripts" \
-  "[[ '$order' == 'test_a_pass test_b_fail test_c_skip test_d_plain test_h_ok.sh test_e_hang test_f_stubborn test_g_crash test_i_bad.sh ' ]]"
+  "[[ '$order' == 'test_a_pass test_b_fail test_c_skip test_d_plain test_h_ok.sh test_h_tap.sh test_e_hang test_f_stubborn test_g_crash test_i_bad.sh ' ]]"
 
 # Stopping the runner (Ctrl-C reaches the runner, not the program's own
 # process group): the program and its children stop, the runner exits 130.
