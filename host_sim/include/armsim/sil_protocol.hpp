@@ -23,7 +23,7 @@
 
 namespace armsim::sil {
 
-/// @name LCM channels (defined once, in armfw/hal/lcm_wire.h, for the firmware and the host)
+/// @name LCM channels (defined once, in armfw/hal/lcm_wire.h; the channel table of docs/messages.md)
 ///@{
 inline constexpr const char* kChSensor = LCM_WIRE_CH_SENSOR;             ///< sensor_t, plant -> firmware
 inline constexpr const char* kChActuator = LCM_WIRE_CH_ACTUATOR;         ///< actuator_t, firmware -> plant
