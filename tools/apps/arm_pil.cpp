@@ -43,7 +43,6 @@
 
 #include "armsim/cli.hpp"
 
-#define ARMSIL_HOST_TARGET_FW_NODE
 #include "armpil/pil_host_target.hpp"
 
 namespace {
