@@ -11,9 +11,9 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
-#include <thread>
 
 #include "armsim/kinematics.hpp"
+#include "armsim/parallel_for.hpp"
 
 namespace armsim {
 
@@ -700,19 +700,6 @@ struct Builder {
         }
     }
 };
-
-template <class F>
-void parallel_for(int n, int threads, const F& body) {
-    threads = std::max(1, std::min(threads, n));
-    std::atomic<int> next{0};
-    auto work = [&]() {
-        for (int i = next.fetch_add(1); i < n; i = next.fetch_add(1)) body(i);
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-    work();
-    for (std::thread& t : pool) t.join();
-}
 
 }  // namespace
 

@@ -1,13 +1,11 @@
 #include "armsim/optimise.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
 #include <limits>
-#include <mutex>
 #include <stdexcept>
-#include <thread>
+
+#include "armsim/parallel_for.hpp"
 
 namespace armsim {
 
@@ -47,35 +45,8 @@ std::vector<double> evaluate_batch(const Objective& f, const std::vector<Genome>
 std::vector<double> evaluate_batch(const CutoffObjective& f, const std::vector<Genome>& batch, double cutoff,
                                    int threads) {
     std::vector<double> out(batch.size());
-    const std::size_t n = batch.size();
-    const std::size_t nt = std::min<std::size_t>(threads > 1 ? std::size_t(threads) : 1, n);
-    if (nt <= 1) {
-        for (std::size_t i = 0; i < n; ++i) out[i] = f(batch[i], cutoff);
-        return out;
-    }
-    // Dynamic hand-out (evaluation times differ a lot: an unstable candidate
-    // can end early); results land by index so the split never matters.
-    std::atomic<std::size_t> next{0};
-    std::exception_ptr err;
-    std::mutex err_mu;
-    auto worker = [&] {
-        for (;;) {
-            const std::size_t i = next.fetch_add(1);
-            if (i >= n) return;
-            try {
-                out[i] = f(batch[i], cutoff);
-            } catch (...) {
-                std::lock_guard<std::mutex> lk(err_mu);
-                if (!err) err = std::current_exception();
-                next = n;
-            }
-        }
-    };
-    std::vector<std::thread> pool;
-    for (std::size_t t = 1; t < nt; ++t) pool.emplace_back(worker);
-    worker();
-    for (auto& th : pool) th.join();
-    if (err) std::rethrow_exception(err);
+    // Results land by index, so the thread count never changes them.
+    parallel_for(batch.size(), threads, [&](std::size_t i) { out[i] = f(batch[i], cutoff); });
     return out;
 }
 

@@ -1,14 +1,11 @@
 #include "armsim/step_sequence.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
-#include <mutex>
 #include <random>
 #include <stdexcept>
-#include <thread>
 
+#include "armsim/parallel_for.hpp"
 #include "armsim/plant.hpp"
 
 namespace armsim {
@@ -151,27 +148,7 @@ std::vector<PathOutcome> run_step_sequence(const ArmModel& arm, const gain_table
     if (!(o.timeout_per_waypoint_s > 0)) throw std::invalid_argument("step sequence: timeout must be > 0 s");
     const auto paths = step_sequence_waypoints(arm, o);
     std::vector<PathOutcome> out(paths.size());
-    std::atomic<std::size_t> next{0};
-    std::exception_ptr err;
-    std::mutex mu;
-    auto worker = [&] {
-        for (;;) {
-            const std::size_t i = next.fetch_add(1);
-            if (i >= paths.size()) return;
-            try {
-                out[i] = run_path(arm, table, o, paths[i]);
-            } catch (...) {
-                std::lock_guard<std::mutex> lk(mu);
-                if (!err) err = std::current_exception();
-                next = paths.size();
-            }
-        }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < std::min<int>(o.threads, int(paths.size())); ++t) pool.emplace_back(worker);
-    worker();
-    for (auto& th : pool) th.join();
-    if (err) std::rethrow_exception(err);
+    parallel_for(paths.size(), o.threads, [&](std::size_t i) { out[i] = run_path(arm, table, o, paths[i]); });
     return out;
 }
 
