@@ -10,7 +10,8 @@
 #   firmware/src/*.c            -> $(B)/lib/libarmfw.a   (the firmware core)
 #   firmware/host/NAME.c        -> $(B)/bin/NAME         (host-side demos)
 #   lcm_types/*.lcm             -> C, C++, Python bindings in $(B)/gen/lcm
-#   host_sim/src/*.cpp          -> $(B)/lib/libarmsim.a  (plant, planner, ...)
+#   host_sim/src/ROLE/*.cpp     -> $(B)/lib/libarmsim.a  (ROLE: kinematics, plant,
+#                                  cspace, planning, sil; and host_sim/src/*.cpp)
 #   host_sim/apps/NAME.cpp      -> $(B)/bin/NAME
 #   tools/apps/NAME.cpp         -> $(B)/bin/NAME
 #   tools/bench/NAME.{c,cpp}    -> $(B)/bench/NAME       (run by `make bench`)
@@ -118,7 +119,14 @@ $(B)/bin/arm_firmware: $(FW_SIL_OBJ) $(FW_LIB) $(LCM_LIB)
 endif
 
 # ---- host simulation library and apps (C++17, Eigen) ---------------------
-SIM_SRC := $(wildcard host_sim/src/*.cpp)
+# One folder per role (host_sim/src/{kinematics,plant,cspace,planning,sil}/).
+SIM_SRC := $(wildcard host_sim/src/*.cpp host_sim/src/*/*.cpp)
+# The archive keeps only the file name of each member: a second NAME.o would
+# silently replace the first.
+SIM_SAME_NAME := $(strip $(foreach n,$(sort $(notdir $(SIM_SRC))),$(if $(word 2,$(filter %/$(n),$(SIM_SRC))),$(filter %/$(n),$(SIM_SRC)))))
+ifneq ($(SIM_SAME_NAME),)
+$(error host_sim/src: sources share a file name (rename one): $(SIM_SAME_NAME))
+endif
 SIM_OBJ := $(patsubst %.cpp,$(B)/obj/%.o,$(SIM_SRC))
 SIM_LIB := $(B)/lib/libarmsim.a
 
@@ -179,7 +187,8 @@ $(foreach s,$(TEST_C_SRC) $(TEST_CXX_SRC),$(eval $(call test_rule,$(s))))
 
 # ---- header check: every public header compiles on its own ---------------
 FW_HDRS  := $(wildcard firmware/include/armfw/*.h)
-SIM_HDRS := $(wildcard host_sim/include/armsim/*.hpp)
+# Public contracts, and the private headers shared inside one role folder.
+SIM_HDRS := $(wildcard host_sim/include/armsim/*.hpp host_sim/src/*/*.hpp)
 HDR_OK   := $(patsubst %,$(B)/hdr-check/%.ok,$(FW_HDRS) $(SIM_HDRS))
 $(B)/hdr-check/%.h.ok: %.h | $(B)/deps.mk
 	@mkdir -p $(@D)

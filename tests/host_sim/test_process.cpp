@@ -1,4 +1,4 @@
-// Process groups for the SIL runner (host_sim/src/process.cpp): exit codes
+// Process groups for the SIL runner (host_sim/src/sil/process.cpp): exit codes
 // and signals reported, and stop_all leaving nothing behind, even a child
 // that ignores SIGTERM or one that started children of its own.
 #include <signal.h>

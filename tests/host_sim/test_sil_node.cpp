@@ -1,4 +1,4 @@
-// The in-process SIL bus (host_sim/src/sil_node.cpp): causal FIFO delivery,
+// The in-process SIL bus (host_sim/src/sil/sil_node.cpp): causal FIFO delivery,
 // the publisher hearing itself (as on LCM udpm), deadlines on a virtual
 // clock, and a clear error instead of a hang when the protocol deadlocks.
 #include <stdexcept>

@@ -1,7 +1,7 @@
 /* The firmware's in-the-loop application layer (firmware/sil/fw_node.c):
  * one step per new tick, repeats answered from the cache, deferred plans,
  * the sim-time heartbeat watchdog.  fw_node.c is compiled into libarmsim
- * (host_sim/src/sil_firmware.cpp) with C linkage, which is what this links. */
+ * (host_sim/src/sil/sil_firmware.cpp) with C linkage, which is what this links. */
 #include "armsil_test.h"
 
 #include <string.h>
