@@ -114,6 +114,8 @@ struct ClearanceSpec {
     int refine_depth = 1;   ///< sub-cell splits tried before a node is declared blocked
 };
 
+class ObstacleIndex;  // host_sim/src/cspace/obstacle_index.hpp
+
 /**
  * Exact-or-conservative clearance of the arm and box certification.
  * Obstacle distances are computed here (its own code path, independent of
@@ -179,13 +181,11 @@ public:
     /** Link 3 certificate with sub-box refinement. */
     bool link3_ok(const JointVec& c, const JointVec& h, int depth, const SphereSubset* in = nullptr) const;
 
-    struct Impl;  // distance machinery (obstacles in the base frame)
-
 private:
     ArmModel arm_;
     ClearanceSpec spec_;
     std::vector<double> pieces_;  // link 3 piece boundaries t (m from the elbow)
-    std::shared_ptr<const Impl> impl_;
+    std::shared_ptr<const ObstacleIndex> obstacles_;  // in the base frame, shared by copies
 };
 
 /** How the map was made. */
