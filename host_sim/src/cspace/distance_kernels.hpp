@@ -33,7 +33,13 @@ inline double seg_point_d2(const Vec3& a, const Vec3& b, const Vec3& p) {
     return (a + t * d - p).squaredNorm();
 }
 
-/** Distance between segments [p1, q1] and [p2, q2]. */
+/**
+ * Distance between segments [p1, q1] and [p2, q2], always that of a real pair
+ * of points (never below the true distance).  Not exact for nearly parallel
+ * pairs: up to sqrt(eps) (|d1| + |d2|) too large (3e-8 m for 1 m segments),
+ * and up to the segments' length once |d1|^2 |d2|^2 < 1e-18 (pairs shorter
+ * than about 30 um are taken as parallel).  Measured in test_cspace_distance.
+ */
 // Closest distance between segments ab and cd (Ericson, Real-Time Collision
 // Detection 5.1.9), clamped parameters.
 inline double seg_seg_dist(const Vec3& p1, const Vec3& q1, const Vec3& p2, const Vec3& q2) {
