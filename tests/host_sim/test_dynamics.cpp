@@ -208,6 +208,62 @@ static void test_plant_trajectory_matches_reference_rk4(void** state) {
     }
 }
 
+// The thesis's eqs. 4.10/4.27/4.35 over 4.36-4.38 as printed, written out
+// here independently of equations_of_motion.hpp (the evaluator the plant and
+// forward_dynamics share), atan read four-quadrant (see dynamics.cpp).
+// k = -1 flips the two sigma-rate^2 terms (thesis_signfix).
+JointVec thesis_as_printed(const ArmModel& a, double k, const JointVec& q, const JointVec& qd,
+                           const JointVec& tau) {
+    const double m1 = a.mass[0], m2 = a.mass[1], m3 = a.mass[2];
+    const double c1 = a.com[0], c2 = a.com[1], c3 = a.com[2];
+    const double l1 = a.length[0], l2 = a.length[1], g = a.gravity;
+    const double s = q[1], E = q[1] + q[2];
+    const double ad = qd[0], sd = qd[1], Ed = qd[1] + qd[2];
+    const double cs = std::cos(s), ss = std::sin(s), cE = std::cos(E), sE = std::sin(E);
+    const double r2 = l1 + c2 * cs, r3 = l1 + l2 * cs + c3 * cE;
+    const double sin_sE = std::sin(s - E), cos_sE = std::cos(s - E);
+    const double I1 = m1 * c1 * c1 + m2 * r2 * r2 + m3 * r3 * r3;                      // 4.36
+    const double I2 = m2 * c2 * c2 + m3 * (l2 * l2 + c3 * c3 + 2 * l2 * c3 * cos_sE);  // 4.37
+    const double I3 = m3 * c3 * c3;                                                   // 4.38
+    const double T1 = tau[0];                                                         // 4.10
+    const double T2 = tau[1] - c2 * m2 * g * cs - m3 * g * (l2 * cs + c3 * cE)        // 4.27
+                      - (l2 * m3 * r3 + m2 * c2 * r2) * ad * ad * ss
+                      - k * l2 * m3 * c3 * sin_sE * sd * sd - l2 * m3 * c3 * Ed * Ed * sin_sE;
+    const double T3 = tau[2] - m3 * c3 * g * cE - m3 * r3 * ad * ad * sE               // 4.35
+                      - k * m3 * l2 * sin_sE * sd * sd;
+    const double add = T1 / I1, sdd = T2 / I2, Edd = T3 / I3;
+    return JointVec(add, sdd, Edd - sdd);
+}
+
+static void test_forward_dynamics_equals_christoffel_form_and_printed_thesis_equations(void** state) {
+    (void)state;
+    // forward_dynamics() runs the plant's evaluator; these are its
+    // independent references: M(q) qdd = tau - C(q, qd) qd - g(q) from
+    // dynamics.hpp's M (checked above against point-mass Jacobians), and the
+    // thesis's equations transcribed as printed.
+    std::mt19937_64 rng(14);
+    std::uniform_real_distribution<double> u(-3.0, 3.0);
+    double worst = 0.0;
+    for (int n = 0; n < 2000; ++n) {
+        const JointVec q(u(rng), u(rng), u(rng)), qd(u(rng), u(rng), u(rng)), tau(u(rng), u(rng), u(rng));
+        const JointVec rigid =
+            mass_matrix(kArm, q).ldlt().solve(tau - coriolis_torque(kArm, q, qd) - gravity_torque(kArm, q));
+        const struct {
+            DynamicsModel m;
+            JointVec ref;
+        } cases[] = {{DynamicsModel::kRigid, rigid},
+                     {DynamicsModel::kThesis, thesis_as_printed(kArm, 1.0, q, qd, tau)},
+                     {DynamicsModel::kThesisSignFix, thesis_as_printed(kArm, -1.0, q, qd, tau)}};
+        for (const auto& c : cases) {
+            const double e = (forward_dynamics(kArm, c.m, q, qd, tau) - c.ref).cwiseAbs().maxCoeff() /
+                             (1.0 + c.ref.cwiseAbs().maxCoeff());
+            worst = std::fmax(worst, e);
+            assert_true(e < 1e-12);
+        }
+    }
+    print_message("forward_dynamics vs independent forms: %.3g relative\n", worst);
+}
+
 // ---- friction ---------------------------------------------------------------
 
 static void test_resting_joint_without_load_feels_no_friction(void** state) {
@@ -463,6 +519,7 @@ int main(void) {
         cmocka_unit_test(test_thesis_model_does_not_conserve_energy),
         cmocka_unit_test(test_plant_acceleration_equals_reference_dynamics),
         cmocka_unit_test(test_plant_trajectory_matches_reference_rk4),
+        cmocka_unit_test(test_forward_dynamics_equals_christoffel_form_and_printed_thesis_equations),
         cmocka_unit_test(test_resting_joint_without_load_feels_no_friction),
         cmocka_unit_test(test_static_friction_holds_up_to_its_limit_then_breaks_away),
         cmocka_unit_test(test_coasting_joint_stops_and_then_never_creeps),

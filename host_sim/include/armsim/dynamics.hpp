@@ -5,9 +5,12 @@
  *
  * Both are written in our joint coordinates q = (alpha, sigma, eta), eta
  * RELATIVE to link 2, and both take the joint torques tau (N m) that the
- * drives apply.  These functions are the readable reference; armsim::Plant
- * integrates the same equations with a fast evaluator and adds friction,
- * stiction and the motors, and its tests check it against these.
+ * drives apply.  mass_matrix(), coriolis_torque() and gravity_torque() are
+ * the readable reference (tests check them against point-mass physics).
+ * forward_dynamics() and armsim::Plant, which adds friction, stiction and the
+ * motors, share ONE evaluator of the equations (equations_of_motion.hpp);
+ * the tests check it against this reference and against the thesis's
+ * equations as printed.
  *
  * Rigid model (the default plant).  Lumped masses m_i at c_i along each link
  * plus the reflected rotor inertia J = N^2 Jm on every joint:
@@ -88,6 +91,7 @@ double potential_energy(const ArmModel& arm, const JointVec& q);
 /**
  * Joint accelerations qdd (rad/s^2) of the chosen model WITHOUT friction,
  * in our coordinates (for the thesis model, d2eta/dt2 = d2E/dt2 - d2sigma/dt2).
+ * The plant's own evaluator (eom::evaluate, the plant's fast order).
  */
 JointVec forward_dynamics(const ArmModel& arm, DynamicsModel model, const JointVec& q,
                           const JointVec& qd, const JointVec& tau);

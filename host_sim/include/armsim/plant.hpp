@@ -56,6 +56,7 @@
 #include "armsim/dynamics.hpp"
 #include "armsim/eigen_types.hpp"
 #include "armsim/encoder.hpp"
+#include "armsim/equations_of_motion.hpp"
 
 namespace armsim {
 
@@ -143,45 +144,22 @@ public:
     const PlantOptions& options() const { return opt_; }
 
 private:
-    // Constants of the equations of motion, precomputed from the ArmModel.
-    struct Coeffs {
-        bool thesis, friction;
-        double sd2;  // sign of the thesis's sigma-rate-squared terms
-        double l1, l2, c2, c3, m2, m2c2, m3, m3l2, m3c3;
-        double i1, a22, b, d23, m33, g2, g3;
-        double fk, fs;
-        double nkm, ra_la, kbn_la, inv_la, vmax;
-    };
-    // sin/cos of sigma and of link 3's absolute elevation sigma + eta.
-    struct Trig {
-        double ss, cs, s3, c3;
-    };
     // Integrated state in the model's own coordinates: (alpha, sigma, eta)
     // for the rigid model, (alpha, sigma, sigma + eta) for the thesis model.
     struct Y {
         double x[3], xd[3], i[3];
     };
-    struct Cmd {
-        double tau0[3];  // torque-mode command, 0 for voltage joints
+    struct Cmd : eom::Drive {
         double vgain[3]; // 1 for voltage joints, else 0
         double volt[3];  // clamped voltage, 0 for torque joints
-        double tk[3], vl[3], ra[3], kb[3];  // per-step motor products (plant.cpp)
     };
-    static void eval(const Coeffs& k, const Trig& tr, const double ex[3], const Y& y,
+    // The general evaluation (eom::Order::kAsWritten) at y with the static
+    // friction fs ex dir of the sliding joints (plant_stiction.cpp).
+    static void eval(const eom::Coeffs& k, const eom::Trig& tr, const double ex[3], const Y& y,
                      const Cmd& c, unsigned stuck, const double dir[3], double xdd[3],
                      double di[3], double hold[3]);
-    static Trig advance(const Trig& t, double ds, double d3, double s_abs, double a3_abs);
-    static double advance_exp(double e0, double v0, double v);
-    template <bool kThesis, bool kFriction>
-    static void eval_t(const Coeffs& k, const Trig& tr, const double ex[3], const Y& y,
-                       const Cmd& c, unsigned stuck, const double dir[3], double xdd[3],
-                       double di[3], double hold[3]);
     template <bool kThesis, bool kFriction>
     void substep_t(double h);
-    template <bool kThesis, bool kFriction>
-    static void eval_free(const Coeffs& k, const Trig& tr, const double v[3], const double cur[3],
-                          const Cmd& c, const double fst[3], unsigned stuck, double xdd[3],
-                          double di[3], double hold[3]);
     template <bool kThesis, bool kFriction>
     void substep_free(double h);
     void release_stuck_joints();
@@ -192,10 +170,10 @@ private:
 
     ArmModel arm_;
     PlantOptions opt_;
-    Coeffs k_{};
+    eom::Coeffs k_{};
     Encoders enc_;
     Y y_{};
-    Trig trig_{};            // sin/cos at y_
+    eom::Trig trig_{};       // sin/cos at y_
     double ex_[3] = {1, 1, 1};  // exp(-|xd_i|) at y_
     Cmd cmd_{};
     unsigned stuck_ = 0;     // bit i: coordinate i stuck

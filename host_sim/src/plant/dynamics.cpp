@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "armsim/equations_of_motion.hpp"
+
 namespace armsim {
 
 DynamicsModel parse_dynamics_model(const std::string& name) {
@@ -93,41 +95,73 @@ double potential_energy(const ArmModel& a, const JointVec& q) {
     return a.gravity * (a.mass[1] * z2 + a.mass[2] * z3);
 }
 
+namespace eom {
+
+Coeffs make_coeffs(const ArmModel& arm, DynamicsModel model, bool friction) {
+    const bool thesis = model != DynamicsModel::kRigid;
+    const double m1 = arm.mass[0], m2 = arm.mass[1], m3 = arm.mass[2];
+    const double c1 = arm.com[0], c2 = arm.com[1], c3 = arm.com[2];
+    const double l1 = arm.length[0], l2 = arm.length[1];
+    // The thesis neglects the rotors (ch. 4.3); the rigid model adds N^2 Jm.
+    const double j = thesis ? 0.0 : arm.gear_ratio * arm.gear_ratio * arm.motor_jm;
+    Coeffs k;
+    k.thesis = thesis;
+    k.sd2 = model == DynamicsModel::kThesisSignFix ? -1.0 : 1.0;
+    k.friction = friction;
+    k.l1 = l1;
+    k.l2 = l2;
+    k.c2 = c2;
+    k.c3 = c3;
+    k.m2 = m2;
+    k.m2c2 = m2 * c2;
+    k.m3 = m3;
+    k.m3l2 = m3 * l2;
+    k.m3c3 = m3 * c3;
+    k.i1 = m1 * c1 * c1 + j;
+    k.a22 = m2 * c2 * c2 + m3 * (l2 * l2 + c3 * c3) + j;
+    k.b = m3 * l2 * c3;
+    k.d23 = thesis ? 0.0 : m3 * c3 * c3;
+    k.m33 = m3 * c3 * c3 + j;
+    k.g2 = arm.gravity * (m2 * c2 + m3 * l2);
+    k.g3 = arm.gravity * m3 * c3;
+    k.fk = arm.friction_kinetic;
+    k.fs = arm.friction_static;
+    k.nkm = arm.gear_ratio * arm.motor_km;
+    k.ra_la = arm.motor_ra / arm.motor_la;
+    k.kbn_la = arm.motor_kb * arm.gear_ratio / arm.motor_la;
+    k.inv_la = 1.0 / arm.motor_la;
+    k.vmax = arm.supply_v;
+    return k;
+}
+
+}  // namespace eom
+
 JointVec forward_dynamics(const ArmModel& a, DynamicsModel model, const JointVec& q,
                           const JointVec& qd, const JointVec& tau) {
-    if (model == DynamicsModel::kRigid) {
-        const JointVec rhs = tau - coriolis_torque(a, q, qd) - gravity_torque(a, q);
-        return mass_matrix(a, q).ldlt().solve(rhs);
+    // The plant's own evaluator (equations_of_motion.hpp), in the thesis's
+    // coordinates (alpha, sigma, E), E the absolute elevation of link 3, for
+    // the thesis models: eqs. 4.10/4.27/4.35 over 4.36-4.38.  Its atan(Y/X)
+    // (eq. 4.12) is the angle of the vector (X, Y) from joint 2 to m3; read
+    // with one-argument atan the weight of link 3 would always pull sigma
+    // down, even with m3 behind joint 2, and the hanging arm of the thesis's
+    // own scenarios 1 and 3 (Figs. 4-20, 4-28) would not be a rest point.
+    // With the four-quadrant angle, cos(theta) l_theta = X and the
+    // sin(sigma - theta) l_theta, sin(theta - E) l_theta products reduce
+    // exactly to c3 sin(sigma - E) and l2 sin(sigma - E).
+    const eom::Coeffs k = eom::make_coeffs(a, model, false);
+    const eom::Trig tr{std::sin(q[1]), std::cos(q[1]), std::sin(q[1] + q[2]), std::cos(q[1] + q[2])};
+    eom::Drive drive{};
+    for (int i = 0; i < 3; ++i) drive.tau0[i] = tau[i];
+    const double cur[3] = {0, 0, 0}, fst[3] = {0, 0, 0};
+    double xdd[3], di[3];
+    if (k.thesis) {
+        const double v[3] = {qd[0], qd[1], qd[1] + qd[2]};
+        eom::evaluate<true, false, eom::Order::kFast>(k, tr, v, cur, drive, fst, 0u, xdd, di, nullptr);
+        return JointVec(xdd[0], xdd[1], xdd[2] - xdd[1]);
     }
-    // Thesis eqs. 4.10/4.27/4.35 in its coordinates (alpha, sigma, E), E the
-    // absolute elevation of link 3.  Its atan(Y/X) (eq. 4.12) is the angle of
-    // the vector (X, Y) from joint 2 to m3; read with one-argument atan the
-    // weight of link 3 would always pull sigma down, even with m3 behind
-    // joint 2, and the hanging arm of the thesis's own scenarios 1 and 3
-    // (Figs. 4-20, 4-28) would not be a rest point.  With the four-quadrant
-    // angle, cos(theta) l_theta = X and the sin(sigma - theta) l_theta,
-    // sin(theta - E) l_theta products reduce exactly to c3 sin(sigma - E) and
-    // l2 sin(sigma - E).
-    const double m1 = a.mass[0], m2 = a.mass[1], m3 = a.mass[2];
-    const double c1 = a.com[0], c2 = a.com[1], c3 = a.com[2];
-    const double l1 = a.length[0], l2 = a.length[1], g = a.gravity;
-    const double s = q[1], E = q[1] + q[2];
-    const double ad = qd[0], sd = qd[1], Ed = qd[1] + qd[2];
-    const double cs = std::cos(s), ss = std::sin(s), cE = std::cos(E), sE = std::sin(E);
-    const double r2 = l1 + c2 * cs, r3 = l1 + l2 * cs + c3 * cE;
-    const double sin_sE = std::sin(s - E), cos_sE = std::cos(s - E);
-    const double I1 = m1 * c1 * c1 + m2 * r2 * r2 + m3 * r3 * r3;                 // 4.36
-    const double I2 = m2 * c2 * c2 + m3 * (l2 * l2 + c3 * c3 + 2 * l2 * c3 * cos_sE);  // 4.37
-    const double I3 = m3 * c3 * c3;                                              // 4.38
-    const double T1 = tau[0];                                                    // 4.10
-    const double k = model == DynamicsModel::kThesisSignFix ? -1.0 : 1.0;
-    const double T2 = tau[1] - c2 * m2 * g * cs - m3 * g * (l2 * cs + c3 * cE)    // 4.27
-                      - (l2 * m3 * r3 + m2 * c2 * r2) * ad * ad * ss
-                      - k * l2 * m3 * c3 * sin_sE * sd * sd - l2 * m3 * c3 * Ed * Ed * sin_sE;
-    const double T3 = tau[2] - m3 * c3 * g * cE - m3 * r3 * ad * ad * sE          // 4.35
-                      - k * m3 * l2 * sin_sE * sd * sd;
-    const double add = T1 / I1, sdd = T2 / I2, Edd = T3 / I3;
-    return JointVec(add, sdd, Edd - sdd);
+    const double v[3] = {qd[0], qd[1], qd[2]};
+    eom::evaluate<false, false, eom::Order::kFast>(k, tr, v, cur, drive, fst, 0u, xdd, di, nullptr);
+    return JointVec(xdd[0], xdd[1], xdd[2]);
 }
 
 double sliding_friction(const ArmModel& a, double v, double direction) {

@@ -1,0 +1,238 @@
+// The RK4 substeps of armsim::Plant (plant.hpp): the fast path every substep
+// of the rigid model takes, and the general path of the thesis model while
+// a joint is stuck.
+#include <cmath>
+
+#include "armsim/plant.hpp"
+#include "plant_internal.hpp"
+
+namespace armsim {
+
+using plant_detail::eval_as_written;
+using plant_detail::kResync;
+using plant_detail::kSmall;
+using plant_detail::sgn;
+using plant_detail::small_expm;
+using plant_detail::small_sincos;
+
+namespace {
+
+// sin/cos of the stage angles: the start-of-substep values rotated by the
+// increments (ds of sigma, d3 of link 3's absolute angle), or libm for
+// large increments.
+[[gnu::always_inline]] inline eom::Trig advance(const eom::Trig& t, double ds, double d3, double s_abs,
+                                                 double a3_abs) {
+    eom::Trig r;
+    if (std::fabs(ds) <= kSmall && std::fabs(d3) <= kSmall) {
+        double sn, cn;
+        small_sincos(ds, &sn, &cn);
+        r.ss = t.ss * cn + t.cs * sn;
+        r.cs = t.cs * cn - t.ss * sn;
+        small_sincos(d3, &sn, &cn);
+        r.s3 = t.s3 * cn + t.c3 * sn;
+        r.c3 = t.c3 * cn - t.s3 * sn;
+    } else {
+        r.ss = std::sin(s_abs);
+        r.cs = std::cos(s_abs);
+        r.s3 = std::sin(a3_abs);
+        r.c3 = std::cos(a3_abs);
+    }
+    return r;
+}
+
+// exp(-|v|) at a stage from e0 = exp(-|v0|) at the substep start.
+[[gnu::always_inline]] inline double advance_exp(double e0, double v0, double v) {
+    const double d = std::fabs(v) - std::fabs(v0);
+    return std::fabs(d) <= kSmall ? e0 * small_expm(d) : std::exp(-std::fabs(v));
+}
+
+}  // namespace
+
+template <bool kThesis, bool kFriction>
+void Plant::substep_free(double h) {
+    double a1[3], a2[3], a3[3], a4[3], d1[3], d2[3], d3[3], d4[3], hold[3];
+    double fsd[3] = {0, 0, 0}, fsv[3] = {0, 0, 0};
+    // Stage 1 is evaluated where release_stuck_joints() would evaluate
+    // first, so its holding torques tell whether a stuck joint breaks free;
+    // the release search (and a second stage 1) only runs then.
+    unsigned stuck = kFriction ? stuck_ : 0u;  // no stiction without friction
+    for (int pass = 0;; ++pass) {
+        stuck = kFriction ? stuck_ : 0u;
+        for (int i = 0; i < 3; ++i) {
+            if (y_.xd[i] != 0.0) dir_[i] = sgn(y_.xd[i]);
+            if (kFriction) {
+                fsv[i] = stuck_ & (1u << i) ? 0.0 : k_.fs * dir_[i];
+                fsd[i] = fsv[i] * ex_[i];
+            }
+        }
+        eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, trig_, y_.xd, y_.i, cmd_, fsd, stuck, a1, d1,
+                                                             kFriction && stuck_ ? hold : nullptr);
+        if (!kFriction || !stuck_ || pass > 0) break;
+        bool breaks = false;
+        for (int i = 0; i < 3; ++i)
+            if ((stuck_ & (1u << i)) && std::fabs(hold[i]) - k_.fs > 0.0) breaks = true;
+        if (!breaks) break;
+        release_stuck_joints();
+    }
+    stuck = kFriction ? stuck_ : 0u;
+    const Y y0 = y_;
+    const double hh = 0.5 * h;
+    // Static friction at a stage of rate v = v0 + c a: fs dir exp(-|v|) =
+    // fsd exp(-(|v| - |v0|)), and while v keeps the sign dir the exponent's
+    // argument is dir c a exactly: no rounding of v, and a shorter chain.
+    auto static_friction = [&](int i, double v, double dca) {
+        const double d = v * dir_[i] > 0.0 ? dca : std::fabs(v) - std::fabs(y0.xd[i]);
+        return std::fabs(d) <= kSmall ? fsd[i] * small_expm(d) : fsv[i] * std::exp(-std::fabs(v));
+    };
+    double v2[3], v3[3], v4[3], cur[3], fst[3];
+    for (int i = 0; i < 3; ++i) {
+        v2[i] = y0.xd[i] + hh * a1[i];
+        cur[i] = y0.i[i] + hh * d1[i];
+        if (kFriction) fst[i] = static_friction(i, v2[i], (hh * dir_[i]) * a1[i]);
+    }
+    const double x2s = y0.x[1] + hh * y0.xd[1], x2e = y0.x[2] + hh * y0.xd[2];
+    eom::Trig t = advance(trig_, hh * y0.xd[1], hh * (kThesis ? y0.xd[2] : y0.xd[1] + y0.xd[2]), x2s,
+                     kThesis ? x2e : x2s + x2e);
+    eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, t, v2, cur, cmd_, fst, stuck, a2, d2, nullptr);
+    for (int i = 0; i < 3; ++i) {
+        v3[i] = y0.xd[i] + hh * a2[i];
+        cur[i] = y0.i[i] + hh * d2[i];
+        if (kFriction) fst[i] = static_friction(i, v3[i], (hh * dir_[i]) * a2[i]);
+    }
+    const double x3s = y0.x[1] + hh * v2[1], x3e = y0.x[2] + hh * v2[2];
+    t = advance(trig_, hh * v2[1], hh * (kThesis ? v2[2] : v2[1] + v2[2]), x3s,
+                kThesis ? x3e : x3s + x3e);
+    eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, t, v3, cur, cmd_, fst, stuck, a3, d3, nullptr);
+    for (int i = 0; i < 3; ++i) {
+        v4[i] = y0.xd[i] + h * a3[i];
+        cur[i] = y0.i[i] + h * d3[i];
+        if (kFriction) fst[i] = static_friction(i, v4[i], (h * dir_[i]) * a3[i]);
+    }
+    const double x4s = y0.x[1] + h * v3[1], x4e = y0.x[2] + h * v3[2];
+    t = advance(trig_, h * v3[1], h * (kThesis ? v3[2] : v3[1] + v3[2]), x4s,
+                kThesis ? x4e : x4s + x4e);
+    eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, t, v4, cur, cmd_, fst, stuck, a4, d4, nullptr);
+    const double h6 = h / 6.0;
+    double dx[3], dv[3];
+    for (int i = 0; i < 3; ++i) {
+        dx[i] = h6 * (y0.xd[i] + 2.0 * (v2[i] + v3[i]) + v4[i]);
+        dv[i] = h6 * (a1[i] + 2.0 * (a2[i] + a3[i]) + a4[i]);
+        y_.x[i] = y0.x[i] + dx[i];
+        y_.xd[i] = y0.xd[i] + dv[i];
+        y_.i[i] = y0.i[i] + h6 * (d1[i] + 2.0 * (d2[i] + d3[i]) + d4[i]);
+    }
+    ++substeps_;
+    t_ += h;
+    if (substeps_ % kResync == 0) {
+        sync_trig();
+    } else {
+        trig_ = advance(trig_, dx[1], kThesis ? dx[2] : dx[1] + dx[2], y_.x[1],
+                        kThesis ? y_.x[2] : y_.x[1] + y_.x[2]);
+        if (kFriction)
+            for (int i = 0; i < 3; ++i) {
+                const double v = y_.xd[i];
+                const double d = v * dir_[i] > 0.0 ? dir_[i] * dv[i] : std::fabs(v) - std::fabs(y0.xd[i]);
+                ex_[i] = std::fabs(d) <= kSmall ? ex_[i] * small_expm(d) : std::exp(-std::fabs(v));
+            }
+    }
+    if (kFriction) stick_crossing_joints(y0.xd);
+}
+
+template <bool kThesis, bool kFriction>
+void Plant::substep_t(double h) {
+    // The thesis model with a stuck joint keeps the general path below: its
+    // as-printed runaway (scenario 1) is chaotic, and the test that asserts
+    // it ends non-finite within 1 s depends on how this path rounds.  Only
+    // the rigid model (the SIL's and tuner's) needs the speed.
+    if (!kThesis || !kFriction || !stuck_) {
+        substep_free<kThesis, kFriction>(h);
+        return;
+    }
+    // The static friction's direction is frozen over the substep (like the
+    // stuck set): re-evaluating sign(qd) inside RK4 stages averages +s and -s
+    // across a reversal and leaves the joint creeping instead of stopping.
+    for (int i = 0; i < 3; ++i)
+        if (y_.xd[i] != 0.0) dir_[i] = sgn(y_.xd[i]);
+    double a1[3], a2[3], a3[3], a4[3], d1[3], d2[3], d3[3], d4[3], hold[3], e[3];
+    if (kFriction && stuck_) {
+        // Stage 1 is evaluated where release_stuck_joints() would evaluate
+        // first, so its holding torques tell whether any stuck joint breaks
+        // free; the release search (and a new stage 1) only runs then.
+        eval_as_written<kThesis, kFriction>(k_, trig_, ex_, y_.xd, y_.i, cmd_, stuck_, dir_, a1, d1, hold);
+        bool breaks = false;
+        for (int i = 0; i < 3; ++i)
+            if ((stuck_ & (1u << i)) && std::fabs(hold[i]) - k_.fs > 0.0) breaks = true;
+        if (breaks) {
+            release_stuck_joints();
+            if (stuck_)
+                eval_as_written<kThesis, kFriction>(k_, trig_, ex_, y_.xd, y_.i, cmd_, stuck_, dir_, a1, d1, hold);
+        }
+    }
+    if (!kFriction || !stuck_) {
+        substep_free<kThesis, kFriction>(h);
+        return;
+    }
+    // Some joint is stuck: the general path with the stuck masks.
+    const Y y0 = y_;
+    constexpr bool thesis = kThesis, fric = kFriction;
+    const double hh = 0.5 * h;
+    double v2[3], v3[3], v4[3];
+    Y s;
+
+    // Classical RK4 on (x, xd, i).  Stage k+1 is y0 + c h * (stage k slope);
+    // stage 1 (a1, d1) was evaluated above.
+    for (int i = 0; i < 3; ++i) {
+        s.x[i] = y0.x[i] + hh * y0.xd[i];
+        s.xd[i] = v2[i] = y0.xd[i] + hh * a1[i];
+        s.i[i] = y0.i[i] + hh * d1[i];
+        if (fric) e[i] = advance_exp(ex_[i], y0.xd[i], s.xd[i]);
+    }
+    eom::Trig t = advance(trig_, hh * y0.xd[1], hh * (thesis ? y0.xd[2] : y0.xd[1] + y0.xd[2]), s.x[1],
+                     thesis ? s.x[2] : s.x[1] + s.x[2]);
+    eval_as_written<kThesis, kFriction>(k_, t, e, s.xd, s.i, cmd_, stuck_, dir_, a2, d2, hold);
+    for (int i = 0; i < 3; ++i) {
+        s.x[i] = y0.x[i] + hh * v2[i];
+        s.xd[i] = v3[i] = y0.xd[i] + hh * a2[i];
+        s.i[i] = y0.i[i] + hh * d2[i];
+        if (fric) e[i] = advance_exp(ex_[i], y0.xd[i], s.xd[i]);
+    }
+    t = advance(trig_, hh * v2[1], hh * (thesis ? v2[2] : v2[1] + v2[2]), s.x[1],
+                thesis ? s.x[2] : s.x[1] + s.x[2]);
+    eval_as_written<kThesis, kFriction>(k_, t, e, s.xd, s.i, cmd_, stuck_, dir_, a3, d3, hold);
+    for (int i = 0; i < 3; ++i) {
+        s.x[i] = y0.x[i] + h * v3[i];
+        s.xd[i] = v4[i] = y0.xd[i] + h * a3[i];
+        s.i[i] = y0.i[i] + h * d3[i];
+        if (fric) e[i] = advance_exp(ex_[i], y0.xd[i], s.xd[i]);
+    }
+    t = advance(trig_, h * v3[1], h * (thesis ? v3[2] : v3[1] + v3[2]), s.x[1],
+                thesis ? s.x[2] : s.x[1] + s.x[2]);
+    eval_as_written<kThesis, kFriction>(k_, t, e, s.xd, s.i, cmd_, stuck_, dir_, a4, d4, hold);
+    const double h6 = h / 6.0;
+    double dx[3];
+    for (int i = 0; i < 3; ++i) {
+        dx[i] = h6 * (y0.xd[i] + 2.0 * (v2[i] + v3[i]) + v4[i]);
+        y_.x[i] = y0.x[i] + dx[i];
+        y_.xd[i] = y0.xd[i] + h6 * (a1[i] + 2.0 * (a2[i] + a3[i]) + a4[i]);
+        y_.i[i] = y0.i[i] + h6 * (d1[i] + 2.0 * (d2[i] + d3[i]) + d4[i]);
+    }
+    ++substeps_;
+    t_ += h;
+    if (substeps_ % kResync == 0) {
+        sync_trig();
+    } else {
+        trig_ = advance(trig_, dx[1], thesis ? dx[2] : dx[1] + dx[2], y_.x[1],
+                        thesis ? y_.x[2] : y_.x[1] + y_.x[2]);
+        if (fric)
+            for (int i = 0; i < 3; ++i) ex_[i] = advance_exp(ex_[i], y0.xd[i], y_.xd[i]);
+    }
+    if (fric) stick_crossing_joints(y0.xd);
+}
+
+// step() (plant.cpp) picks one of these once per step.
+template void Plant::substep_t<true, true>(double);
+template void Plant::substep_t<true, false>(double);
+template void Plant::substep_t<false, true>(double);
+template void Plant::substep_t<false, false>(double);
+
+}  // namespace armsim
