@@ -119,8 +119,10 @@ class ObstacleIndex;  // host_sim/src/cspace/obstacle_index.hpp
 /**
  * Exact-or-conservative clearance of the arm and box certification.
  * Obstacle distances are computed here (its own code path, independent of
- * collision_check.hpp): spheres and boxes exactly, triangles exactly, point
- * clouds through a two-level spatial grid with exact point distances.
+ * collision_check.hpp: host_sim/src/cspace/distance_kernels.hpp, pinned
+ * against geometry.hpp by test_cspace_distance): spheres and boxes exactly,
+ * triangles exactly, point clouds through a two-level spatial grid with
+ * exact point distances.
  * Thread-safe after construction (all methods const).
  */
 class ClearanceCertifier {
