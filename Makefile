@@ -12,10 +12,13 @@
 #   firmware/proto/*.c          -> $(B)/lib/libarmproto.a    (serial link: frames, messages, pil_link)
 #   firmware/hal/lcm/*.c        -> $(B)/lib/libarmfw_hal_lcm.a + $(B)/bin/arm_firmware (LCM HAL)
 #   firmware/targets/           -> the Cortex-M image (firmware/targets/target.mk)
+#   docs/data/gain_table_tuned.json -> $(B)/gen/firmware/gain_table_tuned.c (into libarmfw)
 #   firmware/host/NAME.c        -> $(B)/bin/NAME         (host-side demos)
 #   lcm_types/*.lcm             -> C, C++, Python bindings in $(B)/gen/lcm
 #   host_sim/src/ROLE/*.cpp     -> $(B)/lib/libarmsim.a  (ROLE: kinematics, plant,
 #                                  cspace, planning, sil; and host_sim/src/*.cpp)
+#   tools/tune/*.cpp            -> $(B)/lib/libarmtune.a (gain tuner, optimisers)
+#   tools/pil/*.cpp             -> $(B)/lib/libarmpil.a  (PIL bridge)
 #   host_sim/apps/NAME.cpp      -> $(B)/bin/NAME
 #   tools/apps/NAME.cpp         -> $(B)/bin/NAME
 #   tools/bench/NAME.{c,cpp}    -> $(B)/bench/NAME       (run by `make bench`)
@@ -61,6 +64,8 @@ CXXFLAGS_ARM = -std=c++17 $(OPT) $(WARN) -Ihost_sim/include -Ifirmware/include \
 # Only the tests see tests/ (armsil_test.h and the per-suite helpers).
 TEST_CFLAGS   = $(HOST_CFLAGS) -Itests
 TEST_CXXFLAGS = $(CXXFLAGS_ARM) -Itests
+# Tools libraries: headers in tools/LIB/include/armLIB/, included as "armtune/x.hpp".
+CXXFLAGS_ARM += -Itools/tune/include -Itools/pil/include
 LDLIBS_ARM   = $(LCM_LIBS) -lm -pthread
 
 # ---- LCM bindings (generated, never committed) ---------------------------
@@ -84,11 +89,20 @@ $(LCM_LIB): $(LCM_C_OBJ)
 	$(AR) rcs $@ $^
 
 # ---- firmware core -------------------------------------------------------
-FW_SRC  := $(wildcard firmware/src/*.c)
+# The tuned gain table is generated, not committed: its one source is the
+# JSON schedule arm_tune installs (docs/data/gain_table_tuned.json).
+FW_GEN_SRC := $(B)/gen/firmware/gain_table_tuned.c
+# In file-name order, as the wildcard alone gave it: the generated table is
+# archived and linked where the committed one was (the same image bytes).
+FW_SRC  := $(foreach n,$(sort $(notdir $(wildcard firmware/src/*.c) $(FW_GEN_SRC))),\
+             $(filter %/$(n),$(wildcard firmware/src/*.c) $(FW_GEN_SRC)))
 FW_OBJ  := $(patsubst %.c,$(B)/obj/%.o,$(FW_SRC))
 FW_LIB  := $(B)/lib/libarmfw.a
 
 $(B)/obj/firmware/src/%.o: firmware/src/%.c | $(B)/deps.mk
+	@mkdir -p $(@D)
+	$(CC) $(FW_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(B)/obj/$(B)/gen/firmware/%.o: $(B)/gen/firmware/%.c | $(B)/deps.mk
 	@mkdir -p $(@D)
 	$(CC) $(FW_CFLAGS) $(DEPFLAGS) -c $< -o $@
 $(FW_LIB): $(FW_OBJ)
@@ -174,10 +188,39 @@ $(SIM_LIB): $(SIM_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
 
+# ---- tools libraries: the gain tuner and the PIL bridge (C++17) ----------
+# Used by the tools' apps, benches and tests only; they sit on libarmsim.
+TUNE_SRC := $(wildcard tools/tune/*.cpp)
+TUNE_OBJ := $(patsubst %.cpp,$(B)/obj/%.o,$(TUNE_SRC))
+TUNE_LIB := $(B)/lib/libarmtune.a
+PIL_SRC  := $(wildcard tools/pil/*.cpp)
+PIL_OBJ  := $(patsubst %.cpp,$(B)/obj/%.o,$(PIL_SRC))
+PIL_LIB  := $(B)/lib/libarmpil.a
+$(TUNE_LIB): $(TUNE_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+$(PIL_LIB): $(PIL_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+
+# The generator of the firmware's tuned table (armtune/tuned_table.hpp, the
+# writer arm_tune uses too).  It links no firmware code: libarmfw is built
+# from its output.
+GAIN_TABLE_GEN := $(B)/bin/arm_gain_table
+$(GAIN_TABLE_GEN): $(B)/obj/tools/tune/gen/arm_gain_table.o $(TUNE_LIB) $(SIM_LIB)
+	@mkdir -p $(@D)
+	$(CXX) $^ -o $@
+# Replaced only when its text changes, so that relinking the generator (any
+# change to libarmtune or libarmsim) does not rebuild the firmware.
+$(FW_GEN_SRC): docs/data/gain_table_tuned.json $(GAIN_TABLE_GEN)
+	@mkdir -p $(@D)
+	$(GAIN_TABLE_GEN) $< $@.new
+	@if cmp -s $@.new $@; then rm $@.new; else mv $@.new $@; fi
+
 APP_SRC := $(wildcard host_sim/apps/*.cpp tools/apps/*.cpp)
 APP_BIN := $(foreach s,$(APP_SRC),$(B)/bin/$(basename $(notdir $(s))))
 # Link order: each library before the ones it calls.
-HOST_LIBS := $(SIM_LIB) $(FW_HAL_LCM_LIB) $(PROTO_LIB) $(FW_APP_LIB) $(FW_LIB) $(LCM_LIB)
+HOST_LIBS := $(TUNE_LIB) $(PIL_LIB) $(SIM_LIB) $(FW_HAL_LCM_LIB) $(PROTO_LIB) $(FW_APP_LIB) $(FW_LIB) $(LCM_LIB)
 define app_rule
 $(B)/bin/$(basename $(notdir $(1))): $(patsubst %.cpp,$(B)/obj/%.o,$(1)) $(HOST_LIBS)
 	@mkdir -p $$(@D)
@@ -229,7 +272,8 @@ $(foreach s,$(TEST_C_SRC) $(TEST_CXX_SRC),$(eval $(call test_rule,$(s))))
 # ---- header check: every public header compiles on its own ---------------
 FW_HDRS  := $(wildcard firmware/include/armfw/*.h firmware/include/armfw/*/*.h)
 # Public contracts, and the private headers shared inside one role folder.
-SIM_HDRS := $(wildcard host_sim/include/armsim/*.hpp host_sim/src/*/*.hpp)
+SIM_HDRS := $(wildcard host_sim/include/armsim/*.hpp host_sim/src/*/*.hpp \
+              tools/tune/include/armtune/*.hpp tools/pil/include/armpil/*.hpp)
 HDR_OK   := $(patsubst %,$(B)/hdr-check/%.ok,$(FW_HDRS) $(SIM_HDRS))
 $(B)/hdr-check/%.h.ok: %.h | $(B)/deps.mk
 	@mkdir -p $(@D)
@@ -245,7 +289,7 @@ hdr-check: $(HDR_OK)
 # ---- top-level targets ---------------------------------------------------
 ALL_BIN := $(FW_HOST_BIN) $(APP_BIN) $(SCRIPT_BIN) $(B)/bin/arm_firmware
 .PHONY: all test bench run run-all clean lcm lcm-route
-all: $(FW_LIB) $(FW_APP_LIB) $(PROTO_LIB) $(FW_HAL_LCM_LIB) $(SIM_LIB) $(LCM_LIB) $(ALL_BIN) $(TEST_BIN) $(BENCH_BIN) fw-purity hdr-check
+all: $(FW_LIB) $(FW_APP_LIB) $(PROTO_LIB) $(FW_HAL_LCM_LIB) $(SIM_LIB) $(TUNE_LIB) $(PIL_LIB) $(LCM_LIB) $(ALL_BIN) $(TEST_BIN) $(BENCH_BIN) fw-purity hdr-check
 lcm: $(LCM_STAMP)
 
 lcm-route:
@@ -262,6 +306,8 @@ run: all lcm-route
 	@tools/run-main.sh $(B) $(SCENARIO)
 
 # ---- gain schedule (docs/tuning.md): re-tune from scratch, install the table
+# --install writes docs/data/gain_table_tuned.json, from which the next build
+# generates the firmware's table.
 # TUNE_FLAGS=--resume continues an interrupted run from its checkpoint.
 TUNE_FLAGS ?=
 .PHONY: tune

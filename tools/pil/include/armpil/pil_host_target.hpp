@@ -11,7 +11,7 @@
 #include <stdexcept>
 
 #include "armfw/proto/pil_link.h"
-#include "armsim/pil_bridge.hpp"
+#include "armpil/pil_bridge.hpp"
 
 namespace armsim::pil {
 
