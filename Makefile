@@ -11,6 +11,7 @@
 #   firmware/host/NAME.c        -> $(B)/bin/NAME         (host-side demos)
 #   lcm_types/*.lcm             -> C, C++, Python bindings in $(B)/gen/lcm
 #   host_sim/src/*.cpp          -> $(B)/lib/libarmsim.a  (plant, planner, ...)
+#   host_sim/src/ndplan/*.cpp   -> $(B)/lib/libarmsim.a  (the n-D planner, Qhull + GLPK)
 #   host_sim/apps/NAME.cpp      -> $(B)/bin/NAME
 #   tools/apps/NAME.cpp         -> $(B)/bin/NAME
 #   tools/bench/NAME.{c,cpp}    -> $(B)/bench/NAME       (run by `make bench`)
@@ -52,7 +53,9 @@ FW_CFLAGS  := -std=c11 $(OPT) $(WARN) -Wpedantic -Wshadow -Wstrict-prototypes \
 HOST_CFLAGS = -std=c11 $(OPT) $(WARN) -Ifirmware/include -Itests -I$(B)/gen/lcm/c $(SYS_LCM)
 CXXFLAGS_ARM = -std=c++17 $(OPT) $(WARN) -Ihost_sim/include -Ifirmware/include -Ifirmware/sil -Itests \
                -I$(B)/gen/lcm/cpp -I$(B)/gen/lcm/c $(SYS_EIGEN) $(SYS_LCM) -pthread
-LDLIBS_ARM   = $(LCM_LIBS) -lm -pthread
+# Qhull (reentrant) and GLPK serve only the n-D planner (host_sim/src/ndplan);
+# --as-needed keeps them out of the programs that do not call it.
+LDLIBS_ARM   = $(LCM_LIBS) -Wl,--as-needed -lqhull_r -lglpk -Wl,--no-as-needed -lm -pthread
 
 # ---- LCM bindings (generated, never committed) ---------------------------
 LCM_DEFS   := $(wildcard lcm_types/*.lcm)
@@ -118,7 +121,7 @@ $(B)/bin/arm_firmware: $(FW_SIL_OBJ) $(FW_LIB) $(LCM_LIB)
 endif
 
 # ---- host simulation library and apps (C++17, Eigen) ---------------------
-SIM_SRC := $(wildcard host_sim/src/*.cpp)
+SIM_SRC := $(wildcard host_sim/src/*.cpp host_sim/src/ndplan/*.cpp)
 SIM_OBJ := $(patsubst %.cpp,$(B)/obj/%.o,$(SIM_SRC))
 SIM_LIB := $(B)/lib/libarmsim.a
 
@@ -179,7 +182,7 @@ $(foreach s,$(TEST_C_SRC) $(TEST_CXX_SRC),$(eval $(call test_rule,$(s))))
 
 # ---- header check: every public header compiles on its own ---------------
 FW_HDRS  := $(wildcard firmware/include/armfw/*.h)
-SIM_HDRS := $(wildcard host_sim/include/armsim/*.hpp)
+SIM_HDRS := $(wildcard host_sim/include/armsim/*.hpp host_sim/include/armsim/ndplan/*.hpp)
 HDR_OK   := $(patsubst %,$(B)/hdr-check/%.ok,$(FW_HDRS) $(SIM_HDRS))
 $(B)/hdr-check/%.h.ok: %.h | $(B)/deps.mk
 	@mkdir -p $(@D)
@@ -219,6 +222,14 @@ tune: $(B)/bin/arm_tune $(B)/bin/arm_plot_gains
 	$(B)/bin/arm_tune --tau 0.25 --horizon 3 --out $(B)/gen/gain_table_tuned.c --install \
 	  --stats docs/data/gain_table_tuned.stats.json $(TUNE_FLAGS)
 	$(B)/bin/arm_plot_gains docs/data/gain_table_tuned.json docs/img
+
+# ---- the Appendix-B experiment (issue 15): n-D planner, 2..9 D, 10 runs each
+# Writes docs/data/bench_nd.json and the figure docs/img/bench_nd.png.
+BENCH_ND_FLAGS ?= --runs 10
+.PHONY: bench-nd
+bench-nd: $(B)/bench/bench_nd
+	$(B)/bench/bench_nd $(BENCH_ND_FLAGS) --json docs/data/bench_nd.json
+	python3 tools/bench/plot_nd.py docs/data/bench_nd.json docs/img/bench_nd.png
 
 run-all: all lcm-route
 	@tools/run-all.sh $(B)

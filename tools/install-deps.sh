@@ -16,6 +16,7 @@ debs=(
   libosmesa6-dev libpng-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
   nlohmann-json3-dev valgrind iproute2
+  libqhull-dev libcli11-dev libglpk-dev
 )
 
 missing=()

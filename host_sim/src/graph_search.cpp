@@ -108,8 +108,7 @@ Dirs make_dirs(double spacing, const JointVec& w) {
                 d[2] = de;
                 const double len = spacing * std::sqrt(w[0] * w[0] * da * da + w[1] * w[1] * ds * ds +
                                                        w[2] * w[2] * de * de);
-                // Rounded up so the Euclidean heuristic stays consistent.
-                D.cost[D.count] = static_cast<uint32_t>(std::ceil(len * kCostUnitsPerRad * (1 + 1e-12)));
+                D.cost[D.count] = static_cast<uint32_t>(step_cost_units(len));
                 ++D.count;
             }
     return D;
@@ -245,7 +244,7 @@ public:
             const double x = w_[j] * d * g_.spacing;
             acc += x * x;
         }
-        return static_cast<uint32_t>(std::floor(std::sqrt(acc) * kCostUnitsPerRad * (1 - 1e-12)));
+        return static_cast<uint32_t>(heuristic_units(std::sqrt(acc)));
     }
 
     SearchResult run(size_t start, size_t goal, PlannerKind kind, const SearchLimits& lim) {

@@ -25,6 +25,7 @@
  */
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -74,6 +75,20 @@ struct SearchResult {
 
 /** Integer cost units per weighted radian (micro-radians). */
 constexpr double kCostUnitsPerRad = 1e6;
+
+/**
+ * Integer cost of one grid step of weighted length `len` (rad): rounded up,
+ * so a Euclidean heuristic rounded down (heuristic_units) stays consistent.
+ * The one definition both the 3-D and the n-D planner use.
+ */
+inline uint64_t step_cost_units(double len) {
+    return static_cast<uint64_t>(std::ceil(len * kCostUnitsPerRad * (1 + 1e-12)));
+}
+
+/** Integer lower bound of a weighted Euclidean distance `dist` (rad): rounded down. */
+inline uint64_t heuristic_units(double dist) {
+    return static_cast<uint64_t>(std::floor(dist * kCostUnitsPerRad * (1 - 1e-12)));
+}
 
 /**
  * Search the free nodes of `map` from node `start` to node `goal`.
