@@ -52,7 +52,7 @@ struct ConvexPiece {
 
 enum class OccupancyMethod { kAuto, kHalfspace, kLp };
 /** kAuto takes the half-spaces in dimensions up to this, the LP above. */
-constexpr int kAutoHalfspaceMaxDim = 4;
+constexpr int kAutoHalfspaceMaxDim = 3;
 
 /** "auto", "halfspace", "lp". */
 const char* to_string(OccupancyMethod m);
