@@ -23,6 +23,12 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string idx(const std::string& field, size_t i) { return field + "[" + std::to_string(i) + "]"; }
 
+std::string num(double v) {
+    std::ostringstream os;
+    os << v;
+    return os.str();
+}
+
 double element(const json& v, const std::string& where, const std::string& field, double lo, double hi,
                bool open_lo, const std::string& what) {
     if (!v.is_number()) ck::fail(where, field, what, v);
@@ -116,8 +122,8 @@ std::vector<ConvexPiece> table_b3_obstacles(const NdGrid& g, const Values& hi, c
     const int n = g.dim;
     for (int a = 0; a < n; ++a)
         if (spec.spread > hi[a] - g.lo[a])
-            throw std::invalid_argument("spread " + std::to_string(spec.spread) + " exceeds the range of axis " +
-                                        std::to_string(a));
+            throw std::invalid_argument("spread " + num(spec.spread) + " exceeds the range of axis " +
+                                        std::to_string(a) + " (" + num(hi[a] - g.lo[a]) + ")");
     std::mt19937_64 rng(spec.seed);
     std::vector<ConvexPiece> out;
     for (int o = 0; o < spec.objects; ++o) {
@@ -171,10 +177,8 @@ NdScenario nd_scenario_from_json(const json& doc, const std::string& file, const
     sc.hi = per_axis(doc, top, "hi", n, -kInf, kInf, false, "a finite number");
     for (int a = 0; a < n; ++a)
         if (!(sc.hi[a] > lo[a])) {
-            std::ostringstream os;
-            os << "a number > lo (" << lo[a] << ")";
             const json& h = doc["hi"];
-            ck::fail(top, h.is_array() ? idx("hi", a) : "hi", os.str(), h.is_array() ? h[a] : h);
+            ck::fail(top, h.is_array() ? idx("hi", a) : "hi", "a number > lo (" + num(lo[a]) + ")", h.is_array() ? h[a] : h);
         }
     const Values step = per_axis(doc, top, "step", n, 0, kInf, true, "a number > 0");
     std::array<bool, kMaxDim> wrap{};
@@ -216,11 +220,9 @@ NdScenario nd_scenario_from_json(const json& doc, const std::string& file, const
         if (!ck::has(doc, f)) ck::fail(ck::join(top, f), "expected an array of " + std::to_string(n) + " numbers, missing");
         const Values p = point_of(doc[f], top, f, n);
         for (int a = 0; a < n; ++a)
-            if (!wrap[a] && (p[a] < lo[a] || p[a] > sc.hi[a])) {
-                std::ostringstream os;
-                os << "a number within the axis range [" << lo[a] << ", " << sc.hi[a] << "]";
-                ck::fail(top, idx(f, a), os.str(), doc[f][a]);
-            }
+            if (!wrap[a] && (p[a] < lo[a] || p[a] > sc.hi[a]))
+                ck::fail(top, idx(f, a), "a number within the axis range [" + num(lo[a]) + ", " + num(sc.hi[a]) + "]",
+                         doc[f][a]);
         (f[0] == 's' ? sc.start : sc.goal) = p;
     }
     if (ck::has(doc, "limits")) {
@@ -271,7 +273,7 @@ NdScenario load_nd_scenario(const std::string& path, const uint64_t* seed_overri
     json doc;
     try {
         doc = json::parse(f);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999
         throw std::runtime_error(path + ": not valid JSON: " + e.what());
     }
     return nd_scenario_from_json(doc, path, seed_override);
