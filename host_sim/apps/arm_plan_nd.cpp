@@ -8,7 +8,8 @@
 // as JSON: status, cost, path and counts (the same bytes for the same
 // scenario and seed; --times adds the wall times, which are not).  Exit 0
 // only when solved: 1 = no path / collision / out of reach / timeout, 2 =
-// bad input ("FILE: FIELD: reason").  Scenario format: docs/ndof.md.
+// bad input ("FILE: FIELD: reason").  The --out file is written whatever
+// the status (an unsolved plan has an empty path).  Format: docs/ndof.md.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

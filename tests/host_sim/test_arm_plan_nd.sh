@@ -27,15 +27,16 @@ PY"
 "$bin" host_sim/scenarios/nd/table_b3_4d.json --out "$tmp/b.json" > /dev/null
 check "same input, same bytes" "cmp -s $tmp/a.json $tmp/b.json"
 "$bin" host_sim/scenarios/nd/table_b3_4d.json --seed 2 --times --occupancy halfspace --out "$tmp/c.json" > /dev/null
-check "--seed, --occupancy and --times reach the result" "python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d[\"seed\"]==2 and d[\"occupancy\"]==\"halfspace\" and d[\"counts\"][\"qhull_calls\"]>0 and d[\"times_s\"][\"total\"]>0' $tmp/c.json"
+check "--seed, --occupancy and --times reach the result" "python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d[\"seed\"]==2 and d[\"occupancy\"]==\"halfspace\" and d[\"times_s\"][\"total\"]>0' $tmp/c.json"
 
-# A wall across the whole 2-D square: no path, exit 1, nothing written.
+# A wall across the whole 2-D square: no path, exit 1; the result file says so.
 cat > "$tmp/wall.json" <<'J'
 {"dimension": 2, "lo": 0, "hi": 10, "step": 1, "start": [0, 0], "goal": [10, 10],
  "obstacles": [{"points": [[4.8, -1], [5.2, -1], [4.8, 11], [5.2, 11]]}]}
 J
-"$bin" "$tmp/wall.json" --planner dijkstra --out "$tmp/w.json" > "$tmp/w.log"; rc=$?
+"$bin" "$tmp/wall.json" --planner dijkstra --occupancy halfspace --out "$tmp/w.json" > "$tmp/w.log"; rc=$?
 check "no path exits 1" "[[ $rc == 1 ]] && grep -q '^status: *no_path' $tmp/w.log"
+check "the result of a failed plan has its status, no path, and the hull it met" "python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d[\"status\"]==\"no_path\" and d[\"path\"]==[] and d[\"counts\"][\"qhull_calls\"]==1 and d[\"counts\"][\"blocked\"]>=11' $tmp/w.json"
 
 bad() {  # name, file contents, expected start of the error
   printf '%s\n' "$2" > "$tmp/bad.json"

@@ -261,7 +261,7 @@ static void test_halfspace_and_lp_occupancies_block_the_same_nodes_and_the_prefi
         HullOccupancy hs(g, pieces, margin, OccupancyMethod::kHalfspace);
         HullOccupancy lp(g, pieces, margin, OccupancyMethod::kLp);
         assert_int_equal(static_cast<int>(hs.method()), static_cast<int>(OccupancyMethod::kHalfspace));
-        assert_true(hs.stats().halfspaces > 0);
+        assert_true(hs.stats().halfspaces == 0);  // nothing hulled before the first query
         size_t blocked = 0, compared = 0;
         Coords c{};
         for (uint64_t i = 0; i < g.total; ++i) {
@@ -286,6 +286,8 @@ static void test_halfspace_and_lp_occupancies_block_the_same_nodes_and_the_prefi
         assert_true(compared - blocked >= g.total / 2);
         assert_true(lp.stats().lp_solves > 0);
         assert_true(lp.stats().lp_failures == 0);
+        assert_true(hs.stats().hulled == pieces.size() && hs.stats().halfspaces > 0);
+        assert_true(lp.stats().qhull.hulls == 0 || lp.stats().hulled == pieces.size());
         // Off-grid points too, with and without the prefilter.
         for (int k = 0; k < 3000; ++k) {
             double x[kMaxDim];

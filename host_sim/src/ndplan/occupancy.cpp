@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <time.h>
+
 namespace armsim {
 namespace nd {
 
@@ -29,6 +31,7 @@ bool occupancy_from_string(const std::string& s, OccupancyMethod* out) {
 HullOccupancy::HullOccupancy(const NdGrid& grid, std::vector<ConvexPiece> pieces, const double* margin,
                              OccupancyMethod method)
     : grid_(grid), pieces_(std::move(pieces)), method_(method) {
+    const auto t0 = std::chrono::steady_clock::now();
     const int n = grid_.dim;
     if (method_ == OccupancyMethod::kAuto)
         method_ = n <= kAutoHalfspaceMaxDim ? OccupancyMethod::kHalfspace : OccupancyMethod::kLp;
@@ -59,16 +62,9 @@ HullOccupancy::HullOccupancy(const NdGrid& grid, std::vector<ConvexPiece> pieces
                 lo[p][a] = std::min(lo[p][a], pc.points[j * n + a]);
                 hi[p][a] = std::max(hi[p][a], pc.points[j * n + a]);
             }
-        if (method_ == OccupancyMethod::kHalfspace) {
-            try {
-                hs_.push_back(grown_halfspaces(pc.points.data(), k, n, r_.data(), &stats_.qhull));
-            } catch (const std::runtime_error& e) {
-                throw std::runtime_error("piece " + std::to_string(p) + ": " + e.what());
-            }
-            stats_.halfspaces += hs_.back().size();
-            stats_.bytes += hs_.back().size() * (n + 1) * sizeof(double);
-        }
     }
+    hs_.resize(pieces_.size());
+    hs_state_.assign(pieces_.size(), 0);
     lp_.resize(pieces_.size());
 
     // Entries: every piece, plus copies one period over on wrapping axes
@@ -124,18 +120,56 @@ HullOccupancy::HullOccupancy(const NdGrid& grid, std::vector<ConvexPiece> pieces
         }
     scratch_.resize(words_);
     stats_.bytes += table_.size() * sizeof(uint64_t);
+    stats_.setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+namespace {
+double thread_cpu() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+}  // namespace
+
+// Half-spaces of piece p; false when Qhull failed (the piece then uses the LP).
+bool HullOccupancy::build(size_t p) {
+    if (hs_state_[p] == 0) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const double c0 = thread_cpu();
+        const int n = grid_.dim;
+        try {
+            hs_[p] = grown_halfspaces(pieces_[p].points.data(), pieces_[p].count(n), n, r_.data(), &stats_.qhull);
+            hs_state_[p] = 1;
+            ++stats_.hulled;
+            stats_.halfspaces += hs_[p].size();
+            stats_.bytes += hs_[p].size() * (n + 1) * sizeof(double);
+        } catch (const std::runtime_error&) {
+            hs_state_[p] = 2;
+            ++stats_.qhull_fallbacks;
+        }
+        stats_.build_cpu_s += thread_cpu() - c0;
+        stats_.build_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    return hs_state_[p] == 1;
+}
+
+const HalfSpaces& HullOccupancy::halfspaces(size_t i) {
+    build(i);
+    return hs_[i];
 }
 
 HullOccupancy::~HullOccupancy() = default;
 
 bool HullOccupancy::exact(size_t e, const double* x) {
-    const auto t0 = std::chrono::steady_clock::now();
     const Entry& en = entries_[e];
+    // Building a piece's half-spaces is hull time, not test time.
+    const bool use_hs = method_ == OccupancyMethod::kHalfspace && build(en.piece);
+    const auto t0 = std::chrono::steady_clock::now();
     const int n = grid_.dim;
     double y[kMaxDim];
     for (int a = 0; a < n; ++a) y[a] = x[a] - en.shift[a];
     bool in = false;
-    if (method_ == OccupancyMethod::kHalfspace) {
+    if (use_hs) {
         in = hs_[en.piece].contains(y);
     } else {
         const ConvexPiece& pc = pieces_[en.piece];

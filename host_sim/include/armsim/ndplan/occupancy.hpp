@@ -16,14 +16,17 @@
  * faces are among the half-spaces of O + R (the |T| = 1 normals), so the
  * prefilter drops only nodes the exact test would drop.  Survivors go to the
  * exact test:
- *  - kHalfspace: the half-spaces of O + R (grown_halfspaces), built for
- *    every piece up front (the "hull" time);
+ *  - kHalfspace: the half-spaces of O + R (grown_halfspaces), built with
+ *    Qhull on a piece's first query (the "hull building" time), so pieces
+ *    the search never comes near are never hulled;
  *  - kLp: first "is an input point within r of the node" (then it is in
  *    O + R), else the LP (LpHull), made on a piece's first query.
  * Both decide the same set (tests/host_sim/test_nd_hull.cpp).  kAuto takes
- * the half-spaces up to kAutoHalfspaceMaxDim and the LP above: in 9-D a
- * hull of 100 random points has about 2 x 10^5 facets and takes seconds in
- * Qhull (docs/ndof.md has the measurements).
+ * the half-spaces up to kAutoHalfspaceMaxDim and the LP above: the hull of
+ * O + R needs 2^n - n - 1 Qhull calls, and in 9-D the hull of 100 random
+ * points alone has about 2 x 10^5 facets and takes seconds (docs/ndof.md
+ * has the measurements).  Should Qhull fail on a piece (a precision error;
+ * flat point sets are refused up front), that piece falls back to the LP.
  *
  * On a wrapping axis a piece also blocks the nodes one period away: pieces
  * whose grown box reaches past either end of the axis are added again,
@@ -64,13 +67,18 @@ struct OccupancyStats {
     size_t pieces = 0;        ///< convex pieces
     size_t entries = 0;       ///< pieces plus their wrap copies
     size_t halfspaces = 0;    ///< half-spaces held (kHalfspace)
-    QhullStats qhull;         ///< hull building (kHalfspace)
+    size_t hulled = 0;        ///< pieces whose half-spaces were built (kHalfspace)
+    size_t qhull_fallbacks = 0;  ///< pieces Qhull failed on, tested by LP instead
+    QhullStats qhull;         ///< Qhull calls inside the builds
+    double build_s = 0;       ///< building half-spaces (wall), not part of exact_s
+    double build_cpu_s = 0;   ///< the same, CPU time of the thread
     uint64_t queries = 0;     ///< nodes asked
     uint64_t candidates = 0;  ///< (node, piece) pairs that passed the prefilter
     uint64_t point_hits = 0;  ///< kLp: decided blocked by an input point within r
     uint64_t lp_solves = 0;
     uint64_t lp_failures = 0; ///< solves GLPK could not finish (counted blocked)
     uint64_t blocked = 0;     ///< nodes found blocked
+    double setup_s = 0;       ///< the constructor: point checks, wrap copies, prefilter
     double exact_s = 0;       ///< time in the exact tests (the prefilter is not timed)
     size_t bytes = 0;         ///< half-spaces, prefilter and LP matrices
 };
@@ -97,8 +105,8 @@ public:
     /** r = step / 2 + margin per axis. */
     const Values& growth() const { return r_; }
     const OccupancyStats& stats() const { return stats_; }
-    /** Half-spaces of piece i (kHalfspace only; empty otherwise). */
-    const HalfSpaces& halfspaces(size_t i) const { return hs_[i]; }
+    /** Half-spaces of O + R for piece i, built now if not yet (any method). */
+    const HalfSpaces& halfspaces(size_t i);
 
 private:
     struct Entry {
@@ -106,6 +114,7 @@ private:
         Values shift;
     };
     bool exact(size_t entry, const double* x);
+    bool build(size_t piece);
     bool candidates(const double* x, const uint64_t* mask);
 
     NdGrid grid_;
@@ -115,6 +124,7 @@ private:
     std::vector<Entry> entries_;
     std::vector<Values> box_lo_, box_hi_;   // grown box per entry
     std::vector<HalfSpaces> hs_;
+    std::vector<char> hs_state_;            // 0 not built, 1 built, 2 Qhull failed (use the LP)
     std::vector<std::unique_ptr<LpHull>> lp_;
     size_t words_ = 0;
     std::vector<uint64_t> table_;           // [axis][coordinate][word]

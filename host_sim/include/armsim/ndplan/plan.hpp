@@ -25,10 +25,15 @@ struct NdPlanResult {
     NdSearchResult search;
     OccupancyStats occupancy;
     OccupancyMethod method = OccupancyMethod::kAuto;  ///< the exact test used (never kAuto)
-    double hull_s = 0;         ///< building the occupancy: checks, Qhull, prefilter
+    // Wall times (s).
+    double hull_s = 0;         ///< the occupancy's setup (checks, prefilter) and its Qhull builds
     double occupancy_s = 0;    ///< exact occupancy tests during the search
     double search_s = 0;       ///< the search without its exact occupancy tests
     double total_s = 0;
+    // CPU times of the calling thread (s): on a shared machine the wall
+    // times above grow with the load, these much less.
+    double hull_cpu_s = 0;     ///< the occupancy's setup and Qhull builds
+    double search_cpu_s = 0;   ///< the search with its exact occupancy tests
 };
 
 /**
