@@ -8,8 +8,7 @@
 #include <memory>
 #include <new>
 
-#include <sys/mman.h>
-#include <unistd.h>
+#include "armsim/zero_pages.hpp"
 
 namespace armsim {
 
@@ -62,32 +61,16 @@ constexpr uint32_t kFlag = 0x80000000u;
 // the kernel's zero means "never reached".
 class NodeStore {
 public:
-    explicit NodeStore(size_t n) : bytes_(std::max<size_t>(n, 1) * sizeof(uint32_t)) {
-        void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-        if (p == MAP_FAILED) throw std::bad_alloc();
-        a_ = static_cast<uint32_t*>(p);
-    }
-    ~NodeStore() { munmap(a_, bytes_); }
-    NodeStore(const NodeStore&) = delete;
-    NodeStore& operator=(const NodeStore&) = delete;
+    explicit NodeStore(size_t n) : a_(n) {}
 
     uint32_t get(size_t i) const { return a_[i] ^ kInf; }
     void set(size_t i, uint32_t w) { a_[i] = w ^ kInf; }
     uint32_t g_or_inf(size_t i) const { return get(i) & kInf; }
     /** Bytes of the array the search has touched (resident pages). */
-    size_t bytes() const {
-        const long ps = sysconf(_SC_PAGESIZE);
-        const size_t np = (bytes_ + ps - 1) / ps;
-        std::vector<unsigned char> v(np);
-        if (mincore(a_, bytes_, v.data()) != 0) return bytes_;
-        size_t res = 0;
-        for (unsigned char c : v) res += c & 1;
-        return res * ps;
-    }
+    size_t bytes() const { return a_.resident_bytes(); }
 
 private:
-    size_t bytes_;
-    uint32_t* a_ = nullptr;
+    ZeroPages<uint32_t> a_;
 };
 
 struct Dirs {

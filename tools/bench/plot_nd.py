@@ -44,24 +44,23 @@ def main():
     fig, ax = plt.subplots(1, 3, figsize=(16, 5.2))
 
     # (a) every run
-    for runs, label, mk, col in ((astar, "A* (this planner)", "o", "tab:blue"), (dijk, "Dijkstra (this planner)", "s", "tab:red")):
-        xs, ys = [], []
+    for runs, label, mk, col, dx in ((astar, "A* (this planner)", "o", "tab:blue", -0.08),
+                                     (dijk, "Dijkstra (this planner)", "s", "tab:red", 0.08)):
+        xs, ys, sx, sy = [], [], [], []
         for d, rs in runs.items():
             for r in rs:
-                xs.append(d + (0.08 if mk == "s" else -0.08))
-                ys.append(r["total_s"])
+                (sx if r["status"] == "timeout" else xs).append(d + dx)
+                (sy if r["status"] == "timeout" else ys).append(r["total_s"])
         ax[0].scatter(xs, ys, marker=mk, s=18, color=col, label=label, alpha=0.7)
-    for d, rs in dijk.items():
-        for r in rs:
-            if r["status"] == "timeout":
-                ax[0].annotate(f"stopped after\n{r['settled']:,} settled", (d + 0.08, r["total_s"]),
-                               textcoords="offset points", xytext=(6, -4), fontsize=8, color="tab:red")
+        if sx:
+            ax[0].scatter(sx, sy, marker="x", s=40, color=col, label=f"{label.split()[0]} stopped at "
+                          f"{par['dijkstra_cap']:,} settled nodes")
     ax[0].set_yscale("log")
     ax[0].set_xlabel("dimensions (DoF)")
     ax[0].set_ylabel("planning time per run, s (wall)")
     ax[0].set_title(f"(a) {par['runs']} seeded runs per dimension")
     ax[0].grid(True, which="both", alpha=0.3)
-    ax[0].legend(fontsize=8, loc="upper left")
+    ax[0].legend(fontsize=8, loc="lower right")
 
     # (b) means, phases, and the thesis's trend
     dims = list(astar)
@@ -75,8 +74,9 @@ def main():
     ax[1].plot(dims, tot, "o-", color="tab:blue", label="A* total, mean (wall)")
     ax[1].plot(dims, mx, "v--", color="tab:blue", alpha=0.6, label="A* total, max (wall)")
     ax[1].plot(dims, cpu, "o:", color="tab:cyan", label="A* process CPU, mean")
+    shown = lambda v: [x if x >= 1e-6 else float("nan") for x in v]  # noqa: E731  (log axis)
     ax[1].plot(dims, hull, "^-", color="tab:green", ms=4, lw=1, label="hull building (setup + Qhull)")
-    ax[1].plot(dims, occ, "d-", color="tab:olive", ms=4, lw=1, label="exact occupancy tests")
+    ax[1].plot(dims, shown(occ), "d-", color="tab:olive", ms=4, lw=1, label="exact occupancy tests (< 1 us: not drawn)")
     ax[1].plot(dims, srch, "x-", color="tab:purple", ms=4, lw=1, label="search")
     dd = [d for d in dijk if all(r["status"] == "solved" for r in dijk[d])]
     if dd:
@@ -87,7 +87,7 @@ def main():
                    xy=(8, 10), xytext=(6.3, 30), fontsize=8, arrowprops=dict(arrowstyle="->", color="0.4"))
     ax[1].axhline(1.0, color="0.3", lw=0.6, ls=":")
     ax[1].set_yscale("log")
-    ax[1].set_ylim(1e-5, 300)
+    ax[1].set_ylim(1e-6, 300)
     ax[1].set_xlabel("dimensions (DoF)")
     ax[1].set_ylabel("s")
     ax[1].set_title("(b) mean per dimension, and the thesis")

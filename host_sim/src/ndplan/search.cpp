@@ -7,8 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include <sys/mman.h>
-#include <unistd.h>
+#include "armsim/zero_pages.hpp"
 
 namespace armsim {
 namespace nd {
@@ -30,14 +29,7 @@ constexpr uint8_t kClosed = 4;   // settled
 // Flat array over the whole grid, zero pages from the kernel on first touch.
 class FlatStore {
 public:
-    explicit FlatStore(uint64_t n) : bytes_(std::max<uint64_t>(n, 1) * sizeof(NodeRec)) {
-        void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
-        if (p == MAP_FAILED) throw std::bad_alloc();
-        a_ = static_cast<NodeRec*>(p);
-    }
-    ~FlatStore() { munmap(a_, bytes_); }
-    FlatStore(const FlatStore&) = delete;
-    FlatStore& operator=(const FlatStore&) = delete;
+    explicit FlatStore(uint64_t n) : a_(n) {}
 
     NodeRec& at(uint64_t i) {
         NodeRec& r = a_[i];
@@ -45,20 +37,10 @@ public:
         return r;
     }
     uint64_t size() const { return size_; }
-    /** Resident bytes of the array (pages the search touched). */
-    size_t bytes() const {
-        const long ps = sysconf(_SC_PAGESIZE);
-        const size_t np = (bytes_ + ps - 1) / ps;
-        std::vector<unsigned char> v(np);
-        if (mincore(a_, bytes_, v.data()) != 0) return bytes_;
-        size_t res = 0;
-        for (unsigned char c : v) res += c & 1;
-        return res * ps;
-    }
+    size_t bytes() const { return a_.resident_bytes(); }
 
 private:
-    size_t bytes_;
-    NodeRec* a_ = nullptr;
+    ZeroPages<NodeRec> a_;
     uint64_t size_ = 0;
 };
 
