@@ -15,6 +15,9 @@
 //             --dijkstra-cap nodes (then the higher dimensions are skipped);
 //   astar/halfspace vs astar/lp (2..5 D) and dijkstra/halfspace vs
 //   dijkstra/lp (2..3 D): the two exact occupancy tests side by side.
+// Then the n-D planner in 3-D against the 3-DoF grid search
+// (graph_search.hpp) on the same occupancy (the 3-D Table B-3 scenes
+// rasterised into a CSpaceMap), Dijkstra and A*, CPU time and costs.
 // Then Qhull on single Table B-3 objects: facets of the hull of 100 points
 // (2..9 D; fewer objects sampled in 8 and 9 D) and half-spaces of the grown
 // hull (2..6 D).  Prints markdown tables (docs/ndof.md) and, with --json,
@@ -37,6 +40,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "armsim/cspace_map.hpp"
+#include "armsim/graph_search.hpp"
 #include "armsim/ndplan/hull.hpp"
 #include "armsim/ndplan/plan.hpp"
 #include "armsim/ndplan/scenario.hpp"
@@ -156,6 +161,22 @@ Record plan_record(const NdScenario& sc, int run) {
     x.state_bytes = r.search.state_bytes;
     return x;
 }
+
+double thread_cpu_s() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+// The 3-D map as an occupancy for the n-D search.
+class MapOccupancy : public NdOccupancy {
+public:
+    explicit MapOccupancy(const CSpaceMap& m) : m_(m) {}
+    bool blocked(const int* c) override { return !m_.free(c[0], c[1], c[2]); }
+
+private:
+    const CSpaceMap& m_;
+};
 
 struct Stat {
     double sum = 0, max = 0;
@@ -328,6 +349,57 @@ int main(int argc, char** argv) {
             }
         }
     std::printf("\n");
+
+    if (min_dim <= 3 && max_dim >= 3) {
+        std::printf("### 3-D: this planner against the 3-DoF grid search, same occupancy (CPU ms)\n\n");
+        std::printf("| seed | blocked nodes | search | 3-DoF search_grid | n-D nd_search | ratio n-D / 3-DoF | same cost |\n");
+        std::printf("|---|---|---|---|---|---|---|\n");
+        json cmp = json::array();
+        for (int i = 0; i < std::min(runs, 3); ++i) {
+            const NdScenario sc = table_b3(3, step, static_cast<uint64_t>(i + 1), PlannerKind::kDijkstra,
+                                           OccupancyMethod::kHalfspace, 0);
+            JointGrid jg;
+            jg.spacing = step;
+            jg.lo = JointVec(0, 0, 0);
+            jg.n = {sc.grid.count[0], sc.grid.count[1], sc.grid.count[2]};
+            jg.wrap_alpha = false;
+            CSpaceMap map(jg, MapMethod::kCertified);
+            HullOccupancy occ(sc.grid, sc.pieces, sc.margin.data(), OccupancyMethod::kHalfspace);
+            size_t blocked = 0;
+            for (int a = 0; a < jg.n[0]; ++a)
+                for (int b = 0; b < jg.n[1]; ++b)
+                    for (int c = 0; c < jg.n[2]; ++c) {
+                        const int x[3] = {a, b, c};
+                        const bool bl = occ.blocked(x);
+                        map.set_free(a, b, c, !bl);
+                        blocked += bl;
+                    }
+            const int s3[3] = {0, 0, 0}, t3[3] = {jg.n[0] - 1, jg.n[1] - 1, jg.n[2] - 1};
+            for (PlannerKind k : {PlannerKind::kDijkstra, PlannerKind::kAStar}) {
+                double c0 = thread_cpu_s();
+                const SearchResult ref = search_grid(map, jg.index(0, 0, 0), jg.index(t3[0], t3[1], t3[2]), k,
+                                                     JointVec(1, 1, 1), {});
+                const double t_ref = thread_cpu_s() - c0;
+                MapOccupancy mo(map);
+                NdSearchOptions opt;
+                opt.planner = k;
+                c0 = thread_cpu_s();
+                const NdSearchResult r = nd_search(sc.grid, mo, s3, t3, opt);
+                const double t_nd = thread_cpu_s() - c0;
+                const bool same = r.status == ref.status && r.cost_units == ref.cost_units;
+                std::printf("| %d | %zu | %s | %.1f | %.1f | %.2f | %s |\n", i + 1, blocked, to_string(k), t_ref * 1e3,
+                            t_nd * 1e3, t_nd / t_ref, same ? "yes" : "NO");
+                cmp.push_back({{"seed", i + 1}, {"search", to_string(k)}, {"blocked", blocked},
+                               {"cpu_s_3dof", t_ref}, {"cpu_s_nd", t_nd}, {"same_cost", same}});
+                if (!same) {
+                    std::fprintf(stderr, "bench_nd: 3-D cross-check: costs differ\n");
+                    return 1;
+                }
+            }
+        }
+        doc["vs_3dof"] = cmp;
+        std::printf("\n");
+    }
 
     if (!no_facets) {
         std::printf("### Qhull on one Table B-3 object (100 points, spread 3)\n\n");
