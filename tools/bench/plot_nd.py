@@ -60,7 +60,7 @@ def main():
     ax[0].set_ylabel("planning time per run, s (wall)")
     ax[0].set_title(f"(a) {par['runs']} seeded runs per dimension")
     ax[0].grid(True, which="both", alpha=0.3)
-    ax[0].legend(fontsize=8, loc="lower right")
+    ax[0].legend(fontsize=8, loc="upper left")
 
     # (b) means, phases, and the thesis's trend
     dims = list(astar)
