@@ -16,7 +16,8 @@
 #   firmware/host/NAME.c        -> $(B)/bin/NAME         (host-side demos)
 #   lcm_types/*.lcm             -> C, C++, Python bindings in $(B)/gen/lcm
 #   host_sim/src/ROLE/*.cpp     -> $(B)/lib/libarmsim.a  (ROLE: kinematics, plant,
-#                                  cspace, planning, sil; and host_sim/src/*.cpp)
+#                                  cspace, planning, sil, scenes,
+#                                  ndplan: the n-D planner, Qhull + GLPK)
 #   tools/tune/*.cpp            -> $(B)/lib/libarmtune.a (gain tuner, optimisers)
 #   tools/pil/*.cpp             -> $(B)/lib/libarmpil.a  (PIL bridge)
 #   host_sim/apps/NAME.cpp      -> $(B)/bin/NAME
@@ -66,7 +67,9 @@ TEST_CFLAGS   = $(HOST_CFLAGS) -Itests
 TEST_CXXFLAGS = $(CXXFLAGS_ARM) -Itests
 # Tools libraries: headers in tools/LIB/include/armLIB/, included as "armtune/x.hpp".
 CXXFLAGS_ARM += -Itools/tune/include -Itools/pil/include
-LDLIBS_ARM   = $(LCM_LIBS) -lm -pthread
+# Qhull (reentrant) and GLPK serve only the n-D planner (host_sim/src/ndplan);
+# --as-needed keeps them out of the programs that do not call it.
+LDLIBS_ARM   = $(LCM_LIBS) -Wl,--as-needed -lqhull_r -lglpk -Wl,--no-as-needed -lm -pthread
 
 # ---- LCM bindings (generated, never committed) ---------------------------
 LCM_DEFS   := $(wildcard lcm_types/*.lcm)
@@ -273,6 +276,7 @@ $(foreach s,$(TEST_C_SRC) $(TEST_CXX_SRC),$(eval $(call test_rule,$(s))))
 FW_HDRS  := $(wildcard firmware/include/armfw/*.h firmware/include/armfw/*/*.h)
 # Public contracts, and the private headers shared inside one role folder.
 SIM_HDRS := $(wildcard host_sim/include/armsim/*.hpp host_sim/src/*/*.hpp \
+              host_sim/include/armsim/ndplan/*.hpp \
               tools/tune/include/armtune/*.hpp tools/pil/include/armpil/*.hpp)
 HDR_OK   := $(patsubst %,$(B)/hdr-check/%.ok,$(FW_HDRS) $(SIM_HDRS))
 $(B)/hdr-check/%.h.ok: %.h | $(B)/deps.mk
@@ -315,6 +319,14 @@ tune: $(B)/bin/arm_tune $(B)/bin/arm_plot_gains
 	$(B)/bin/arm_tune --tau 0.25 --horizon 3 --out $(B)/gen/gain_table_tuned.c --install \
 	  --stats docs/data/gain_table_tuned.stats.json $(TUNE_FLAGS)
 	$(B)/bin/arm_plot_gains docs/data/gain_table_tuned.json docs/img
+
+# ---- the Appendix-B experiment (issue 15): n-D planner, 2..9 D, 10 runs each
+# Writes docs/data/bench_nd.json and the figure docs/img/bench_nd.png.
+BENCH_ND_FLAGS ?= --runs 10
+.PHONY: bench-nd
+bench-nd: $(B)/bench/bench_nd
+	$(B)/bench/bench_nd $(BENCH_ND_FLAGS) --json docs/data/bench_nd.json
+	python3 tools/bench/plot_nd.py docs/data/bench_nd.json docs/img/bench_nd.png
 
 run-all: all lcm-route
 	@tools/run-all.sh $(B)
