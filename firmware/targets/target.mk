@@ -46,8 +46,12 @@ ARM_LDLIBS  := -Wl,--start-group -lc_nano -lgcc -Wl,--end-group
 
 ARM_CORE_OBJ  := $(patsubst %.c,$(TGT_OBJ)/%.o,$(FW_SRC))
 ARM_CORE_LIB  := $(TGT_DIR)/libarmfw_arm.a
-ARM_APP_SRC   := firmware/sil/fw_node.c firmware/proto/frame.c firmware/proto/pil_msg.c \
-                 firmware/proto/pil_link.c $(TGT_BOARD)/startup.c $(TGT_BOARD)/board.c
+# Board-independent: the firmware node and the serial protocol; then the
+# Armv7-M code every board shares, then the board's own.
+ARM_NODE_SRC  := firmware/sil/fw_node.c firmware/proto/frame.c firmware/proto/pil_msg.c \
+                 firmware/proto/pil_link.c
+ARM_CM_SRC    := firmware/targets/cortex_m.c
+ARM_APP_SRC   := $(ARM_NODE_SRC) $(ARM_CM_SRC) $(TGT_BOARD)/startup.c $(TGT_BOARD)/board.c
 ARM_APP_OBJ   := $(patsubst %.c,$(TGT_OBJ)/%.o,$(ARM_APP_SRC))
 ARM_FW_ELF    := $(TGT_DIR)/armsil_fw.elf
 ARM_BENCH_ELF := $(TGT_DIR)/armsil_bench.elf

@@ -41,13 +41,13 @@ grep -q "Tag_CPU_arch: v7E-M" <<< "$attrs" && grep -q "Tag_CPU_arch_profile: Mic
 grep -q "Tag_FP_arch" <<< "$attrs" && fail "the image declares an FP architecture" || pass "no FP architecture tag"
 
 # Vector table at 0: initial SP = top of the stack reservation, reset vector =
-# Reset_Handler with the Thumb bit.
+# cm_reset_handler with the Thumb bit.
 sym() { arm-none-eabi-nm "$elf" | awk -v s="$1" '$3==s{print $1}'; }
 read -r w0 w1 < <(od -An -tx4 -N8 "$T/armsil_fw.bin")
 [[ $((16#$w0)) -eq $((16#$(sym __stack_top__))) ]] && pass "vector 0 = __stack_top__ (0x$w0)" ||
   fail "vector 0 is 0x$w0, __stack_top__ is 0x$(sym __stack_top__)"
-[[ $((16#$w1)) -eq $((16#$(sym Reset_Handler) | 1)) ]] && pass "vector 1 = Reset_Handler | 1 (0x$w1)" ||
-  fail "vector 1 is 0x$w1, Reset_Handler is 0x$(sym Reset_Handler)"
+[[ $((16#$w1)) -eq $((16#$(sym cm_reset_handler) | 1)) ]] && pass "vector 1 = cm_reset_handler | 1 (0x$w1)" ||
+  fail "vector 1 is 0x$w1, cm_reset_handler is 0x$(sym cm_reset_handler)"
 read -r text data _ < <(arm-none-eabi-size "$elf" | awk 'NR==2{print $1, $2, $3}')
 [[ $(stat -c %s "$T/armsil_fw.bin") -eq $((text + data)) ]] && pass ".bin is text + data ($((text + data)) bytes)" ||
   fail ".bin size $(stat -c %s "$T/armsil_fw.bin") != text + data $((text + data))"
@@ -65,7 +65,7 @@ hello=$(od -An -tx1 -N5 "$tmp/uart.bin" | tr -d ' \n')
 
 # ---- the checker catches what it must ------------------------------------------------
 CC="arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfloat-abi=soft -Os -ffunction-sections -fdata-sections"
-objs=$(ls "$B"/obj/arm/firmware/targets/main.o "$B"/obj/arm/firmware/sil/fw_node.o "$B"/obj/arm/firmware/proto/*.o \
+objs=$(ls "$B"/obj/arm/firmware/targets/main.o "$B"/obj/arm/firmware/targets/cortex_m.o "$B"/obj/arm/firmware/sil/fw_node.o "$B"/obj/arm/firmware/proto/*.o \
   "$B"/obj/arm/firmware/targets/mps2_an386/*.o)
 link() { # link the real image plus one extra object that must be kept
   arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfloat-abi=soft -nostdlib \

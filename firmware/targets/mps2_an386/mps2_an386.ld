@@ -7,10 +7,10 @@
  *                                     .data load image (QEMU loads the ELF here)
  *   0x20000000  ZBT SSRAM2/3, 4 MB -> "RAM": .data, .bss, stack
  * The board budget armsil holds itself to is far smaller (code <= 32 KB,
- * static RAM <= 16 KB, checked by tools/target-size.sh), so the same image
+ * static RAM <= 16 KB, checked by tools/target-check.sh), so the same image
  * fits a small real MCU; porting means changing the two MEMORY lines below.
  */
-ENTRY(Reset_Handler)
+ENTRY(cm_reset_handler)
 
 MEMORY
 {
