@@ -11,7 +11,9 @@
  * "Porting to a real board").
  *
  * Implemented for the Arm MPS2 + AN386 (Cortex-M4, QEMU `-M mps2-an386`) in
- * firmware/targets/mps2_an386/board.c.
+ * firmware/targets/mps2_an386/ and for the STM32F405 (a real servo-board
+ * MCU; QEMU `-M netduinoplus2`) in firmware/targets/stm32f405/; what the
+ * two share as Armv7-M cores is firmware/targets/cortex_m.c.
  */
 #ifndef ARMSIL_TARGET_BOARD_H
 #define ARMSIL_TARGET_BOARD_H
@@ -19,7 +21,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/** Start the clocks, the SysTick millisecond interrupt and the UART. */
+/** Start the clocks, the SysTick millisecond interrupt and the UART.  A
+ *  board may then write one line of ASCII naming its clock (the STM32F405
+ *  does); it holds no frame sync byte, so the host's frame decoder skips it. */
 void board_init(void);
 
 /** Milliseconds since board_init(), from the SysTick interrupt (wraps). */

@@ -37,6 +37,7 @@
 
 /* NVIC: external interrupt n is bit n % 32 of word n / 32. */
 #define NVIC_ISER(n) CM_MMIO32(0xE000E100u + 4u * ((n) / 32u))
+#define NVIC_ISPR(n) CM_MMIO32(0xE000E200u + 4u * ((n) / 32u))
 #define NVIC_ICPR(n) CM_MMIO32(0xE000E280u + 4u * ((n) / 32u))
 #define NVIC_BIT(n)  (1u << ((n) % 32u))
 #define NVIC_IPR_BYTE(n) (*(volatile uint8_t *)(uintptr_t)(0xE000E400u + (n)))

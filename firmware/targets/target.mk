@@ -40,8 +40,9 @@ ARM_CFLAGS := -std=c11 -Os -g $(ARM_MCU) -ffreestanding -ffunction-sections -fda
 # searched only for memcpy/memset and libgcc only for the 64-bit division
 # helpers (__aeabi_ldivmod/__aeabi_uldivmod); the check proves nothing else
 # came in.
-ARM_LDFLAGS := $(ARM_MCU) -nostdlib -T $(TGT_LDS) -Wl,--gc-sections \
+ARM_LDBASE  := $(ARM_MCU) -nostdlib -Wl,--gc-sections \
                -Wl,--defsym=STACK_SIZE=$(TGT_STACK) -Wl,--no-warn-rwx-segments
+ARM_LDFLAGS := $(ARM_LDBASE) -T $(TGT_LDS)
 ARM_LDLIBS  := -Wl,--start-group -lc_nano -lgcc -Wl,--end-group
 
 ARM_CORE_OBJ  := $(patsubst %.c,$(TGT_OBJ)/%.o,$(FW_SRC))
@@ -81,6 +82,43 @@ firmware-arm: $(ARM_FW_ELF) $(TGT_DIR)/armsil_fw.bin $(ARM_BENCH_ELF)
 	  --code-max $(TGT_CODE_MAX) --ram-max $(TGT_RAM_MAX)
 
 all: firmware-arm
+
+# ---- STM32F405 (issue 14): the image for a real servo board -------------------
+#
+#   make firmware-stm32  build/target/armsil_stm32f405.elf + .bin + .hex (QEMU
+#                        -M netduinoplus2 runs the .elf), same checks and budget
+#   make flash           write it to a board through an ST-LINK probe
+#                        (tools/flash.sh: st-flash, or FLASH_TOOL=openocd)
+#
+# Same core, node, protocol and main loop as the MPS2 image (the same
+# objects); only the board differs.
+STM32_BOARD := firmware/targets/stm32f405
+STM32_LDS   := $(STM32_BOARD)/stm32f405.ld
+STM32_SRC   := $(ARM_NODE_SRC) $(ARM_CM_SRC) $(STM32_BOARD)/startup.c $(STM32_BOARD)/board.c \
+               $(STM32_BOARD)/clock.c
+STM32_OBJ   := $(patsubst %.c,$(TGT_OBJ)/%.o,$(STM32_SRC))
+STM32_ELF   := $(TGT_DIR)/armsil_stm32f405.elf
+STM32_IMAGES := $(STM32_ELF) $(STM32_ELF:.elf=.bin) $(STM32_ELF:.elf=.hex)
+
+$(STM32_ELF): $(TGT_OBJ)/firmware/targets/main.o $(STM32_OBJ) $(ARM_CORE_LIB) $(STM32_LDS)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_LDBASE) -T $(STM32_LDS) -Wl,-Map,$(@:.elf=.map) $(filter %.o %.a,$^) $(ARM_LDLIBS) -o $@
+
+$(TGT_DIR)/%.hex: $(TGT_DIR)/%.elf
+	$(ARM_OBJCOPY) -O ihex $< $@
+
+.PHONY: firmware-stm32 flash
+firmware-stm32: $(STM32_IMAGES)
+	@tools/target-check.sh --elf $(STM32_ELF) --lib $(ARM_CORE_LIB) --prefix $(ARM_PREFIX) \
+	  --code-max $(TGT_CODE_MAX) --ram-max $(TGT_RAM_MAX)
+
+# FLASH_TOOL=st-flash (default) or openocd; the tool is installed here, on
+# first use, not by tools/install-deps.sh (make test does not need it).
+FLASH_TOOL ?= st-flash
+flash: firmware-stm32
+	@tools/flash.sh --tool $(FLASH_TOOL) --elf $(STM32_ELF) --bin $(STM32_ELF:.elf=.bin)
+
+all: firmware-stm32
 
 # ---- the protocol on the host ------------------------------------------------
 PROTO_SRC := firmware/proto/frame.c firmware/proto/pil_msg.c

@@ -5,13 +5,17 @@
 # numbers follow the (virtual) time that passed, and a new SENSOR sample is
 # used by the next ticks.  The frames are built and checked here with an
 # independent Python implementation of the framing (CRC-16/CCITT-FALSE).
+# The board is the MPS2 AN386 image unless ARMSIL_PIL_MACHINE and
+# ARMSIL_PIL_ELF (as for arm_pil) name another (tests/pil/test_stm32_systick.sh).
 set -uo pipefail
 B=${ARMSIL_BUILD:-build}
-elf=$B/target/armsil_fw.elf
-[[ -f "$elf" ]] || { echo "FAIL: $elf missing (make firmware-arm)"; exit 1; }
+machine=${ARMSIL_PIL_MACHINE:-mps2-an386}
+elf=${ARMSIL_PIL_ELF:-$B/target/armsil_fw.elf}
+[[ -f "$elf" ]] || { echo "FAIL: $elf missing (make firmware-arm firmware-stm32)"; exit 1; }
+echo "board: qemu-system-arm -M $machine -kernel $elf"
 dir=$(mktemp -d /tmp/armsil_systick.XXXXXX)
 trap 'kill $qpid 2>/dev/null; rm -rf "$dir"' EXIT
-qemu-system-arm -M mps2-an386 -nographic -monitor none \
+qemu-system-arm -M "$machine" -nographic -monitor none \
   -chardev "socket,id=u,path=$dir/uart.sock,server=on,wait=on" -serial chardev:u \
   -kernel "$elf" > "$dir/qemu.log" 2>&1 &
 qpid=$!
