@@ -55,6 +55,22 @@ extern uint32_t __stack_limit__, __stack_top__;
  *  VTOR at it, wherever the board's boot alias put it. */
 extern const cm_vector_t cm_vector_table[];
 
+/* Its first 16 entries, the same on every board: the initial stack pointer,
+ * reset, SysTick, and every other system exception on the default handler
+ * (the reserved entries stay 0). */
+#define CM_SYSTEM_VECTORS                           \
+    [0] = (cm_vector_t)(uintptr_t)&__stack_top__,   \
+    [1] = cm_reset_handler,                         \
+    [2] = cm_default_handler,  /* NMI */            \
+    [3] = cm_default_handler,  /* HardFault */      \
+    [4] = cm_default_handler,  /* MemManage */      \
+    [5] = cm_default_handler,  /* BusFault */       \
+    [6] = cm_default_handler,  /* UsageFault */     \
+    [11] = cm_default_handler, /* SVCall */         \
+    [12] = cm_default_handler, /* DebugMonitor */   \
+    [14] = cm_default_handler, /* PendSV */         \
+    [15] = cm_systick_handler
+
 /** Reset: copy .data, clear .bss, paint the stack, set VTOR, call main(). */
 void cm_reset_handler(void);
 /** An unexpected exception: park the core where a debugger sees it (the

@@ -13,17 +13,7 @@ void UART0RX_Handler(void);
  * rather than jumping to 0. */
 __attribute__((section(".isr_vector"), used))
 const cm_vector_t cm_vector_table[16 + 32] = {
-    [0] = (cm_vector_t)(uintptr_t)&__stack_top__,
-    [1] = cm_reset_handler,
-    [2] = DH,  /* NMI */
-    [3] = DH,  /* HardFault */
-    [4] = DH,  /* MemManage */
-    [5] = DH,  /* BusFault */
-    [6] = DH,  /* UsageFault */
-    [11] = DH, /* SVCall */
-    [12] = DH, /* DebugMonitor */
-    [14] = DH, /* PendSV */
-    [15] = cm_systick_handler,
+    CM_SYSTEM_VECTORS,
     [16 + 0] = UART0RX_Handler,
     DH, DH, DH, DH, DH, DH, DH, DH, DH, DH, DH, DH, DH, DH, DH, /* IRQ 1..15 */
     DH, DH, DH, DH, DH, DH, DH, DH, DH, DH, DH, DH, DH, DH, DH, DH, /* IRQ 16..31 */

@@ -72,10 +72,8 @@ static void tx_start(void)
 
 static void write_str(const char *s)
 {
-    size_t n = 0;
-    while (s[n] != '\0')
-        n++;
-    board_uart_write((const uint8_t *)s, n);
+    for (; *s != '\0'; s++)
+        board_uart_write((const uint8_t *)s, 1);
 }
 
 static void usart1_init(uint32_t pclk2_hz)

@@ -17,17 +17,7 @@ void USART1_IRQHandler(void);
  * rather than jumping to 0. */
 __attribute__((section(".isr_vector"), used))
 const cm_vector_t cm_vector_table[16 + STM32_IRQ_COUNT] = {
-    [0] = (cm_vector_t)(uintptr_t)&__stack_top__,
-    [1] = cm_reset_handler,
-    [2] = DH,  /* NMI */
-    [3] = DH,  /* HardFault */
-    [4] = DH,  /* MemManage */
-    [5] = DH,  /* BusFault */
-    [6] = DH,  /* UsageFault */
-    [11] = DH, /* SVCall */
-    [12] = DH, /* DebugMonitor */
-    [14] = DH, /* PendSV */
-    [15] = cm_systick_handler,
+    CM_SYSTEM_VECTORS,
     DH8, DH8, DH8, DH8, DH4, DH, /* IRQ 0 .. 36 */
     USART1_IRQHandler,           /* IRQ 37 */
     DH8, DH8, DH8, DH8, DH8, DH4, /* IRQ 38 .. 81 */
