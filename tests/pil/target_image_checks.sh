@@ -1,7 +1,11 @@
 # Checks every cross-built target image must pass, sourced by
 # tests/pil/test_target_build.sh (MPS2 AN386) and test_stm32_build.sh
-# (STM32F405).  The caller defines pass/fail (each prints one line and
-# counts) and $tmp, a scratch directory.
+# (STM32F405).  The caller defines $tmp, a scratch directory; each check
+# prints one line, and $fails counts the failed ones.
+
+fails=0
+pass() { echo "ok: $*"; }
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
 # check_image ELF BIN LIB: the size and purity check with the budget of
 # target.mk (the one `make firmware-*` runs), a soft-float Armv7E-M Thumb-2

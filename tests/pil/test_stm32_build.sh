@@ -16,9 +16,6 @@ hex=$T/armsil_stm32f405.hex
 lib=$T/libarmfw_arm.a
 tmp=$(mktemp -d /tmp/armsil_stm32_test.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
-fails=0
-pass() { echo "ok: $*"; }
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 . "$(dirname "$0")/target_image_checks.sh"
 
 for f in "$elf" "$bin" "$hex" "$lib"; do

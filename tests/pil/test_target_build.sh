@@ -12,9 +12,6 @@ elf=$T/armsil_fw.elf
 lib=$T/libarmfw_arm.a
 tmp=$(mktemp -d /tmp/armsil_target_test.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
-fails=0
-pass() { echo "ok: $*"; }
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 . "$(dirname "$0")/target_image_checks.sh"
 
 # ---- the real image ------------------------------------------------------------
