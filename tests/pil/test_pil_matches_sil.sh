@@ -6,15 +6,19 @@
 # without collision, and its trajectory.csv (and telemetry.csv) must be
 # byte-identical to the SIL run's: it is the same code doing the same
 # fixed-point arithmetic, so any difference is a bug.
+# The board is the MPS2 AN386 image unless ARMSIL_PIL_MACHINE and
+# ARMSIL_PIL_ELF (read by arm_pil) name another (tests/pil/test_stm32_pil.sh).
 set -uo pipefail
 B=${ARMSIL_BUILD:-build}
+export ARMSIL_PIL_MACHINE=${ARMSIL_PIL_MACHINE:-mps2-an386}
+export ARMSIL_PIL_ELF=${ARMSIL_PIL_ELF:-$B/target/armsil_fw.elf}
 scenario=host_sim/scenarios/ch8_1_one_sphere.json
 out=$(mktemp -d /tmp/armsil_pil_test.XXXXXX)
 trap 'rm -rf "$out"' EXIT
 fails=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
-for f in "$B/bin/arm_sil" "$B/bin/arm_pil" "$B/target/armsil_fw.elf"; do
+for f in "$B/bin/arm_sil" "$B/bin/arm_pil" "$ARMSIL_PIL_ELF"; do
   [[ -e "$f" ]] || { echo "FAIL: $f missing (make all)"; exit 1; }
 done
 
@@ -38,7 +42,8 @@ PY
 
 log="$out/pil/logs/arm_firmware.log"
 # The firmware of the PIL run really was the image on QEMU, and its link was clean.
-grep -q "qemu-system-arm -M mps2-an386 .* -kernel .*armsil_fw.elf" "$log" || fail "arm_pil did not start QEMU with the image"
+grep -q "qemu-system-arm -M $ARMSIL_PIL_MACHINE .* -kernel .*$(basename "$ARMSIL_PIL_ELF")" "$log" ||
+  fail "arm_pil did not start QEMU -M $ARMSIL_PIL_MACHINE with $ARMSIL_PIL_ELF"
 grep -q "arm_pil: target up" "$log" || fail "the target never said HELLO"
 # A clean link loses nothing; on a heavily loaded machine QEMU may stall long
 # enough for the odd request to time out, which the lockstep protocol
@@ -66,4 +71,4 @@ lines=$(wc -l < "$out/pil/trajectory.csv")
 ((lines > 1000)) || fail "PIL trajectory has only $lines lines"
 grep -E "round trip|target link" "$log" | sed 's/^/  /'
 
-((fails == 0)) && echo "PASS: PIL run of $scenario matches SIL" || exit 1
+((fails == 0)) && echo "PASS: PIL run of $scenario on $ARMSIL_PIL_MACHINE matches SIL" || exit 1

@@ -17,7 +17,8 @@
 // Defaults (for arm_sil, which passes arm_firmware's arguments only, the
 // environment can set them): IMAGE = $ARMSIL_PIL_ELF or <dir of this
 // program>/../target/armsil_fw.elf, PROGRAM = $ARMSIL_QEMU or
-// qemu-system-arm, NAME = mps2-an386, target = $ARMSIL_PIL_TARGET or qemu;
+// qemu-system-arm, NAME = $ARMSIL_PIL_MACHINE or mps2-an386 (netduinoplus2 for
+// the STM32F405 image), target = $ARMSIL_PIL_TARGET or qemu;
 // $ARMSIL_QEMU_EXTRA adds QEMU options (debugging).
 // Runs until SIGINT/SIGTERM (exit 0; the link counters are printed to
 // stderr), exit 2 on bad arguments, 1 if QEMU, the link or the bus fails.
@@ -249,7 +250,7 @@ int main(int argc, char** argv) {
         return 2;
     }
     std::string qemu = env("ARMSIL_QEMU", "qemu-system-arm");
-    std::string machine = "mps2-an386";
+    std::string machine = env("ARMSIL_PIL_MACHINE", "mps2-an386");
     double reply_timeout = 0.2;
     fw_node_cfg_t cfg;
     fw_node_default_cfg(&cfg);
