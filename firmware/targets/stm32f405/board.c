@@ -114,8 +114,11 @@ void board_init(void)
 void board_uart_write(const uint8_t *buf, size_t n)
 {
     for (size_t i = 0; i < n; i++) {
-        while (!cm_ring_put(&s_tx, buf[i]))
-            tx_start(); /* full: let the interrupt drain it */
+        if (!cm_ring_put(&s_tx, buf[i])) {
+            tx_start(); /* full: make sure the interrupt drains it, then wait */
+            while (!cm_ring_put(&s_tx, buf[i])) {
+            }
+        }
     }
     tx_start();
 }
