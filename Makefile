@@ -8,9 +8,17 @@
 # Everything is built out of tree into $(B)/.  Sources are found by directory,
 # so adding a file never needs an edit here:
 #   firmware/src/*.c            -> $(B)/lib/libarmfw.a   (the firmware core)
+#   firmware/app/*.c            -> $(B)/lib/libarmfw_app.a   (fw_node: in-the-loop rules)
+#   firmware/proto/*.c          -> $(B)/lib/libarmproto.a    (serial link: frames, messages, pil_link)
+#   firmware/hal/lcm/*.c        -> $(B)/lib/libarmfw_hal_lcm.a + $(B)/bin/arm_firmware (LCM HAL)
+#   firmware/targets/           -> the Cortex-M image (firmware/targets/target.mk)
+#   docs/data/gain_table_tuned.json -> $(B)/gen/firmware/gain_table_tuned.c (into libarmfw)
 #   firmware/host/NAME.c        -> $(B)/bin/NAME         (host-side demos)
 #   lcm_types/*.lcm             -> C, C++, Python bindings in $(B)/gen/lcm
-#   host_sim/src/*.cpp          -> $(B)/lib/libarmsim.a  (plant, planner, ...)
+#   host_sim/src/ROLE/*.cpp     -> $(B)/lib/libarmsim.a  (ROLE: kinematics, plant,
+#                                  cspace, planning, sil; and host_sim/src/*.cpp)
+#   tools/tune/*.cpp            -> $(B)/lib/libarmtune.a (gain tuner, optimisers)
+#   tools/pil/*.cpp             -> $(B)/lib/libarmpil.a  (PIL bridge)
 #   host_sim/apps/NAME.cpp      -> $(B)/bin/NAME
 #   tools/apps/NAME.cpp         -> $(B)/bin/NAME
 #   tools/bench/NAME.{c,cpp}    -> $(B)/bench/NAME       (run by `make bench`)
@@ -44,14 +52,20 @@ SYS_LCM    = $(patsubst -I%,-isystem %,$(LCM_CFLAGS))
 # The firmware core: strict C11, and no floating point at all.  On x86-64
 # -mgeneral-regs-only makes any float/double operation a compile error, so the
 # build itself proves the control path is integer-only.  fw-purity (below)
-# additionally checks the library links nothing but a tiny libc allowlist.
+# additionally checks that the firmware libraries (core, app layer, serial
+# protocol) link nothing but a tiny libc allowlist.
 FW_CFLAGS  := -std=c11 $(OPT) $(WARN) -Wpedantic -Wshadow -Wstrict-prototypes \
               -Wmissing-prototypes -Wdouble-promotion -Wvla -fno-common \
               -mgeneral-regs-only -Ifirmware/include
-# Host C (demos, firmware SIL adapter, C tests): floating point allowed.
-HOST_CFLAGS = -std=c11 $(OPT) $(WARN) -Ifirmware/include -Itests -I$(B)/gen/lcm/c $(SYS_LCM)
-CXXFLAGS_ARM = -std=c++17 $(OPT) $(WARN) -Ihost_sim/include -Ifirmware/include -Ifirmware/sil -Itests \
+# Host C (demos, the LCM HAL, benches): floating point allowed.
+HOST_CFLAGS = -std=c11 $(OPT) $(WARN) -Ifirmware/include -I$(B)/gen/lcm/c $(SYS_LCM)
+CXXFLAGS_ARM = -std=c++17 $(OPT) $(WARN) -Ihost_sim/include -Ifirmware/include \
                -I$(B)/gen/lcm/cpp -I$(B)/gen/lcm/c $(SYS_EIGEN) $(SYS_LCM) -pthread
+# Only the tests see tests/ (armsil_test.h and the per-suite helpers).
+TEST_CFLAGS   = $(HOST_CFLAGS) -Itests
+TEST_CXXFLAGS = $(CXXFLAGS_ARM) -Itests
+# Tools libraries: headers in tools/LIB/include/armLIB/, included as "armtune/x.hpp".
+CXXFLAGS_ARM += -Itools/tune/include -Itools/pil/include
 LDLIBS_ARM   = $(LCM_LIBS) -lm -pthread
 
 # ---- LCM bindings (generated, never committed) ---------------------------
@@ -75,20 +89,25 @@ $(LCM_LIB): $(LCM_C_OBJ)
 	$(AR) rcs $@ $^
 
 # ---- firmware core -------------------------------------------------------
-FW_SRC  := $(wildcard firmware/src/*.c)
+# The tuned gain table is generated, not committed: its one source is the
+# JSON schedule arm_tune installs (docs/data/gain_table_tuned.json).
+FW_GEN_SRC := $(B)/gen/firmware/gain_table_tuned.c
+# In file-name order, as the wildcard alone gave it: the generated table is
+# archived and linked where the committed one was (the same image bytes).
+FW_SRC  := $(foreach n,$(sort $(notdir $(wildcard firmware/src/*.c) $(FW_GEN_SRC))),\
+             $(filter %/$(n),$(wildcard firmware/src/*.c) $(FW_GEN_SRC)))
 FW_OBJ  := $(patsubst %.c,$(B)/obj/%.o,$(FW_SRC))
 FW_LIB  := $(B)/lib/libarmfw.a
 
 $(B)/obj/firmware/src/%.o: firmware/src/%.c | $(B)/deps.mk
 	@mkdir -p $(@D)
 	$(CC) $(FW_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(B)/obj/$(B)/gen/firmware/%.o: $(B)/gen/firmware/%.c | $(B)/deps.mk
+	@mkdir -p $(@D)
+	$(CC) $(FW_CFLAGS) $(DEPFLAGS) -c $< -o $@
 $(FW_LIB): $(FW_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
-
-.PHONY: fw-purity
-fw-purity: $(FW_LIB)
-	@tools/fw-purity.sh $(FW_LIB)
 
 FW_HOST_SRC := $(wildcard firmware/host/*.c)
 FW_HOST_BIN := $(patsubst firmware/host/%.c,$(B)/bin/%,$(FW_HOST_SRC))
@@ -99,26 +118,66 @@ $(B)/bin/%: $(B)/obj/firmware/host/%.o $(FW_LIB)
 	@mkdir -p $(@D)
 	$(CC) $^ -lm -o $@
 
-# ---- firmware SIL adapter (C, LCM transport) -----------------------------
-FW_SIL_SRC := $(wildcard firmware/sil/*.c)
-FW_SIL_OBJ := $(patsubst %.c,$(B)/obj/%.o,$(FW_SIL_SRC))
-$(B)/obj/firmware/sil/%.o: firmware/sil/%.c $(LCM_STAMP) | $(B)/deps.mk
+# ---- firmware application layer and serial protocol (C, like the core) --
+# fw_node (the in-the-loop rules) and the serial link run on the target too:
+# the same strict, integer-only flags as the core, and fw-purity checks them
+# together with it.
+FW_APP_SRC := $(wildcard firmware/app/*.c)
+FW_APP_OBJ := $(patsubst %.c,$(B)/obj/%.o,$(FW_APP_SRC))
+FW_APP_LIB := $(B)/lib/libarmfw_app.a
+PROTO_SRC  := $(wildcard firmware/proto/*.c)
+PROTO_OBJ  := $(patsubst %.c,$(B)/obj/%.o,$(PROTO_SRC))
+PROTO_LIB  := $(B)/lib/libarmproto.a
+
+$(B)/obj/firmware/app/%.o: firmware/app/%.c | $(B)/deps.mk
 	@mkdir -p $(@D)
-	$(CC) $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
-# Everything but main_lcm.c is also archived for in-process use by libarmsim
-# (the single-process SIL mode runs exactly these objects).
-FW_SIL_LIB := $(B)/lib/libarmfw_sil.a
-$(FW_SIL_LIB): $(filter-out %/main_lcm.o,$(FW_SIL_OBJ))
+	$(CC) $(FW_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(B)/obj/firmware/proto/%.o: firmware/proto/%.c | $(B)/deps.mk
+	@mkdir -p $(@D)
+	$(CC) $(FW_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(FW_APP_LIB): $(FW_APP_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
-ifneq ($(FW_SIL_SRC),)
-$(B)/bin/arm_firmware: $(FW_SIL_OBJ) $(FW_LIB) $(LCM_LIB)
+$(PROTO_LIB): $(PROTO_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+
+# ---- firmware LCM HAL (C, host only: the SIL transport) -------------------
+FW_HAL_LCM_SRC := $(wildcard firmware/hal/lcm/*.c)
+FW_HAL_LCM_OBJ := $(patsubst %.c,$(B)/obj/%.o,$(FW_HAL_LCM_SRC))
+$(B)/obj/firmware/hal/lcm/%.o: firmware/hal/lcm/%.c $(LCM_STAMP) | $(B)/deps.mk
+	@mkdir -p $(@D)
+	$(CC) $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
+# The wire layer is pure C (no LCM library, no heap, no floating point): it is
+# built with the core's flags, which have no LCM include path, and fw-purity
+# checks it with the firmware libraries.
+LCM_WIRE_OBJ := $(B)/obj/firmware/hal/lcm/lcm_wire.o
+$(LCM_WIRE_OBJ): firmware/hal/lcm/lcm_wire.c | $(B)/deps.mk
+	@mkdir -p $(@D)
+	$(CC) $(FW_CFLAGS) $(DEPFLAGS) -c $< -o $@
+# Everything but main_lcm.c is also archived for in-process use by libarmsim
+# (the single-process SIL mode runs exactly these objects).
+FW_HAL_LCM_LIB := $(B)/lib/libarmfw_hal_lcm.a
+$(FW_HAL_LCM_LIB): $(filter-out %/main_lcm.o,$(FW_HAL_LCM_OBJ))
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+$(B)/bin/arm_firmware: $(FW_HAL_LCM_OBJ) $(FW_APP_LIB) $(FW_LIB) $(LCM_LIB)
 	@mkdir -p $(@D)
 	$(CC) $^ $(LCM_LIBS) -lm -o $@
-endif
+
+.PHONY: fw-purity
+fw-purity: $(FW_LIB) $(FW_APP_LIB) $(PROTO_LIB) $(LCM_WIRE_OBJ)
+	@tools/fw-purity.sh $^
 
 # ---- host simulation library and apps (C++17, Eigen) ---------------------
-SIM_SRC := $(wildcard host_sim/src/*.cpp)
+# One folder per role (host_sim/src/{kinematics,plant,cspace,planning,sil}/).
+SIM_SRC := $(wildcard host_sim/src/*.cpp host_sim/src/*/*.cpp)
+# The archive keeps only the file name of each member: a second NAME.o would
+# silently replace the first.
+SIM_SAME_NAME := $(strip $(foreach n,$(sort $(notdir $(SIM_SRC))),$(if $(word 2,$(filter %/$(n),$(SIM_SRC))),$(filter %/$(n),$(SIM_SRC)))))
+ifneq ($(SIM_SAME_NAME),)
+$(error host_sim/src: sources share a file name (rename one): $(SIM_SAME_NAME))
+endif
 SIM_OBJ := $(patsubst %.cpp,$(B)/obj/%.o,$(SIM_SRC))
 SIM_LIB := $(B)/lib/libarmsim.a
 
@@ -129,9 +188,39 @@ $(SIM_LIB): $(SIM_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
 
+# ---- tools libraries: the gain tuner and the PIL bridge (C++17) ----------
+# Used by the tools' apps, benches and tests only; they sit on libarmsim.
+TUNE_SRC := $(wildcard tools/tune/*.cpp)
+TUNE_OBJ := $(patsubst %.cpp,$(B)/obj/%.o,$(TUNE_SRC))
+TUNE_LIB := $(B)/lib/libarmtune.a
+PIL_SRC  := $(wildcard tools/pil/*.cpp)
+PIL_OBJ  := $(patsubst %.cpp,$(B)/obj/%.o,$(PIL_SRC))
+PIL_LIB  := $(B)/lib/libarmpil.a
+$(TUNE_LIB): $(TUNE_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+$(PIL_LIB): $(PIL_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+
+# The generator of the firmware's tuned table (armtune/tuned_table.hpp, the
+# writer arm_tune uses too).  It links no firmware code: libarmfw is built
+# from its output.
+GAIN_TABLE_GEN := $(B)/bin/arm_gain_table
+$(GAIN_TABLE_GEN): $(B)/obj/tools/tune/gen/arm_gain_table.o $(TUNE_LIB) $(SIM_LIB)
+	@mkdir -p $(@D)
+	$(CXX) $^ -o $@
+# Replaced only when its text changes, so that relinking the generator (any
+# change to libarmtune or libarmsim) does not rebuild the firmware.
+$(FW_GEN_SRC): docs/data/gain_table_tuned.json $(GAIN_TABLE_GEN)
+	@mkdir -p $(@D)
+	$(GAIN_TABLE_GEN) $< $@.new
+	@if cmp -s $@.new $@; then rm $@.new; else mv $@.new $@; fi
+
 APP_SRC := $(wildcard host_sim/apps/*.cpp tools/apps/*.cpp)
 APP_BIN := $(foreach s,$(APP_SRC),$(B)/bin/$(basename $(notdir $(s))))
-HOST_LIBS := $(SIM_LIB) $(if $(FW_SIL_SRC),$(FW_SIL_LIB)) $(FW_LIB) $(LCM_LIB)
+# Link order: each library before the ones it calls.
+HOST_LIBS := $(TUNE_LIB) $(PIL_LIB) $(SIM_LIB) $(FW_HAL_LCM_LIB) $(PROTO_LIB) $(FW_APP_LIB) $(FW_LIB) $(LCM_LIB)
 define app_rule
 $(B)/bin/$(basename $(notdir $(1))): $(patsubst %.cpp,$(B)/obj/%.o,$(1)) $(HOST_LIBS)
 	@mkdir -p $$(@D)
@@ -169,7 +258,10 @@ TEST_BIN := $(patsubst tests/%.c,$(B)/tests/%,$(TEST_C_SRC)) \
             $(patsubst tests/%.cpp,$(B)/tests/%,$(TEST_CXX_SRC))
 $(B)/obj/tests/%.o: tests/%.c $(LCM_STAMP) | $(B)/deps.mk
 	@mkdir -p $(@D)
-	$(CC) $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
+	$(CC) $(TEST_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(B)/obj/tests/%.o: tests/%.cpp $(LCM_STAMP) | $(B)/deps.mk
+	@mkdir -p $(@D)
+	$(CXX) $(TEST_CXXFLAGS) $(DEPFLAGS) -c $< -o $@
 define test_rule
 $(B)/tests/$(basename $(1:tests/%=%)): $(patsubst %,$(B)/obj/%.o,$(basename $(1))) $(HOST_LIBS)
 	@mkdir -p $$(@D)
@@ -178,8 +270,10 @@ endef
 $(foreach s,$(TEST_C_SRC) $(TEST_CXX_SRC),$(eval $(call test_rule,$(s))))
 
 # ---- header check: every public header compiles on its own ---------------
-FW_HDRS  := $(wildcard firmware/include/armfw/*.h)
-SIM_HDRS := $(wildcard host_sim/include/armsim/*.hpp)
+FW_HDRS  := $(wildcard firmware/include/armfw/*.h firmware/include/armfw/*/*.h)
+# Public contracts, and the private headers shared inside one role folder.
+SIM_HDRS := $(wildcard host_sim/include/armsim/*.hpp host_sim/src/*/*.hpp \
+              tools/tune/include/armtune/*.hpp tools/pil/include/armpil/*.hpp)
 HDR_OK   := $(patsubst %,$(B)/hdr-check/%.ok,$(FW_HDRS) $(SIM_HDRS))
 $(B)/hdr-check/%.h.ok: %.h | $(B)/deps.mk
 	@mkdir -p $(@D)
@@ -193,9 +287,9 @@ $(B)/hdr-check/%.hpp.ok: %.hpp $(LCM_STAMP) | $(B)/deps.mk
 hdr-check: $(HDR_OK)
 
 # ---- top-level targets ---------------------------------------------------
-ALL_BIN := $(FW_HOST_BIN) $(APP_BIN) $(SCRIPT_BIN) $(if $(FW_SIL_SRC),$(B)/bin/arm_firmware)
+ALL_BIN := $(FW_HOST_BIN) $(APP_BIN) $(SCRIPT_BIN) $(B)/bin/arm_firmware
 .PHONY: all test bench run run-all clean lcm lcm-route
-all: $(FW_LIB) $(SIM_LIB) $(LCM_LIB) $(ALL_BIN) $(TEST_BIN) $(BENCH_BIN) fw-purity hdr-check
+all: $(FW_LIB) $(FW_APP_LIB) $(PROTO_LIB) $(FW_HAL_LCM_LIB) $(SIM_LIB) $(TUNE_LIB) $(PIL_LIB) $(LCM_LIB) $(ALL_BIN) $(TEST_BIN) $(BENCH_BIN) fw-purity hdr-check
 lcm: $(LCM_STAMP)
 
 lcm-route:
@@ -211,7 +305,9 @@ SCENARIO ?=
 run: all lcm-route
 	@tools/run-main.sh $(B) $(SCENARIO)
 
-# ---- gain schedule (issue 6): re-tune from scratch, install the table -------
+# ---- gain schedule (docs/tuning.md): re-tune from scratch, install the table
+# --install writes docs/data/gain_table_tuned.json, from which the next build
+# generates the firmware's table.
 # TUNE_FLAGS=--resume continues an interrupted run from its checkpoint.
 TUNE_FLAGS ?=
 .PHONY: tune

@@ -17,8 +17,13 @@
 #include <stdint.h>
 
 /* Every register access goes through this macro, so that a host test can
- * compile the board code against a model of the registers. */
-#ifndef CM_MMIO32
+ * compile the board code against a model of the registers: built with
+ * CM_MMIO_HOST_MODEL defined, each access asks cm_mmio_model() (which the
+ * test provides) for the register behind the address. */
+#ifdef CM_MMIO_HOST_MODEL
+volatile uint32_t *cm_mmio_model(uintptr_t addr);
+#define CM_MMIO32(addr) (*cm_mmio_model((uintptr_t)(addr)))
+#else
 #define CM_MMIO32(addr) (*(volatile uint32_t *)(uintptr_t)(addr))
 #endif
 

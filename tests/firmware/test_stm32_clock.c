@@ -17,9 +17,12 @@
 #include <stdio.h>
 #include <string.h>
 
-static volatile uint32_t *model_reg(uintptr_t addr);
-#define CM_MMIO32(addr) (*model_reg((uintptr_t)(addr)))
-#include "../../firmware/targets/stm32f405/clock.c"
+/* clock.c is linked in built for the host with CM_MMIO_HOST_MODEL (the
+ * Makefile's rule in firmware/targets/target.mk): its register accesses
+ * call cm_mmio_model() below. */
+#define CM_MMIO_HOST_MODEL
+#include "../../firmware/targets/stm32f405/clock.h"
+#include "../../firmware/targets/stm32f405/stm32f405_regs.h"
 
 /* ---- the model --------------------------------------------------------------- */
 
@@ -135,7 +138,7 @@ static void chip_step(void)
         violate("PLL input or VCO out of range");
 }
 
-static volatile uint32_t *model_reg(uintptr_t addr)
+volatile uint32_t *cm_mmio_model(uintptr_t addr)
 {
     chip_step();
     switch (addr) {

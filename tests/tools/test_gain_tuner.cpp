@@ -1,4 +1,4 @@
-/* The gain tuner (host_sim/src/gain_tuner.cpp): manoeuvres, the eq. 5.1
+/* The gain tuner (tools/tune/gain_tuner.cpp): manoeuvres, the eq. 5.1
  * fitness with the firmware servo in the loop, one cell tuned on a small
  * budget, warm-start order, checkpoints and settings validation. */
 // Library headers before CMocka: its fail() macro clashes with std::ios::fail().
@@ -16,7 +16,7 @@
 #include <string>
 
 #include "armsim/dynamics.hpp"
-#include "armsim/gain_tuner.hpp"
+#include "armtune/gain_tuner.hpp"
 
 using armsim::kDegPerRad;
 using armsim::kRadPerDeg;
@@ -108,7 +108,7 @@ void test_fitness_is_the_eq_5_1_error_integral_and_early_exit_is_safe(void** st)
     assert_true(armsim::step_fitness(arm, s, m, default_gains()) == f);
 }
 
-/* The issue's acceptance test: one cell tuned with a small budget (GA,
+/* The tuner's acceptance test: one cell tuned with a small budget (GA,
  * population 20, <= 10 generations, 3 s horizon, tau 0.25 s) beats the
  * default table's gains on that cell's manoeuvres by a wide margin (the
  * default's uniform gains limit-cycle on the coupled sigma/eta joints; see

@@ -3,7 +3,7 @@
  * @brief The configuration-space map: a bit-packed occupancy grid over the
  *        joint ranges, certified so that a free node's whole cell is clear.
  *
- * Grid (ARM_MODEL.md section 6): nodes at lo + k * spacing on each axis.
+ * Grid (docs/arm_model.md section 7): nodes at lo + k * spacing on each axis.
  * alpha wraps when its range is the full circle (no node duplicated at
  * +180 deg); sigma and eta include both ends.  At the default ranges:
  * 10 deg -> 36 x 23 x 33, 5 deg -> 72 x 45 x 65, 2 deg -> 180 x 111 x 161,
@@ -26,7 +26,7 @@
  * likewise).  The box is certified when each link's exact clearance at the
  * centre exceeds the required clearance plus that bound; a box that fails is
  * split (coarse-to-fine above the grid, sub-cells below it, up to
- * refine_depth levels).  This is the bound of ARM_MODEL.md section 6
+ * refine_depth levels).  This is the bound of docs/arm_model.md section 7
  * (0.96|da| + 0.87|ds| + 0.538|de|) made configuration-dependent.
  *
  * Thesis "method 2" (ch. 6.1.2, 6.1.3) is available for comparison:
@@ -114,11 +114,15 @@ struct ClearanceSpec {
     int refine_depth = 1;   ///< sub-cell splits tried before a node is declared blocked
 };
 
+class ObstacleIndex;  // host_sim/src/cspace/obstacle_index.hpp
+
 /**
  * Exact-or-conservative clearance of the arm and box certification.
  * Obstacle distances are computed here (its own code path, independent of
- * collision_check.hpp): spheres and boxes exactly, triangles exactly, point
- * clouds through a two-level spatial grid with exact point distances.
+ * collision_check.hpp: host_sim/src/cspace/distance_kernels.hpp, pinned
+ * against geometry.hpp by test_cspace_distance): spheres and boxes exactly,
+ * triangles exactly, point clouds through a two-level spatial grid with
+ * exact point distances.
  * Thread-safe after construction (all methods const).
  */
 class ClearanceCertifier {
@@ -179,13 +183,11 @@ public:
     /** Link 3 certificate with sub-box refinement. */
     bool link3_ok(const JointVec& c, const JointVec& h, int depth, const SphereSubset* in = nullptr) const;
 
-    struct Impl;  // distance machinery (obstacles in the base frame)
-
 private:
     ArmModel arm_;
     ClearanceSpec spec_;
     std::vector<double> pieces_;  // link 3 piece boundaries t (m from the elbow)
-    std::shared_ptr<const Impl> impl_;
+    std::shared_ptr<const ObstacleIndex> obstacles_;  // in the base frame, shared by copies
 };
 
 /** How the map was made. */
