@@ -11,12 +11,27 @@ static void tx_frame(pil_link_t *l, uint8_t id, size_t len)
     }
 }
 
+static void to_pil_status(const fw_status_msg_t *src, pil_status_t *dst)
+{
+    ARMFW_STATUS_COPY_FIELDS(ARMFW_STATUS_MSG_FIELDS);
+}
+
+/* A full status (STATUS, or STATUS_BASE for a resync) restarts the
+ * differences of the compact format on both sides: prev = prev2 = it. */
+static void send_full_status(pil_link_t *l, uint8_t id, const pil_status_t *m)
+{
+    l->st_prev = *m;
+    l->st_prev2 = *m;
+    l->st_seq = l->tx_seq;
+    l->st_valid = 1u;
+    tx_frame(l, id, pil_pack_status(l->payload, m));
+}
+
 static void send_status(pil_link_t *l, const fw_status_msg_t *src)
 {
     pil_status_t m;
-    pil_status_t *dst = &m;
-    ARMFW_STATUS_COPY_FIELDS(ARMFW_STATUS_MSG_FIELDS);
-    tx_frame(l, PIL_MSG_STATUS, pil_pack_status(l->payload, &m));
+    to_pil_status(src, &m);
+    send_full_status(l, PIL_MSG_STATUS, &m);
 }
 
 static void send_actuator(pil_link_t *l, const fw_actuator_msg_t *a)
@@ -66,13 +81,62 @@ static int32_t plan_complete(pil_link_t *l)
     return r;
 }
 
+/* The compact answer to a tick: one TICK frame.  Returns 0 (send the full
+ * frames instead) when the actuator is not the one the host derives from
+ * the status, the result does not fit, or the differences do not fit. */
+static int send_tick(pil_link_t *l, int req_seq, int32_t result, int done_follows,
+                     const fw_actuator_msg_t *act, const fw_status_msg_t *st)
+{
+    pil_status_t m;
+    pil_tick_t h;
+    if (l->format != PIL_FORMAT_COMPACT || !l->st_valid || result < INT8_MIN ||
+        result > INT8_MAX || act->utime != st->utime || act->tick != st->tick ||
+        act->mode != st->mode)
+        return 0;
+    for (int j = 0; j < ARM_NUM_JOINTS; j++)
+        if (act->voltage_q16[j] != st->voltage_q16[j])
+            return 0;
+    to_pil_status(st, &m);
+    h.seq = req_seq < 0 ? 0u : (uint8_t)req_seq;
+    h.result = (int8_t)result;
+    h.flags = (uint8_t)((done_follows ? PIL_TICK_DONE_FOLLOWS : 0u) |
+                        (req_seq < 0 ? PIL_TICK_OWN : 0u));
+    h.base_seq = l->st_seq;
+    const size_t len = pil_pack_tick(l->payload, &h, &m, &l->st_prev, &l->st_prev2);
+    if (len == 0u)
+        return 0;
+    l->st_prev2 = l->st_prev;
+    l->st_prev = m;
+    l->st_seq = l->tx_seq;
+    tx_frame(l, PIL_MSG_TICK, len);
+    return 1;
+}
+
+/* A stepped tick: TICK (compact) or STATUS + ACTUATOR, then the status
+ * acknowledging a plan deferred to this tick.  @p req_seq: the SENSOR
+ * request's, or -1 for a tick of the target's own SysTick.  Returns 1 if
+ * the TICK was the request's DONE. */
+static int answer_tick(pil_link_t *l, int req_seq, int32_t result, int may_ack,
+                       const fw_actuator_msg_t *act, const fw_status_msg_t *st)
+{
+    fw_status_msg_t ack;
+    const int acked = may_ack && fw_node_take_pending_plan(&l->node, &ack);
+    const int compact = send_tick(l, req_seq, result, acked, act, st);
+    if (!compact) {
+        send_status(l, st);
+        send_actuator(l, act);
+    }
+    if (acked)
+        send_status(l, &ack);
+    return compact && !acked && req_seq >= 0;
+}
+
 static int32_t on_sensor(pil_link_t *l, const frame_t *f)
 {
     pil_sensor_t m;
     fw_sensor_msg_t in;
     fw_actuator_msg_t act;
     fw_status_msg_t st;
-    fw_status_msg_t ack;
     (void)pil_unpack_sensor(f->payload, f->len, &m); /* length checked by the decoder */
     in.utime = m.utime;
     in.tick = m.tick;
@@ -89,10 +153,8 @@ static int32_t on_sensor(pil_link_t *l, const frame_t *f)
     l->stepped = 1u;
     if (r == FW_SENSOR_STALE)
         return r;
-    send_status(l, &st);
-    send_actuator(l, &act);
-    if (r == FW_SENSOR_STEPPED && fw_node_take_pending_plan(&l->node, &ack))
-        send_status(l, &ack);
+    if (answer_tick(l, f->seq, r, r == FW_SENSOR_STEPPED, &act, &st))
+        l->done_sent = 1u;
     return r;
 }
 
@@ -147,7 +209,8 @@ static int32_t on_config(pil_link_t *l, const frame_t *f)
     pil_config_t m;
     fw_node_cfg_t cfg = l->cfg;
     (void)pil_unpack_config(f->payload, f->len, &m);
-    if (l->stepped || m.heartbeat_timeout_ticks < 0 || m.tick_source > PIL_TICK_SYSTICK)
+    if (l->stepped || m.heartbeat_timeout_ticks < 0 || m.tick_source > PIL_TICK_SYSTICK ||
+        m.link_format > PIL_FORMAT_COMPACT)
         return PIL_LINK_REFUSED;
     /* The board's SysTick runs at ARM_TICK_HZ. */
     if (m.tick_source == PIL_TICK_SYSTICK && m.tick_us != 1000000u / ARM_TICK_HZ)
@@ -164,6 +227,7 @@ static int32_t on_config(pil_link_t *l, const frame_t *f)
     }
     l->cfg = cfg;
     l->tick_source = m.tick_source;
+    l->format = m.link_format;
     return ARMFW_OK;
 }
 
@@ -172,7 +236,6 @@ int pil_link_tick(pil_link_t *l, uint32_t elapsed)
     fw_sensor_msg_t in;
     fw_actuator_msg_t act;
     fw_status_msg_t st;
-    fw_status_msg_t ack;
     if (l->tick_source != PIL_TICK_SYSTICK || !l->have_sample || elapsed == 0u)
         return 0;
     /* The first tick is 0; later ones advance by the SysTick periods that
@@ -182,12 +245,10 @@ int pil_link_tick(pil_link_t *l, uint32_t elapsed)
     in.utime = l->own_tick * (int64_t)l->cfg.servo.tick_us;
     for (int j = 0; j < ARM_NUM_JOINTS; j++)
         in.encoder_counts[j] = l->sample[j];
-    if (fw_node_on_sensor(&l->node, &in, &act, &st) != FW_SENSOR_STEPPED)
+    const int r = fw_node_on_sensor(&l->node, &in, &act, &st);
+    if (r != FW_SENSOR_STEPPED)
         return 0;
-    send_status(l, &st);
-    send_actuator(l, &act);
-    if (fw_node_take_pending_plan(&l->node, &ack))
-        send_status(l, &ack);
+    (void)answer_tick(l, -1, r, 1, &act, &st); /* no request to answer: never a DONE */
     return 1;
 }
 
@@ -223,6 +284,13 @@ static void on_frame(void *ctx, const frame_t *f)
     case PIL_MSG_CONFIG:
         r = on_config(l, f);
         break;
+    case PIL_MSG_RESYNC:
+        /* The host lost a status: send the base of the next TICK again. */
+        if (l->st_valid) {
+            const pil_status_t base = l->st_prev;
+            send_full_status(l, PIL_MSG_STATUS_BASE, &base);
+        }
+        break;
     case PIL_MSG_STATS_REQUEST: {
         pil_link_stats_t s;
         pil_link_stats(l, &s);
@@ -234,7 +302,9 @@ static void on_frame(void *ctx, const frame_t *f)
         r = PIL_LINK_REFUSED;
         break;
     }
-    send_done(l, f->seq, r);
+    if (!l->done_sent)
+        send_done(l, f->seq, r);
+    l->done_sent = 0u;
 }
 
 static void on_drop(void *ctx, int reason)

@@ -102,6 +102,7 @@ const frame_rule_t pil_rules_to_target[] = {
     {PIL_MSG_REJECT, PIL_LEN_REJECT, PIL_LEN_REJECT, 0},
     {PIL_MSG_STATS_REQUEST, 0, 0, 0},
     {PIL_MSG_CONFIG, PIL_LEN_CONFIG, PIL_LEN_CONFIG, 0},
+    {PIL_MSG_RESYNC, 0, 0, 0},
 };
 const size_t pil_rules_to_target_count = sizeof pil_rules_to_target / sizeof pil_rules_to_target[0];
 
@@ -111,6 +112,8 @@ const frame_rule_t pil_rules_to_host[] = {
     {PIL_MSG_STATUS, PIL_LEN_STATUS, PIL_LEN_STATUS, 0},
     {PIL_MSG_DONE, PIL_LEN_DONE, PIL_LEN_DONE, 0},
     {PIL_MSG_LINK_STATS, PIL_LEN_LINK_STATS, PIL_LEN_LINK_STATS, 0},
+    {PIL_MSG_TICK, PIL_LEN_TICK_HEADER, FRAME_MAX_PAYLOAD, 1},
+    {PIL_MSG_STATUS_BASE, PIL_LEN_STATUS, PIL_LEN_STATUS, 0},
 };
 const size_t pil_rules_to_host_count = sizeof pil_rules_to_host / sizeof pil_rules_to_host[0];
 
@@ -215,6 +218,7 @@ size_t pil_pack_config(uint8_t *p, const pil_config_t *m)
     q = put32(q, m->tick_us);
     q = put32(q, (uint32_t)m->heartbeat_timeout_ticks);
     q = put8(q, m->tick_source);
+    q = put8(q, m->link_format);
     return (size_t)(q - p);
 }
 
@@ -225,6 +229,7 @@ int pil_unpack_config(const uint8_t *p, size_t len, pil_config_t *m)
     m->tick_us = get32(&p);
     m->heartbeat_timeout_ticks = s32(get32(&p));
     m->tick_source = get8(&p);
+    m->link_format = get8(&p);
     return 0;
 }
 
@@ -337,5 +342,127 @@ int pil_unpack_link_stats(const uint8_t *p, size_t len, pil_link_stats_t *m)
     m->uart_overruns = get32(&p);
     m->plans_abandoned = get32(&p);
     m->stack_used = get32(&p);
+    return 0;
+}
+
+/* ---- TICK: the status as second differences ------------------------------------ */
+
+/* The status fields as one flat list (arrays expanded per joint, in status_t
+ * order), each as its two's complement bits in a uint64_t, and their widths. */
+#define PIL_FIELD_BITS(name, bits) (bits),
+#define PIL_FIELD_BITS_ARRAY(name, bits) (bits), (bits), (bits),
+PIL_STATIC_ASSERT(ARM_NUM_JOINTS == 3, "PIL_FIELD_BITS_ARRAY lists three joints");
+static const uint8_t status_field_bits[PIL_STATUS_FIELDS] = {
+    ARMFW_STATUS_MSG_FIELDS(PIL_FIELD_BITS, PIL_FIELD_BITS_ARRAY)};
+PIL_STATIC_ASSERT(sizeof status_field_bits == PIL_STATUS_FIELDS,
+                  "PIL_STATUS_FIELDS counts the fields of ARMFW_STATUS_MSG_FIELDS");
+
+#define PIL_TO_BITS(name, bits) v[i++] = (uint64_t)(int64_t)s->name;
+#define PIL_TO_BITS_ARRAY(name, bits)            \
+    for (int j = 0; j < ARM_NUM_JOINTS; j++)      \
+        v[i++] = (uint64_t)(int64_t)s->name[j];
+static void status_to_bits(const pil_status_t *s, uint64_t v[PIL_STATUS_FIELDS])
+{
+    size_t i = 0;
+    ARMFW_STATUS_MSG_FIELDS(PIL_TO_BITS, PIL_TO_BITS_ARRAY)
+}
+
+/* v (already sign-extended from its field width) back into its field. */
+#define PIL_FROM_BITS(name, bits) s->name = (int##bits##_t)s64(v[i++]);
+#define PIL_FROM_BITS_ARRAY(name, bits)         \
+    for (int j = 0; j < ARM_NUM_JOINTS; j++)     \
+        s->name[j] = (int##bits##_t)s64(v[i++]);
+static void bits_to_status(const uint64_t v[PIL_STATUS_FIELDS], pil_status_t *s)
+{
+    size_t i = 0;
+    ARMFW_STATUS_MSG_FIELDS(PIL_FROM_BITS, PIL_FROM_BITS_ARRAY)
+}
+
+/* The low @p bits of @p v, sign-extended to 64 bits (wrapping arithmetic in
+ * the field's own width). */
+static uint64_t wrap_to(uint64_t v, unsigned bits)
+{
+    if (bits >= 64u)
+        return v;
+    const uint64_t sign = (uint64_t)1 << (bits - 1u);
+    v &= (sign << 1) - 1u;
+    return (v ^ sign) - sign;
+}
+
+/* The value the status would have if every field kept its last change:
+ * 2 prev - prev2, in the field's width. */
+static uint64_t predict(uint64_t prev, uint64_t prev2, unsigned bits)
+{
+    return wrap_to(prev + prev - prev2, bits);
+}
+
+size_t pil_pack_tick(uint8_t *p, const pil_tick_t *h, const pil_status_t *s,
+                     const pil_status_t *prev, const pil_status_t *prev2)
+{
+    uint64_t v[PIL_STATUS_FIELDS], a[PIL_STATUS_FIELDS], b[PIL_STATUS_FIELDS];
+    uint32_t mask = 0;
+    status_to_bits(s, v);
+    status_to_bits(prev, a);
+    status_to_bits(prev2, b);
+    uint8_t *q = p + PIL_LEN_TICK_HEADER;
+    for (unsigned i = 0; i < PIL_STATUS_FIELDS; i++) {
+        const unsigned bits = status_field_bits[i];
+        const uint64_t d = wrap_to(v[i] - predict(a[i], b[i], bits), bits);
+        if (d == 0u)
+            continue;
+        mask |= (uint32_t)1 << i;
+        /* zigzag: 0, -1, 1, -2, ... -> 0, 1, 2, 3, ...; then 7 bits a byte */
+        uint64_t z = (d << 1) ^ ((d >> 63) != 0u ? UINT64_MAX : 0u);
+        do {
+            if ((size_t)(q - p) >= FRAME_MAX_PAYLOAD)
+                return 0;
+            const uint8_t low = (uint8_t)(z & 0x7Fu);
+            z >>= 7;
+            *q++ = (uint8_t)(low | (z != 0u ? 0x80u : 0u));
+        } while (z != 0u);
+    }
+    uint8_t *r = p;
+    r = put8(r, h->seq);
+    r = put8(r, (uint8_t)h->result);
+    r = put8(r, h->flags);
+    r = put8(r, h->base_seq);
+    (void)put32(r, mask);
+    return (size_t)(q - p);
+}
+
+int pil_unpack_tick(const uint8_t *p, size_t len, pil_tick_t *h, pil_status_t *s,
+                    const pil_status_t *prev, const pil_status_t *prev2)
+{
+    uint64_t v[PIL_STATUS_FIELDS], a[PIL_STATUS_FIELDS], b[PIL_STATUS_FIELDS];
+    if (len < PIL_LEN_TICK_HEADER || len > FRAME_MAX_PAYLOAD)
+        return -1;
+    const uint8_t *end = p + len;
+    h->seq = get8(&p);
+    h->result = s8(get8(&p));
+    h->flags = get8(&p);
+    h->base_seq = get8(&p);
+    const uint32_t mask = get32(&p);
+    status_to_bits(prev, a);
+    status_to_bits(prev2, b);
+    for (unsigned i = 0; i < PIL_STATUS_FIELDS; i++) {
+        const unsigned bits = status_field_bits[i];
+        uint64_t z = 0;
+        if (mask & ((uint32_t)1 << i)) {
+            unsigned shift = 0;
+            uint8_t byte;
+            do {
+                if (p == end || shift > 63u)
+                    return -1; /* cut short, or longer than 64 bits */
+                byte = get8(&p);
+                z |= (uint64_t)(byte & 0x7Fu) << shift;
+                shift += 7u;
+            } while (byte & 0x80u);
+        }
+        const uint64_t d = (z >> 1) ^ ((z & 1u) != 0u ? UINT64_MAX : 0u);
+        v[i] = wrap_to(predict(a[i], b[i], bits) + d, bits);
+    }
+    if (p != end)
+        return -1; /* bytes after the last field */
+    bits_to_status(v, s);
     return 0;
 }

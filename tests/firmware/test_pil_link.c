@@ -275,7 +275,7 @@ static void test_config_is_taken_before_the_first_tick_only(void **st)
 {
     (void)st;
     board_t *b = board_new(1000);
-    pil_config_t cfg = {500, 0, PIL_TICK_LOCKSTEP};
+    pil_config_t cfg = {500, 0, PIL_TICK_LOCKSTEP, PIL_FORMAT_FULL};
     uint8_t p[PIL_LEN_CONFIG];
     request(b, PIL_MSG_CONFIG, p, pil_pack_config(p, &cfg), NULL);
     assert_int_equal(last_done(b).result, ARMFW_OK);
@@ -299,7 +299,7 @@ static void test_systick_source_steps_on_the_latest_sample_at_each_tick(void **s
 {
     (void)st;
     board_t *b = board_new(0);
-    pil_config_t cfg = {1000000u / ARM_TICK_HZ, 0, PIL_TICK_SYSTICK};
+    pil_config_t cfg = {1000000u / ARM_TICK_HZ, 0, PIL_TICK_SYSTICK, PIL_FORMAT_FULL};
     uint8_t p[PIL_LEN_CONFIG];
     request(b, PIL_MSG_CONFIG, p, pil_pack_config(p, &cfg), NULL);
     assert_int_equal(last_done(b).result, ARMFW_OK);
@@ -342,7 +342,7 @@ static void test_systick_source_steps_on_the_latest_sample_at_each_tick(void **s
     assert_int_equal(l->n, 0);
     /* A SysTick tick source needs the board's SysTick period. */
     board_t *w = board_new(0);
-    pil_config_t bad = {500, 0, PIL_TICK_SYSTICK};
+    pil_config_t bad = {500, 0, PIL_TICK_SYSTICK, PIL_FORMAT_FULL};
     request(w, PIL_MSG_CONFIG, p, pil_pack_config(p, &bad), NULL);
     assert_int_equal(last_done(w).result, PIL_LINK_REFUSED);
     board_free(b);
@@ -484,6 +484,176 @@ static void test_line_damage_never_changes_the_servo_output(void **st)
     board_free(noisy);
 }
 
+/* ---- the compact format (TICK) ---------------------------------------------- */
+
+static void random_status(pil_status_t *s)
+{
+    uint8_t p[PIL_LEN_STATUS];
+    for (size_t i = 0; i < sizeof p; i++)
+        p[i] = (uint8_t)rng();
+    assert_int_equal(pil_unpack_status(p, sizeof p, s), 0);
+}
+
+static void assert_same_status(const pil_status_t *a, const pil_status_t *b)
+{
+    uint8_t pa[PIL_LEN_STATUS], pb[PIL_LEN_STATUS];
+    pil_pack_status(pa, a);
+    pil_pack_status(pb, b);
+    assert_memory_equal(pa, pb, PIL_LEN_STATUS);
+}
+
+/* Any status, after any two (extremes and wrap-arounds included), comes
+ * back bit for bit; a status that goes on changing as it did costs only
+ * the header; a cut-short or padded TICK is refused. */
+static void test_tick_frame_carries_every_status_exactly(void **st)
+{
+    (void)st;
+    rng_state = 5;
+    pil_status_t prev2, prev, s, got;
+    pil_tick_t h = {7, -3, 0, 42}, hg;
+    uint8_t p[FRAME_MAX_PAYLOAD];
+    for (int round = 0; round < 20000; round++) {
+        random_status(&prev2);
+        random_status(&prev);
+        random_status(&s);
+        if (round % 3 == 0) { /* extremes */
+            s.utime = INT64_MIN, prev.utime = INT64_MAX, prev2.utime = INT64_MIN + 1;
+            s.mode = INT8_MIN, prev.mode = INT8_MAX;
+            s.measured_q16[2] = INT32_MIN, prev.measured_q16[2] = INT32_MAX;
+        }
+        const size_t len = pil_pack_tick(p, &h, &s, &prev, &prev2);
+        assert_true(len >= PIL_LEN_TICK_HEADER && len <= FRAME_MAX_PAYLOAD);
+        memset(&got, 0, sizeof got);
+        assert_int_equal(pil_unpack_tick(p, len, &hg, &got, &prev, &prev2), 0);
+        assert_same_status(&got, &s);
+        assert_int_equal(hg.seq, 7);
+        assert_int_equal(hg.result, -3);
+        assert_int_equal(hg.base_seq, 42);
+        if (len > PIL_LEN_TICK_HEADER) {
+            assert_int_equal(pil_unpack_tick(p, len - 1, &hg, &got, &prev, &prev2), -1);
+        }
+        p[len] = 0;
+        assert_int_equal(pil_unpack_tick(p, len + 1, &hg, &got, &prev, &prev2), -1);
+    }
+    /* Linear in every field (utime +1000, tick +1, a ramp): the header alone. */
+    random_status(&prev2);
+    prev = prev2;
+    s = prev2;
+    prev.utime += 1000, prev.tick += 1, prev.reference_q16[1] += 77;
+    s.utime += 2000, s.tick += 2, s.reference_q16[1] += 154;
+    assert_int_equal(pil_pack_tick(p, &h, &s, &prev, &prev2), PIL_LEN_TICK_HEADER);
+}
+
+/* A compact link and a full one, fed the same run (a crude plant, two plans,
+ * a heartbeat every 100 ticks), publish the same statuses and actuators, and
+ * the compact one needs at most 73.73 bytes a tick from the target on
+ * average (a 921,600-baud 8N1 line carries 92.16 bytes in a 1 ms tick; 20 %
+ * headroom), and a tick that only steps fits its 1 ms; to the target a tick
+ * is one SENSOR frame plus a heartbeat every 100th. */
+static void test_compact_link_says_what_the_full_one_says_within_the_uart_budget(void **st)
+{
+    (void)st;
+    enum { N = 20000 };
+    const double budget = 921600.0 / 10.0 / ARM_TICK_HZ * 0.8;
+    board_t *full = board_new(1000);
+    board_t *compact = board_new(1000);
+    uint8_t p[PIL_LEN_CONFIG];
+    pil_config_t cfg = {1000000u / ARM_TICK_HZ, 1000, PIL_TICK_LOCKSTEP, PIL_FORMAT_COMPACT};
+    request(compact, PIL_MSG_CONFIG, p, pil_pack_config(p, &cfg), NULL);
+    assert_int_equal(last_done(compact).result, 0);
+    clear(compact);
+    pil_status_t prev, prev2;
+    int have_base = 0;
+    uint8_t base_seq = 0;
+    size_t out_bytes = 0, in_bytes = 0, max_tick_bytes = 0, max_plain_tick = 0;
+    int32_t counts[3] = {0, deg_counts(20), deg_counts(-30)};
+    int64_t vel[3] = {0, 0, 0};
+    for (int64_t tick = 0; tick < N; tick++) {
+        uint8_t f[FRAME_MAX_SIZE];
+        if (tick % 100 == 0) {
+            uint8_t hb[PIL_LEN_HEARTBEAT];
+            const size_t len = pil_pack_heartbeat(hb, tick * 1000);
+            request(full, PIL_MSG_HEARTBEAT, hb, len, NULL);
+            in_bytes += request(compact, PIL_MSG_HEARTBEAT, hb, len, NULL);
+            for (size_t i = 0; i < compact->n; i++)
+                out_bytes += FRAME_OVERHEAD + compact->len[i];
+            clear(full);
+            clear(compact);
+        }
+        if (tick == 5 || tick == 10000) {
+            send_plan(full, (int32_t)(1 + tick), 40, -1);
+            send_plan(compact, (int32_t)(1 + tick), 40, -1);
+        }
+        sensor(full, tick, counts, NULL);
+        in_bytes += sensor(compact, tick, counts, f);
+        /* What the bridge publishes from the compact frames: their status
+         * and actuator, in order, against the full link's. */
+        size_t tick_bytes = 0, k = 0;
+        for (size_t i = 0; i < compact->n; i++) {
+            tick_bytes += FRAME_OVERHEAD + compact->len[i];
+            while (k < full->n && full->id[k] == PIL_MSG_DONE)
+                k++;
+            pil_status_t s, fs;
+            if (compact->id[i] == PIL_MSG_STATUS) {
+                assert_int_equal(pil_unpack_status(compact->payload[i], compact->len[i], &s), 0);
+                prev = prev2 = s;
+                have_base = 1;
+            } else if (compact->id[i] == PIL_MSG_TICK) {
+                pil_tick_t h;
+                assert_true(have_base);
+                assert_int_equal(pil_unpack_tick(compact->payload[i], compact->len[i], &h, &s, &prev, &prev2), 0);
+                assert_int_equal(h.base_seq, base_seq);
+                prev2 = prev;
+                prev = s;
+            } else {
+                continue;
+            }
+            base_seq = (uint8_t)(compact->link.tx_seq - compact->n + i);
+            assert_true(k < full->n && full->id[k] == PIL_MSG_STATUS);
+            assert_int_equal(pil_unpack_status(full->payload[k], full->len[k], &fs), 0);
+            assert_same_status(&s, &fs);
+            k++;
+            if (compact->id[i] == PIL_MSG_TICK) {
+                pil_actuator_t a;
+                assert_true(k < full->n && full->id[k] == PIL_MSG_ACTUATOR);
+                assert_int_equal(pil_unpack_actuator(full->payload[k], full->len[k], &a), 0);
+                assert_int_equal(a.utime, s.utime);
+                assert_int_equal(a.tick, s.tick);
+                assert_int_equal(a.mode, s.mode);
+                assert_memory_equal(a.voltage_q16, s.voltage_q16, sizeof a.voltage_q16);
+                k++;
+            }
+        }
+        out_bytes += tick_bytes;
+        if (tick_bytes > max_tick_bytes)
+            max_tick_bytes = tick_bytes;
+        if (compact->n == 1 && tick_bytes > max_plain_tick)
+            max_plain_tick = tick_bytes; /* a tick without plan or acknowledgement */
+        pil_actuator_t a;
+        assert_int_equal(pil_unpack_actuator(full->payload[full->n - 2], PIL_LEN_ACTUATOR, &a), 0);
+        for (int j = 0; j < 3; j++) {
+            vel[j] = vel[j] - vel[j] / 16 + a.voltage_q16[j] / 8;
+            counts[j] += (int32_t)(vel[j] >> 16);
+            if (counts[j] > 4000)
+                counts[j] = 4000, vel[j] = 0;
+            if (counts[j] < -1500)
+                counts[j] = -1500, vel[j] = 0;
+        }
+        clear(full);
+        clear(compact);
+    }
+    const double out_per_tick = (double)out_bytes / N, in_per_tick = (double)in_bytes / N;
+    print_message("compact link: %.2f bytes/tick from the target (largest plain tick %zu, largest with a "
+                  "plan acknowledgement %zu), %.2f to it; budget %.2f\n",
+                  out_per_tick, max_plain_tick, max_tick_bytes, in_per_tick, budget);
+    assert_true(out_per_tick <= budget);
+    assert_true(in_per_tick <= budget);
+    /* Every tick that only steps fits its own 1 ms of line. */
+    assert_true((double)max_plain_tick <= budget / 0.8);
+    board_free(full);
+    board_free(compact);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -495,6 +665,8 @@ int main(void)
         cmocka_unit_test(test_config_is_taken_before_the_first_tick_only),
         cmocka_unit_test(test_systick_source_steps_on_the_latest_sample_at_each_tick),
         cmocka_unit_test(test_line_damage_never_changes_the_servo_output),
+        cmocka_unit_test(test_tick_frame_carries_every_status_exactly),
+        cmocka_unit_test(test_compact_link_says_what_the_full_one_says_within_the_uart_budget),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -135,7 +135,7 @@ void test_bridge_publishes_what_the_sil_firmware_publishes(void**) {
         const auto* b = static_cast<const uint8_t*>(d);
         pil_out.emplace_back(ch, std::vector<uint8_t>(b, b + n));
     });
-    const pil_config_t pc{cfg.servo.tick_us, cfg.heartbeat_timeout_ticks, PIL_TICK_LOCKSTEP};
+    const pil_config_t pc{cfg.servo.tick_us, cfg.heartbeat_timeout_ticks, PIL_TICK_LOCKSTEP, PIL_FORMAT_COMPACT};
     const pil_hello_t h = bridge.connect(pc, 1.0);
     assert_int_equal(h.queue_capacity, sil::FirmwareNode::queue_capacity());
     for (const auto& [ch, b] : in) bridge.on_lcm(ch, b.data(), b.size());
@@ -201,7 +201,7 @@ void test_a_frame_lost_on_the_line_costs_one_request_not_the_run(void**) {
         if (std::string(ch) == "ARM_ACTUATOR") ++actuators;
     });
     bridge.set_reply_timeout(0.05);
-    bridge.connect(pil_config_t{cfg.servo.tick_us, 0, PIL_TICK_LOCKSTEP}, 1.0);
+    bridge.connect(pil_config_t{cfg.servo.tick_us, 0, PIL_TICK_LOCKSTEP, PIL_FORMAT_COMPACT}, 1.0);
     auto s0 = sensor(0), s1 = sensor(1);
     bridge.on_lcm("ARM_SENSOR", s0.data(), s0.size());
     port.drop_next_ = true;

@@ -58,6 +58,17 @@ timeouts=$(sed -nE 's/.* ([0-9]+) timeouts.*/\1/p' "$log" | head -1)
 ((${drops:-99} <= 3 && ${timeouts:-99} <= 3)) || fail "link trouble: $drops dropped frames, $timeouts timeouts"
 echo "link: $drops dropped frames, $timeouts request timeouts"
 
+# Bytes per tick in both directions, every frame of the run counted (plans,
+# heartbeats, acknowledgements): within a 921,600-baud 8N1 line (10 bits a
+# byte: 92.16 bytes per 1 ms tick) with 20 % headroom, 73.73 bytes a tick.
+rate=$(sed -nE 's/.*link bytes per tick over ([0-9]+) ticks: to target ([0-9.]+), from target ([0-9.]+).*/\1 \2 \3/p' "$log")
+read -r nticks to_target from_target <<< "$rate"
+budget=$(awk 'BEGIN{printf "%.2f", 921600 / 10 / 1000 * 0.8}')
+if [[ -z "$rate" ]]; then fail "arm_pil did not report the link's bytes per tick"
+elif awk -v a="$to_target" -v b="$from_target" -v m="$budget" 'BEGIN{exit !(a <= m && b <= m)}'; then
+  echo "link: $to_target bytes/tick to the target, $from_target from it over $nticks ticks (budget $budget)"
+else fail "link needs $to_target bytes/tick to the target, $from_target from it: over the budget $budget"; fi
+
 for f in trajectory.csv telemetry.csv; do
   if cmp -s "$out/sil/$f" "$out/pil/$f"; then
     echo "$f: SIL and PIL byte-identical ($(wc -l < "$out/pil/$f") lines)"

@@ -295,7 +295,7 @@ int main(int argc, char** argv) {
             }
         });
         bridge.set_reply_timeout(reply_timeout);
-        pil_config_t pc{cfg.servo.tick_us, cfg.heartbeat_timeout_ticks, PIL_TICK_LOCKSTEP};
+        pil_config_t pc{cfg.servo.tick_us, cfg.heartbeat_timeout_ticks, PIL_TICK_LOCKSTEP, PIL_FORMAT_COMPACT};
         const double t0 = monotonic_s();
         const pil_hello_t h = bridge.connect(pc, 10.0);
         std::fprintf(stderr,
@@ -331,6 +331,15 @@ int main(int argc, char** argv) {
                      (unsigned long long)c.frames_in, (unsigned long long)c.published,
                      c.sensor_requests ? 1e6 * c.sensor_time_s / double(c.sensor_requests) : 0.0,
                      1e6 * c.sensor_max_s);
+        // Every byte of the run (plans, heartbeats, acknowledgements too)
+        // over the ticks: what a real UART must carry at the tick rate.
+        const double ticks = c.sensor_requests ? double(c.sensor_requests) : 1.0;
+        std::fprintf(stderr,
+                     "arm_pil: link bytes per tick over %llu ticks: to target %.2f, from target %.2f "
+                     "(%llu and %llu bytes); TICK frames lost with their base %llu\n",
+                     (unsigned long long)c.sensor_requests, double(c.bytes_out) / ticks,
+                     double(c.bytes_in) / ticks, (unsigned long long)c.bytes_out,
+                     (unsigned long long)c.bytes_in, (unsigned long long)c.tick_gaps);
         const frame_stats_t& hs = bridge.decoder_stats();
         std::fprintf(stderr, "arm_pil: host decoder: %u frames, dropped crc %u length %u truncated %u id %u, "
                      "seq gaps %u\n", hs.frames, hs.dropped[0], hs.dropped[1], hs.dropped[2], hs.dropped[3],

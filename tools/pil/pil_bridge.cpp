@@ -44,36 +44,57 @@ void PilBridge::frame_cb(void* ctx, const frame_t* f) { static_cast<PilBridge*>(
 void PilBridge::on_frame(const frame_t& f) {
     ++counters_.frames_in;
     switch (f.id) {
-    case PIL_MSG_STATUS: {
+    case PIL_MSG_STATUS:
+    case PIL_MSG_STATUS_BASE: {
         pil_status_t s;
         pil_unpack_status(f.payload, f.len, &s);
-        armsil_status_t m;
-        std::memset(&m, 0, sizeof m);
-        // Field for field from the one list (hal_lcm.c checks at compile time
-        // that the generated status_t has exactly its fields, types and order).
-        const pil_status_t* src = &s;
-        armsil_status_t* dst = &m;
-        ARMFW_STATUS_COPY_FIELDS(ARMFW_STATUS_MSG_FIELDS);
-        const int n = armsil_status_t_encode(enc_.data(), 0, static_cast<int>(enc_.size()), &m);
-        if (n > 0) {
-            publish_(LCM_WIRE_CH_STATUS, enc_.data(), static_cast<size_t>(n));
-            ++counters_.published;
-        }
+        // Either restarts the TICK differences (pil_msg.h): prev = prev2 = it.
+        st_prev_ = st_prev2_ = s;
+        st_seq_ = f.seq;
+        st_valid_ = true;
+        if (f.id == PIL_MSG_STATUS) publish_status(s);
         break;
     }
     case PIL_MSG_ACTUATOR: {
         pil_actuator_t a;
         pil_unpack_actuator(f.payload, f.len, &a);
-        armsil_actuator_t m;
-        std::memset(&m, 0, sizeof m);
-        m.utime = a.utime;
-        m.tick = a.tick;
-        for (int j = 0; j < 3; ++j) m.voltage_q16[j] = a.voltage_q16[j];
-        m.mode = a.mode;
-        const int n = armsil_actuator_t_encode(enc_.data(), 0, static_cast<int>(enc_.size()), &m);
-        if (n > 0) {
-            publish_(LCM_WIRE_CH_ACTUATOR, enc_.data(), static_cast<size_t>(n));
-            ++counters_.published;
+        publish_actuator(a);
+        break;
+    }
+    case PIL_MSG_TICK: {
+        pil_tick_t h;
+        pil_status_t s;
+        if (!st_valid_ || f.payload[3] != st_seq_ ||
+            pil_unpack_tick(f.payload, f.len, &h, &s, &st_prev_, &st_prev2_) != 0) {
+            // Its base was lost (or it does not decode against the base this
+            // side has): this tick's status and actuator are lost, the
+            // request still done; the next request first asks for the base.
+            ++counters_.tick_gaps;
+            st_valid_ = false;
+            need_resync_ = true;
+            if ((f.payload[2] & (PIL_TICK_DONE_FOLLOWS | PIL_TICK_OWN)) == 0) {
+                done_.seq = f.payload[0];
+                done_.result = static_cast<int8_t>(f.payload[1]);
+                have_done_ = true;
+            }
+            break;
+        }
+        st_prev2_ = st_prev_;
+        st_prev_ = s;
+        st_seq_ = f.seq;
+        publish_status(s);
+        // The actuator of the tick is the status's (the target sends the
+        // full frames whenever it is not).
+        pil_actuator_t a;
+        a.utime = s.utime;
+        a.tick = s.tick;
+        for (int j = 0; j < 3; ++j) a.voltage_q16[j] = s.voltage_q16[j];
+        a.mode = s.mode;
+        publish_actuator(a);
+        if ((h.flags & (PIL_TICK_DONE_FOLLOWS | PIL_TICK_OWN)) == 0) {
+            done_.seq = h.seq;
+            done_.result = h.result;
+            have_done_ = true;
         }
         break;
     }
@@ -94,9 +115,39 @@ void PilBridge::on_frame(const frame_t& f) {
     }
 }
 
+void PilBridge::publish_status(const pil_status_t& s) {
+    armsil_status_t m;
+    std::memset(&m, 0, sizeof m);
+    // Field for field from the one list (hal_lcm.c checks at compile time
+    // that the generated status_t has exactly its fields, types and order).
+    const pil_status_t* src = &s;
+    armsil_status_t* dst = &m;
+    ARMFW_STATUS_COPY_FIELDS(ARMFW_STATUS_MSG_FIELDS);
+    const int n = armsil_status_t_encode(enc_.data(), 0, static_cast<int>(enc_.size()), &m);
+    if (n > 0) {
+        publish_(LCM_WIRE_CH_STATUS, enc_.data(), static_cast<size_t>(n));
+        ++counters_.published;
+    }
+}
+
+void PilBridge::publish_actuator(const pil_actuator_t& a) {
+    armsil_actuator_t m;
+    std::memset(&m, 0, sizeof m);
+    m.utime = a.utime;
+    m.tick = a.tick;
+    for (int j = 0; j < 3; ++j) m.voltage_q16[j] = a.voltage_q16[j];
+    m.mode = a.mode;
+    const int n = armsil_actuator_t_encode(enc_.data(), 0, static_cast<int>(enc_.size()), &m);
+    if (n > 0) {
+        publish_(LCM_WIRE_CH_ACTUATOR, enc_.data(), static_cast<size_t>(n));
+        ++counters_.published;
+    }
+}
+
 bool PilBridge::pump(double timeout_s) {
     uint8_t buf[512];
     const size_t n = port_.read(buf, sizeof buf, timeout_s);
+    counters_.bytes_in += n;
     if (n > 0) frame_decoder_feed(&dec_, buf, n);
     return n > 0;
 }
@@ -109,11 +160,16 @@ void PilBridge::poll(double timeout_s) {
 }
 
 int32_t PilBridge::request(uint8_t id, const uint8_t* payload, size_t len) {
+    if (need_resync_ && id != PIL_MSG_RESYNC) {
+        need_resync_ = false;
+        if (request(PIL_MSG_RESYNC, nullptr, 0) == kTimedOut) need_resync_ = true;
+    }
     const uint8_t seq = tx_seq_++;
     const int n = frame_encode(tx_.data(), tx_.size(), seq, id, payload, len);
     if (n <= 0) throw std::logic_error("pil bridge: frame_encode failed for id " + std::to_string(id));
     have_done_ = false;
     port_.write(tx_.data(), static_cast<size_t>(n));
+    counters_.bytes_out += static_cast<uint64_t>(n);
     ++counters_.requests;
     const double deadline = monotonic_s() + reply_timeout_s_;
     for (;;) {

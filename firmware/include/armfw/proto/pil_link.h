@@ -84,6 +84,12 @@ typedef struct {
     uint32_t plan_received;   /* waypoints of the plan being assembled so far */
     uint32_t plans_abandoned;
     pil_link_counters_fn counters;
+    uint8_t format;           /* enum pil_link_format */
+    uint8_t done_sent;        /* the request's TICK was its DONE */
+    uint8_t st_valid;         /* a status has been sent (the TICK base) */
+    uint8_t st_seq;           /* frame SEQ of the last status sent */
+    pil_status_t st_prev;     /* the last two statuses sent: TICK's base */
+    pil_status_t st_prev2;
     fw_plan_msg_t plan;       /* the plan being assembled */
     uint8_t tx[FRAME_MAX_SIZE];
     uint8_t payload[FRAME_MAX_PAYLOAD];

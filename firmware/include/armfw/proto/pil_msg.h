@@ -25,9 +25,10 @@
  * | 0x04 | HEARTBEAT     | utime i64 (planner heartbeat, sim time)              | 8       |
  * | 0x05 | REJECT        | code i32 (an input the host refused, armfw_status)   | 4       |
  * | 0x06 | STATS_REQUEST | (empty)                                              | 0       |
- * | 0x07 | CONFIG        | tick_us u32, heartbeat timeout ticks i32, tick       | 9       |
- * |      |               | source u8 (restarts the firmware with this           |         |
- * |      |               | configuration)                                       |         |
+ * | 0x07 | CONFIG        | tick_us u32, heartbeat timeout ticks i32, tick       | 10      |
+ * |      |               | source u8, link format u8 (restarts the firmware     |         |
+ * |      |               | with this configuration)                             |         |
+ * | 0x08 | RESYNC        | (empty; answered by STATUS_BASE)                     | 0       |
  *
  * Target -> host:
  *
@@ -46,6 +47,31 @@
  * | 0x85 | LINK_STATS | frames, dropped bad CRC / length / truncated / unknown   | 40  |
  * |      |            | id, seq gaps, skipped bytes, UART overruns, plans        |     |
  * |      |            | abandoned, deepest stack use in bytes (all u32)          |     |
+ * | 0x86 | TICK       | request seq u8, result i8, flags u8, base seq u8, field  | 8 ..|
+ * |      |            | mask u32, then one varint per field in the mask          | 255 |
+ * | 0x87 | STATUS_BASE| as STATUS: the base of the next TICK, not a message      | 129 |
+ *
+ * The compact link format (CONFIG link format PIL_FORMAT_COMPACT; the host
+ * bridge always asks for it): a stepped tick is answered by one TICK frame
+ * instead of STATUS + ACTUATOR + DONE (184 bytes on the line).  TICK holds
+ * the tick's status as second differences: for each of the status's 32
+ * scalars (arrays per joint, status_t order) the prediction is
+ * 2 prev - prev2 (prev, prev2: the last two statuses sent, STATUS or TICK;
+ * after a full STATUS both are it), wrapping in the field's width; a mask
+ * bit is set for each field that differs from its prediction, and its
+ * difference follows as a zigzag LEB128 varint (0, -1, 1, -2 -> 0, 1, 2, 3;
+ * 7 bits a byte, low first).  Smoothly changing fields (utime, tick, a
+ * shaped reference, interpolated gains) cost little or nothing; the
+ * reconstruction is exact, so the host publishes the same status_t bytes
+ * as with full frames.  The tick's actuator is (utime, tick, voltage, mode)
+ * of that status (fw_node builds it so; the target sends the full frames
+ * whenever it is not, or when a TICK would not fit in a frame).  The TICK is
+ * also the request's DONE unless PIL_TICK_DONE_FOLLOWS (a plan
+ * acknowledgement STATUS and the DONE follow) or PIL_TICK_OWN (a SysTick
+ * tick, no request).  base seq is the frame SEQ of the status it follows: a
+ * host that lost that frame (or cannot decode the TICK) drops the tick,
+ * counts it, and sends RESYNC, answered by STATUS_BASE (the target's prev,
+ * which restarts both sides) before its next request.
  */
 #ifndef ARMFW_PIL_MSG_H
 #define ARMFW_PIL_MSG_H
@@ -64,7 +90,7 @@ extern "C" {
 #endif
 
 /** Protocol version carried by HELLO; bump on any layout change. */
-#define PIL_PROTOCOL_VERSION 1u
+#define PIL_PROTOCOL_VERSION 2u
 
 /** Message ids. */
 enum pil_msg_id {
@@ -75,11 +101,14 @@ enum pil_msg_id {
     PIL_MSG_REJECT = 0x05,
     PIL_MSG_STATS_REQUEST = 0x06,
     PIL_MSG_CONFIG = 0x07,
+    PIL_MSG_RESYNC = 0x08,
     PIL_MSG_HELLO = 0x81,
     PIL_MSG_ACTUATOR = 0x82,
     PIL_MSG_STATUS = 0x83,
     PIL_MSG_DONE = 0x84,
-    PIL_MSG_LINK_STATS = 0x85
+    PIL_MSG_LINK_STATS = 0x85,
+    PIL_MSG_TICK = 0x86,
+    PIL_MSG_STATUS_BASE = 0x87
 };
 
 /** Payload lengths. */
@@ -91,12 +120,16 @@ enum pil_msg_id {
 #define PIL_POINTS_PER_FRAME 20u
 #define PIL_LEN_HEARTBEAT 8u
 #define PIL_LEN_REJECT 4u
-#define PIL_LEN_CONFIG 9u
+#define PIL_LEN_CONFIG 10u
 #define PIL_LEN_HELLO 13u
 #define PIL_LEN_ACTUATOR 29u
 #define PIL_LEN_STATUS 129u
 #define PIL_LEN_DONE 5u
 #define PIL_LEN_LINK_STATS 40u
+/** TICK: seq, result, flags, base seq, field mask; then the fields' varints. */
+#define PIL_LEN_TICK_HEADER 8u
+/** Scalars in a status (arrays counted per joint): one bit each in a TICK mask. */
+#define PIL_STATUS_FIELDS 32u
 
 PIL_STATIC_ASSERT(PIL_LEN_POINTS_HEADER + PIL_POINTS_PER_FRAME * PIL_LEN_WAYPOINT <= FRAME_MAX_PAYLOAD,
                "a PLAN_POINTS frame must fit in one frame");
@@ -165,7 +198,29 @@ typedef struct {
     uint32_t tick_us;
     int32_t heartbeat_timeout_ticks;  /**< 0: watchdog off */
     uint8_t tick_source;              /**< enum pil_tick_source */
+    uint8_t link_format;              /**< enum pil_link_format */
 } pil_config_t;
+
+/** How the target answers a tick (CONFIG). */
+enum pil_link_format {
+    PIL_FORMAT_FULL = 0,    /**< STATUS, ACTUATOR and DONE frames (184 bytes a tick) */
+    PIL_FORMAT_COMPACT = 1  /**< one TICK frame (status as second differences) */
+};
+
+/** TICK flags. */
+#define PIL_TICK_DONE_FOLLOWS 0x01u /**< the request's DONE comes later (a STATUS first) */
+#define PIL_TICK_OWN 0x02u          /**< a tick of the target's SysTick: answers no request */
+
+/** TICK header: the tick's answer to SENSOR request @p seq.  The frame
+ *  carries the tick's status; its actuator is (utime, tick, voltage, mode)
+ *  of that status; unless PIL_TICK_DONE_FOLLOWS, it is also the DONE of the
+ *  request, with @p result. */
+typedef struct {
+    uint8_t seq;       /**< of the SENSOR request */
+    int8_t result;     /**< as DONE's */
+    uint8_t flags;     /**< PIL_TICK_* */
+    uint8_t base_seq;  /**< frame SEQ of the status this one follows */
+} pil_tick_t;
 
 /** HELLO: what the target runs. */
 typedef struct {
@@ -211,6 +266,13 @@ size_t pil_pack_actuator(uint8_t *p, const pil_actuator_t *m);
 size_t pil_pack_status(uint8_t *p, const pil_status_t *m);
 size_t pil_pack_done(uint8_t *p, const pil_done_t *m);
 size_t pil_pack_link_stats(uint8_t *p, const pil_link_stats_t *m);
+/** TICK of status @p s after @p prev and @p prev2 (the two statuses sent
+ *  before it, both = the last if only one, full STATUS or TICK): a field
+ *  that changed by as much as last time costs nothing.
+ *  @return the payload length, 0 if it would not fit in a frame (send the
+ *          full frames instead). */
+size_t pil_pack_tick(uint8_t *p, const pil_tick_t *h, const pil_status_t *s,
+                     const pil_status_t *prev, const pil_status_t *prev2);
 /** @} */
 
 /**
@@ -230,6 +292,10 @@ int pil_unpack_actuator(const uint8_t *p, size_t len, pil_actuator_t *m);
 int pil_unpack_status(const uint8_t *p, size_t len, pil_status_t *m);
 int pil_unpack_done(const uint8_t *p, size_t len, pil_done_t *m);
 int pil_unpack_link_stats(const uint8_t *p, size_t len, pil_link_stats_t *m);
+/** TICK, with the same @p prev and @p prev2 the target packed it against
+ *  (-1 also for a cut-short or over-long field, or bytes after the last). */
+int pil_unpack_tick(const uint8_t *p, size_t len, pil_tick_t *h, pil_status_t *s,
+                    const pil_status_t *prev, const pil_status_t *prev2);
 /** @} */
 
 #ifdef __cplusplus

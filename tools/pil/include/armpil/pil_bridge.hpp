@@ -55,6 +55,9 @@ struct BridgeCounters {
     uint64_t timeouts = 0;         ///< requests whose DONE did not come in time
     uint64_t frames_in = 0;        ///< good frames received
     uint64_t published = 0;        ///< LCM messages published
+    uint64_t tick_gaps = 0;        ///< TICK frames lost because their base status was lost
+    uint64_t bytes_out = 0;        ///< bytes written to the target (frames of every request)
+    uint64_t bytes_in = 0;         ///< bytes read from the target
     uint64_t sensor_requests = 0;  ///< SENSOR round trips completed
     double sensor_time_s = 0;      ///< their total wall time
     double sensor_max_s = 0;       ///< the slowest one
@@ -111,6 +114,8 @@ private:
     void on_sensor(const uint8_t* data, size_t size);
     void on_plan(const uint8_t* data, size_t size);
     void on_plan_reply(const uint8_t* data, size_t size);
+    void publish_status(const pil_status_t& s);
+    void publish_actuator(const pil_actuator_t& a);
 
     TargetPort& port_;
     Publish publish_;
@@ -124,6 +129,11 @@ private:
     bool have_stats_ = false;
     pil_link_stats_t stats_{};
     BridgeCounters counters_;
+    // The base of the next TICK (pil_msg.h): the last two statuses received.
+    bool st_valid_ = false;
+    bool need_resync_ = false;
+    uint8_t st_seq_ = 0;
+    pil_status_t st_prev_{}, st_prev2_{};
     std::vector<uint8_t> tx_, enc_;
 };
 
