@@ -96,7 +96,7 @@ def wait_for(mid, timeout=5.0):
 
 got = wait_for(0x81)
 check(any(m == 0x81 for m, _ in got), "HELLO after reset")
-s.sendall(frame(0, 0x07, struct.pack("<IiB", 1000, 0, 1)))          # CONFIG: SysTick source
+s.sendall(frame(0, 0x07, struct.pack("<IiBB", 1000, 0, 1, 0)))    # CONFIG: SysTick source, full frames
 got = wait_for(0x84)
 done = [p for m, p in got if m == 0x84]
 check(bool(done) and struct.unpack("<Bi", done[0])[1] == 0, "CONFIG with the SysTick tick source accepted")
