@@ -11,7 +11,7 @@
  * and TGT_RAM_MAX of firmware/targets/target.mk), so the same image
  * fits a small real MCU; porting means changing the two MEMORY lines below.
  */
-ENTRY(Reset_Handler)
+ENTRY(cm_reset_handler)
 
 MEMORY
 {
