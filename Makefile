@@ -19,6 +19,7 @@
 #                                  cspace, planning, sil; and host_sim/src/*.cpp)
 #   tools/tune/*.cpp            -> $(B)/lib/libarmtune.a (gain tuner, optimisers)
 #   tools/pil/*.cpp             -> $(B)/lib/libarmpil.a  (PIL bridge)
+#   tools/campaign/*.cpp        -> $(B)/lib/libarmcampaign.a (Monte-Carlo SIL campaigns)
 #   host_sim/apps/NAME.cpp      -> $(B)/bin/NAME
 #   tools/apps/NAME.cpp         -> $(B)/bin/NAME
 #   tools/bench/NAME.{c,cpp}    -> $(B)/bench/NAME       (run by `make bench`)
@@ -65,7 +66,9 @@ CXXFLAGS_ARM = -std=c++17 $(OPT) $(WARN) -Ihost_sim/include -Ifirmware/include \
 TEST_CFLAGS   = $(HOST_CFLAGS) -Itests
 TEST_CXXFLAGS = $(CXXFLAGS_ARM) -Itests
 # Tools libraries: headers in tools/LIB/include/armLIB/, included as "armtune/x.hpp".
-CXXFLAGS_ARM += -Itools/tune/include -Itools/pil/include
+CXXFLAGS_ARM += -Itools/tune/include -Itools/pil/include -Itools/campaign/include
+# The MPI C API only: mpi.h must not pull in the (removed-from-MPI-3) C++ bindings.
+SYS_MPI      = $(patsubst -I%,-isystem %,$(MPI_CFLAGS)) -DOMPI_SKIP_MPICXX=1 -DMPICH_SKIP_MPICXX=1
 LDLIBS_ARM   = $(LCM_LIBS) -lm -pthread
 
 # ---- LCM bindings (generated, never committed) ---------------------------
@@ -196,6 +199,12 @@ TUNE_LIB := $(B)/lib/libarmtune.a
 PIL_SRC  := $(wildcard tools/pil/*.cpp)
 PIL_OBJ  := $(patsubst %.cpp,$(B)/obj/%.o,$(PIL_SRC))
 PIL_LIB  := $(B)/lib/libarmpil.a
+CAMPAIGN_SRC := $(wildcard tools/campaign/*.cpp)
+CAMPAIGN_OBJ := $(patsubst %.cpp,$(B)/obj/%.o,$(CAMPAIGN_SRC))
+CAMPAIGN_LIB := $(B)/lib/libarmcampaign.a
+$(CAMPAIGN_LIB): $(CAMPAIGN_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
 $(TUNE_LIB): $(TUNE_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
@@ -220,7 +229,7 @@ $(FW_GEN_SRC): docs/data/gain_table_tuned.json $(GAIN_TABLE_GEN)
 APP_SRC := $(wildcard host_sim/apps/*.cpp tools/apps/*.cpp)
 APP_BIN := $(foreach s,$(APP_SRC),$(B)/bin/$(basename $(notdir $(s))))
 # Link order: each library before the ones it calls.
-HOST_LIBS := $(TUNE_LIB) $(PIL_LIB) $(SIM_LIB) $(FW_HAL_LCM_LIB) $(PROTO_LIB) $(FW_APP_LIB) $(FW_LIB) $(LCM_LIB)
+HOST_LIBS := $(CAMPAIGN_LIB) $(TUNE_LIB) $(PIL_LIB) $(SIM_LIB) $(FW_HAL_LCM_LIB) $(PROTO_LIB) $(FW_APP_LIB) $(FW_LIB) $(LCM_LIB)
 define app_rule
 $(B)/bin/$(basename $(notdir $(1))): $(patsubst %.cpp,$(B)/obj/%.o,$(1)) $(HOST_LIBS)
 	@mkdir -p $$(@D)
@@ -230,6 +239,10 @@ $(foreach s,$(APP_SRC),$(eval $(call app_rule,$(s))))
 # The renderer is the only program that needs OSMesa (never add -lGL: it
 # breaks OSMesa's software context) and libpng.
 $(B)/bin/arm_render: LDLIBS_ARM += $(OSMESA_LIBS) $(PNG_LIBS)
+# The MPI programs (the C API of OpenMPI; docs/campaigns.md).
+MPI_APPS := arm_campaign arm_tune
+$(foreach a,$(MPI_APPS),$(B)/obj/tools/apps/$(a).o): CXXFLAGS_ARM += $(SYS_MPI)
+$(foreach a,$(MPI_APPS),$(B)/bin/$(a)): LDLIBS_ARM += $(MPI_LIBS)
 
 # Scripts (Python tools) are installed next to the binaries.
 SCRIPT_SRC := $(wildcard tools/bin/*)
@@ -273,7 +286,8 @@ $(foreach s,$(TEST_C_SRC) $(TEST_CXX_SRC),$(eval $(call test_rule,$(s))))
 FW_HDRS  := $(wildcard firmware/include/armfw/*.h firmware/include/armfw/*/*.h)
 # Public contracts, and the private headers shared inside one role folder.
 SIM_HDRS := $(wildcard host_sim/include/armsim/*.hpp host_sim/src/*/*.hpp \
-              tools/tune/include/armtune/*.hpp tools/pil/include/armpil/*.hpp)
+              tools/tune/include/armtune/*.hpp tools/pil/include/armpil/*.hpp \
+              tools/campaign/include/armcampaign/*.hpp)
 HDR_OK   := $(patsubst %,$(B)/hdr-check/%.ok,$(FW_HDRS) $(SIM_HDRS))
 $(B)/hdr-check/%.h.ok: %.h | $(B)/deps.mk
 	@mkdir -p $(@D)
@@ -289,7 +303,7 @@ hdr-check: $(HDR_OK)
 # ---- top-level targets ---------------------------------------------------
 ALL_BIN := $(FW_HOST_BIN) $(APP_BIN) $(SCRIPT_BIN) $(B)/bin/arm_firmware
 .PHONY: all test bench run run-all clean lcm lcm-route
-all: $(FW_LIB) $(FW_APP_LIB) $(PROTO_LIB) $(FW_HAL_LCM_LIB) $(SIM_LIB) $(TUNE_LIB) $(PIL_LIB) $(LCM_LIB) $(ALL_BIN) $(TEST_BIN) $(BENCH_BIN) fw-purity hdr-check
+all: $(FW_LIB) $(FW_APP_LIB) $(PROTO_LIB) $(FW_HAL_LCM_LIB) $(SIM_LIB) $(CAMPAIGN_LIB) $(TUNE_LIB) $(PIL_LIB) $(LCM_LIB) $(ALL_BIN) $(TEST_BIN) $(BENCH_BIN) fw-purity hdr-check
 lcm: $(LCM_STAMP)
 
 lcm-route:
@@ -315,6 +329,17 @@ tune: $(B)/bin/arm_tune $(B)/bin/arm_plot_gains
 	$(B)/bin/arm_tune --tau 0.25 --horizon 3 --out $(B)/gen/gain_table_tuned.c --install \
 	  --stats docs/data/gain_table_tuned.stats.json $(TUNE_FLAGS)
 	$(B)/bin/arm_plot_gains docs/data/gain_table_tuned.json docs/img
+
+# ---- campaigns (docs/campaigns.md): render the per-run report of every
+# failing run of a campaign, on demand (never all scenes).
+CAMPAIGN ?=
+.PHONY: campaign-runs
+campaign-runs: $(B)/bin/arm_campaign $(B)/bin/arm_campaign_report $(B)/bin/arm_report $(B)/bin/arm_render \
+               $(B)/bin/arm_cspace
+	@test -n "$(CAMPAIGN)" || { echo "usage: make campaign-runs CAMPAIGN=DIR" >&2; exit 2; }
+	@for i in $$($(B)/bin/arm_campaign_report $(CAMPAIGN) --failing); do \
+	  $(B)/bin/arm_campaign --out $(CAMPAIGN) --render-run $$i || exit 1; done
+	$(B)/bin/arm_campaign_report $(CAMPAIGN)
 
 run-all: all lcm-route
 	@tools/run-all.sh $(B)

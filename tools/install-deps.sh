@@ -16,6 +16,7 @@ debs=(
   libosmesa6-dev libpng-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
   nlohmann-json3-dev libcli11-dev valgrind iproute2
+  openmpi-bin libopenmpi-dev
 )
 
 missing=()
@@ -56,6 +57,8 @@ if [[ -n "$out" ]]; then
     echo "CMOCKA_LIBS := $(pkg-config --libs cmocka)"
     echo "OSMESA_LIBS := -lOSMesa"
     echo "PNG_LIBS := $(pkg-config --libs libpng)"
+    echo "MPI_CFLAGS := $(pkg-config --cflags ompi-c)"
+    echo "MPI_LIBS := $(pkg-config --libs ompi-c)"
   } > "$out.tmp"
   mv "$out.tmp" "$out"
 fi
