@@ -127,13 +127,11 @@ std::vector<json> read_lines(const std::string& path) {
 struct Checkpoint {
     std::map<uint64_t, json> records;
     std::map<uint64_t, SceneTiming> timings;
-    int attempts = 0;   // runs that wrote into it before
 };
 
 Checkpoint read_checkpoint(const std::string& dir, uint64_t scenes) {
     Checkpoint c;
     for (const std::string& p : list_dir(dir, ".records.jsonl")) {
-        ++c.attempts;
         for (json& r : read_lines(p)) {
             const uint64_t i = r.at("index").get<uint64_t>();
             if (i < scenes) c.records.emplace(i, std::move(r));
@@ -144,7 +142,6 @@ Checkpoint read_checkpoint(const std::string& dir, uint64_t scenes) {
             const SceneTiming st = armcampaign::timing_from_json(t);
             c.timings[st.index] = st;
         }
-    // attempts counts rank files; the attempt number only needs to be new.
     return c;
 }
 
@@ -327,7 +324,7 @@ int main(int argc, char** argv) {
                 armsim::sil::make_dirs(ckdir);
                 armsim::sil::write_file_atomic(spath, settings.dump(2) + "\n");
             }
-            attempt = ck.attempts;
+            // A new attempt number: this run's files never append to an old run's.
             while (exists(ckdir + "/a" + std::to_string(attempt) + "-r0.records.jsonl")) ++attempt;
             for (uint64_t i = 0; i < a.scenes; ++i)
                 if (!ck.records.count(i)) todo.push_back(i);
