@@ -1,6 +1,7 @@
 // arm_tune: tune the (sigma, eta) gain schedule with the firmware's servo in
 // the loop (thesis ch. 5), write it as the firmware's gain-table C source and
 // a JSON copy.  Method: armtune/gain_tuner.hpp and docs/tuning.md.
+#include <mpi.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -88,9 +89,50 @@ double median(std::vector<double> v) {
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// This process in MPI_COMM_WORLD (one rank without a launcher).
+struct MpiPlace {
+    int rank = 0;
+    int size = 1;
+};
+MpiPlace mpi;
+
+// Every rank's text, concatenated in rank order, on every rank.
+std::string mpi_allgather_text(const std::string& mine) {
+    int n = int(mine.size());
+    std::vector<int> counts(std::size_t(mpi.size)), offsets(std::size_t(mpi.size));
+    MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+    int total = 0;
+    for (int r = 0; r < mpi.size; ++r) offsets[std::size_t(r)] = total, total += counts[std::size_t(r)];
+    std::string all(std::size_t(total), '\0');
+    MPI_Allgatherv(mine.data(), n, MPI_CHAR, &all[0], counts.data(), offsets.data(), MPI_CHAR, MPI_COMM_WORLD);
+    return all;
+}
+
+// True on every rank when it is true on any.
+bool mpi_any(bool mine) {
+    int v = mine ? 1 : 0, any = 0;
+    MPI_Allreduce(&v, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    return any != 0;
+}
+
+int tune_main(int argc, char** argv);
+
 }  // namespace
 
+// Cells are spread over MPI ranks (docs/campaigns.md); threads inside a rank stay.
 int main(int argc, char** argv) {
+    MPI_Init(&argc, &argv);
+    MPI_Comm_rank(MPI_COMM_WORLD, &mpi.rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &mpi.size);
+    if (mpi.rank != 0 && !std::freopen("/dev/null", "w", stdout)) return 1;  // --help once
+    const int rc = tune_main(argc, argv);
+    MPI_Finalize();
+    return rc;
+}
+
+namespace {
+
+int tune_main(int argc, char** argv) {
     namespace cli = armsim::cli;
     TuneSettings s;
     std::string out = "build/gen/gain_table_tuned.c", json_path, ckpt_path, symbol = "gain_table_tuned";
@@ -203,7 +245,8 @@ int main(int argc, char** argv) {
                     throw std::runtime_error(ckpt_path + ": done[" + std::to_string(k) +
                                              "].cell: not the tuning order of this grid");
             ck.done = old.done;
-            std::fprintf(stderr, "arm_tune: resuming from %s: %zu of %d cells done\n", ckpt_path.c_str(),
+            if (mpi.rank == 0)
+                std::fprintf(stderr, "arm_tune: resuming from %s: %zu of %d cells done\n", ckpt_path.c_str(),
                          ck.done.size(), g.count());
         }
         make_parent_dirs(ckpt_path);
@@ -220,52 +263,93 @@ int main(int argc, char** argv) {
             total_units += units_of(o.first);
             if (done.count(o.first)) done_units += units_of(o.first);
         }
-        ProgressMeter meter(progress_mode == "none" ? nullptr : stderr, total_units, tty, 10.0);
+        ProgressMeter meter(progress_mode == "none" || mpi.rank != 0 ? nullptr : stderr, total_units, tty, 10.0);
         meter.set_baseline(done_units);
         std::signal(SIGINT, on_sigint);
 
         const auto t_start = std::chrono::steady_clock::now();
         long cells_this_run = 0, evals_this_run = 0;
-        for (std::size_t k = 0; k < order.size(); ++k) {
-            const int c = order[k].first, parent = order[k].second;
-            if (done.count(c)) continue;
-            if (g_interrupted || (max_cells >= 0 && cells_this_run >= max_cells)) break;
-            Genome x0 = parent >= 0 ? done.at(parent).genome : initial_estimate(s, g, c);
-            // Other neighbours tuned before this cell join the first population.
-            std::vector<Genome> extra;
-            const int is = c / g.n_eta, ie = c % g.n_eta;
-            const int nb[4][2] = {{is, ie - 1}, {is, ie + 1}, {is - 1, ie}, {is + 1, ie}};
-            for (const auto& p : nb) {
-                if (p[0] < 0 || p[0] >= g.n_sigma || p[1] < 0 || p[1] >= g.n_eta) continue;
-                const int n = g.index(p[0], p[1]);
-                if (n != parent && pos[std::size_t(n)] < int(k)) extra.push_back(done.at(n).genome);
+        // Wavefront: a cell's level is its breadth-first depth from the first
+        // cell.  On the 4-neighbour grid the neighbours tuned before a cell are
+        // exactly those one level up, so the cells of one level are
+        // independent: they are dealt to the ranks (the k-th to rank k mod N)
+        // and gathered before the next level, and every cell starts from the
+        // same genomes whatever the rank count.
+        std::vector<int> level(std::size_t(g.count()), 0);
+        for (const auto& o : order) level[std::size_t(o.first)] = o.second < 0 ? 0 : level[std::size_t(o.second)] + 1;
+        bool stop = false;
+        for (std::size_t k0 = 0; k0 < order.size() && !stop;) {
+            std::size_t k1 = k0;
+            while (k1 < order.size() && level[std::size_t(order[k1].first)] == level[std::size_t(order[k0].first)]) ++k1;
+            std::vector<std::size_t> todo;
+            for (std::size_t k = k0; k < k1; ++k)
+                if (!done.count(order[k].first)) todo.push_back(k);
+            if (max_cells >= 0 && long(todo.size()) > max_cells - cells_this_run) {
+                todo.resize(std::size_t(std::max(0L, max_cells - cells_this_run)));
+                stop = true;
             }
-            const double u0 = done_units, cu = units_of(c);
-            char where[96];
-            std::snprintf(where, sizeof where, "cell %zu/%d (sigma %g, eta %g)", k + 1, g.count(),
-                          g.sigma_centre_deg(is), g.eta_centre_deg(ie));
-            CellProgress cb = [&](int gen, long ev, double best) {
-                if (g_interrupted) return false;
-                meter.update(u0 + std::min(cu, double(gen)) * 0.999, std::string(where) + " gen " +
-                                                                         std::to_string(gen) + " evals " +
-                                                                         std::to_string(ev) + " best " +
-                                                                         fmt("%.3e", best));
-                return true;
-            };
-            CellResult r = tune_cell(arm, s, g, c, x0, parent, extra, threads, cb);
-            if (r.stop == OptStop::kInterrupted) break;
-            done[c] = r;
-            ck.done.push_back(r);
-            save_checkpoint(ckpt_path, ck);
-            done_units += cu;
-            ++cells_this_run;
-            evals_this_run += r.evaluations;
-            meter.update(done_units, std::string(where) + " done: fitness " + fmt("%.3e", r.fitness));
+            std::string mine;
+            for (std::size_t t = std::size_t(mpi.rank); t < todo.size(); t += std::size_t(mpi.size)) {
+                const std::size_t k = todo[t];
+                const int c = order[k].first, parent = order[k].second;
+                if (g_interrupted) break;
+                Genome x0 = parent >= 0 ? done.at(parent).genome : initial_estimate(s, g, c);
+                // Other neighbours tuned before this cell (one level up) join the first population.
+                std::vector<Genome> extra;
+                const int is = c / g.n_eta, ie = c % g.n_eta;
+                const int nb[4][2] = {{is, ie - 1}, {is, ie + 1}, {is - 1, ie}, {is + 1, ie}};
+                for (const auto& p : nb) {
+                    if (p[0] < 0 || p[0] >= g.n_sigma || p[1] < 0 || p[1] >= g.n_eta) continue;
+                    const int n = g.index(p[0], p[1]);
+                    if (n != parent && level[std::size_t(n)] < level[std::size_t(c)]) extra.push_back(done.at(n).genome);
+                }
+                const double u0 = done_units, cu = units_of(c);
+                char where[96];
+                std::snprintf(where, sizeof where, "cell %zu/%d (sigma %g, eta %g)", k + 1, g.count(),
+                              g.sigma_centre_deg(is), g.eta_centre_deg(ie));
+                CellProgress cb = [&](int gen, long ev, double best) {
+                    if (g_interrupted) return false;
+                    meter.update(u0 + std::min(cu, double(gen)) * 0.999, std::string(where) + " gen " +
+                                                                             std::to_string(gen) + " evals " +
+                                                                             std::to_string(ev) + " best " +
+                                                                             fmt("%.3e", best));
+                    return true;
+                };
+                CellResult r = tune_cell(arm, s, g, c, x0, parent, extra, threads, cb);
+                if (r.stop == OptStop::kInterrupted) break;
+                mine += cell_result_to_json(r).dump() + "\n";
+                if (mpi.rank == 0) {
+                    done_units += cu;
+                    meter.update(done_units, std::string(where) + " done: fitness " + fmt("%.3e", r.fitness));
+                }
+            }
+            // Gather the level on every rank; the checkpoint keeps the tuning-order prefix.
+            std::istringstream all(mpi_allgather_text(mine));
+            std::string line;
+            long n_level = 0;
+            while (std::getline(all, line)) {
+                const CellResult r = cell_result_from_json(nlohmann::json::parse(line), "gathered cell");
+                done[r.cell] = r;
+                ++n_level;
+                evals_this_run += r.evaluations;
+            }
+            cells_this_run += n_level;
+            const std::size_t before = ck.done.size();
+            while (ck.done.size() < order.size() && done.count(order[ck.done.size()].first))
+                ck.done.push_back(done.at(order[ck.done.size()].first));
+            if (mpi.rank == 0 && ck.done.size() != before) save_checkpoint(ckpt_path, ck);
+            done_units = 0;
+            for (const auto& o : order)
+                if (done.count(o.first)) done_units += units_of(o.first);
+            if (mpi_any(g_interrupted != 0)) g_interrupted = 1, stop = true;
+            k0 = k1;
         }
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+        if (mpi.rank != 0) return ck.done.size() < std::size_t(g.count()) && g_interrupted ? 130 : 0;
         if (!stats_path.empty()) {
             nlohmann::json st = {{"wall_s", wall}, {"cpu_s", cpu_seconds()}, {"cells_this_run", cells_this_run},
                                  {"evaluations_this_run", evals_this_run}, {"threads", threads},
+                                 {"ranks", mpi.size},
                                  {"cells_done", ck.done.size()}, {"cells_total", g.count()}};
             write_atomically(stats_path, st.dump(1) + "\n");
         }
@@ -306,8 +390,11 @@ int main(int argc, char** argv) {
                      install ? (", installed docs/data/" + symbol + ".json").c_str()
                              : "");
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "arm_tune: %s\n", e.what());
+        std::fprintf(stderr, "arm_tune: rank %d: %s\n", mpi.rank, e.what());
+        if (mpi.size > 1) MPI_Abort(MPI_COMM_WORLD, 1);
         return 1;
     }
     return 0;
 }
+
+}  // namespace
