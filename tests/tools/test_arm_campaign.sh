@@ -9,7 +9,7 @@ set -uo pipefail
 B=${ARMSIL_BUILD:-build}
 C=$B/bin/arm_campaign
 d=$(mktemp -d /tmp/armsil_campaign_XXXXXX); trap 'rm -rf "$d"' EXIT
-echo "1..8"
+echo "1..9"
 fail() { echo "not ok - $*"; tail -20 "$d/log" 2>/dev/null; exit 1; }
 MPI=(mpirun --allow-run-as-root --oversubscribe)
 A=(--scenes 20 --seed 7 --timeout 15 --spacing 5 --progress none)
@@ -90,3 +90,16 @@ echo "ok 7 - a bad plan injected into scene 1 is counted as a collision, exit 1"
 grep -q "collisions *0 *1" "$d/cmp.out" && grep -q "Before / after" "$d/bad/report.html" ||
   fail "before/after table missing: $(cat "$d/cmp.out")"
 echo "ok 8 - --baseline: before/after table (collisions 0 -> 1)"
+
+"$C" "${A[@]}" --out "$d/int" >>"$d/log" 2>&1 & pid=$!
+sleep 4; kill -INT $pid; wait $pid; rc=$?
+if [[ $rc -eq 130 ]]; then
+  [[ ! -e "$d/int/campaign.json" && -f "$d/int/checkpoint/settings.json" ]] || fail "SIGINT must leave the checkpoint only"
+  what="SIGINT stopped it (exit 130)"
+elif [[ $rc -eq 0 ]]; then what="the run finished before the SIGINT arrived"
+else fail "interrupted campaign exited $rc"; fi
+if [[ $rc -eq 130 ]]; then
+  "$C" "${A[@]}" --out "$d/int" --resume >>"$d/log" 2>&1 || fail "resume after SIGINT"
+fi
+cmp -s "$d/np1/campaign.json" "$d/int/campaign.json" || fail "interrupted + resumed campaign differs"
+echo "ok 9 - Ctrl-C: $what; resumed: identical campaign.json"

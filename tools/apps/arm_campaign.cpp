@@ -419,6 +419,12 @@ int main(int argc, char** argv) {
             reqs.emplace_back();
             MPI_Isend(out_bufs.back().data(), int(out_bufs.back().size()), MPI_CHAR, 0, kTagScene, MPI_COMM_WORLD,
                       &reqs.back());
+            // Bounded memory on long campaigns: rank 0 takes messages between its own scenes.
+            if (reqs.size() >= 256) {
+                MPI_Waitall(int(reqs.size()), reqs.data(), MPI_STATUSES_IGNORE);
+                reqs.clear();
+                out_bufs.clear();
+            }
         }
     }
     std::fclose(rec_f);
