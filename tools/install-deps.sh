@@ -17,6 +17,7 @@ debs=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
   nlohmann-json3-dev libcli11-dev valgrind iproute2
   libqhull-dev libglpk-dev
+  openmpi-bin libopenmpi-dev
 )
 
 missing=()
@@ -57,6 +58,8 @@ if [[ -n "$out" ]]; then
     echo "CMOCKA_LIBS := $(pkg-config --libs cmocka)"
     echo "OSMESA_LIBS := -lOSMesa"
     echo "PNG_LIBS := $(pkg-config --libs libpng)"
+    echo "MPI_CFLAGS := $(pkg-config --cflags ompi-c)"
+    echo "MPI_LIBS := $(pkg-config --libs ompi-c)"
   } > "$out.tmp"
   mv "$out.tmp" "$out"
 fi
