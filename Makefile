@@ -60,13 +60,13 @@ FW_CFLAGS  := -std=c11 $(OPT) $(WARN) -Wpedantic -Wshadow -Wstrict-prototypes \
 # Host C (demos, the LCM HAL, benches): floating point allowed.
 HOST_CFLAGS = -std=c11 $(OPT) $(WARN) -Ifirmware/include -I$(B)/gen/lcm/c $(SYS_LCM)
 CXXFLAGS_ARM = -std=c++17 $(OPT) $(WARN) -Ihost_sim/include -Ifirmware/include \
-               -I$(B)/gen/lcm/cpp -I$(B)/gen/lcm/c $(SYS_EIGEN) $(SYS_LCM) -pthread
+               -I$(B)/gen/lcm/cpp -I$(B)/gen/lcm/c $(SYS_EIGEN) $(SYS_LCM) $(SODIUM_CFLAGS) -pthread
 # Only the tests see tests/ (armsil_test.h and the per-suite helpers).
 TEST_CFLAGS   = $(HOST_CFLAGS) -Itests
 TEST_CXXFLAGS = $(CXXFLAGS_ARM) -Itests
 # Tools libraries: headers in tools/LIB/include/armLIB/, included as "armtune/x.hpp".
 CXXFLAGS_ARM += -Itools/tune/include -Itools/pil/include
-LDLIBS_ARM   = $(LCM_LIBS) -lm -pthread
+LDLIBS_ARM   = $(LCM_LIBS) $(SODIUM_LIBS) -lm -pthread
 
 # ---- LCM bindings (generated, never committed) ---------------------------
 LCM_DEFS   := $(wildcard lcm_types/*.lcm)

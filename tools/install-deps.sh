@@ -15,7 +15,7 @@ debs=(
   liblcm-dev liblcm-bin libglib2.0-dev
   libosmesa6-dev libpng-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
-  nlohmann-json3-dev libcli11-dev valgrind iproute2
+  nlohmann-json3-dev libcli11-dev libsodium-dev valgrind iproute2
 )
 
 missing=()
@@ -56,6 +56,8 @@ if [[ -n "$out" ]]; then
     echo "CMOCKA_LIBS := $(pkg-config --libs cmocka)"
     echo "OSMESA_LIBS := -lOSMesa"
     echo "PNG_LIBS := $(pkg-config --libs libpng)"
+    echo "SODIUM_CFLAGS := $(pkg-config --cflags libsodium)"
+    echo "SODIUM_LIBS := $(pkg-config --libs libsodium)"
   } > "$out.tmp"
   mv "$out.tmp" "$out"
 fi

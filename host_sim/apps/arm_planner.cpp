@@ -39,6 +39,12 @@ int main(int argc, char** argv) {
                 "heartbeat period (ticks)", "K", cli::at_least(0));
     cli::parse(app, argc, argv);
     try {
+        opt.key = take_run_key();
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "arm_planner: %s\n", e.what());
+        return 2;
+    }
+    try {
         const armsim::Scenario sc = load_scenario_with_seed(scenario, ov.seed);
         const PreparedRun run = prepare_sil_run(sc, ov);
         install_stop_signal_handlers();
@@ -49,6 +55,9 @@ int main(int argc, char** argv) {
                      "arm_planner: stopped after %d plan(s); %ld status messages in, %ld "
                      "heartbeats and %ld repeats out\n",
                      node.plans_made(), node.statuses(), node.heartbeats(), node.repeats());
+        // One line in the form arm_sil reads into result.json's rejected_auth.
+        std::fprintf(stderr, "arm_planner: rejected_auth %llu\n",
+                     static_cast<unsigned long long>(node.rejected_auth()));
         return 0;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "arm_planner: %s\n", e.what());

@@ -53,6 +53,12 @@ int main(int argc, char** argv) {
                 "re-send a sensor message after S without a reply", "S", cli::at_least(1e-3));
     cli::parse(app, argc, argv);
     const bool log = !no_log;
+    try {
+        popt.key = take_run_key();
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "arm_plant: %s\n", e.what());
+        return 2;
+    }
 
     SilSetup setup;
     try {

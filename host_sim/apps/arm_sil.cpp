@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "armsim/process.hpp"
+#include "armsim/sil_auth.hpp"
 #include "armsim/sil_batch.hpp"
 #include "armsim/sil_protocol.hpp"
 #include "armsim/sil_record.hpp"
@@ -111,7 +112,12 @@ void print_summary(const nlohmann::json& r, const std::string& dir, const std::s
 }
 
 const char* const kFaults[] = {"kill-planner", "kill-firmware", "plan-range", "plan-fingerprint", "plan-truncated",
-                               "plan-too-long"};
+                               "plan-too-long",
+                               // forgeries (docs/security.md): refused by authentication
+                               "forge-plan-wrong-key", "forge-plan-flipped", "forge-plan-replay",
+                               "forge-obstacles-wrong-key", "forge-obstacles-flipped", "forge-obstacles-replay",
+                               "forge-actuator-wrong-key", "forge-actuator-flipped", "forge-actuator-replay",
+                               "forge-sensor-wrong-key", "forge-sensor-flipped", "forge-sensor-replay"};
 
 // FAULT@SECONDS of --inject; an empty error when it is one.
 std::string parse_inject(const std::string& v, Inject* out) {
@@ -127,7 +133,8 @@ std::string parse_inject(const std::string& v, Inject* out) {
             return "";
         }
     return "unknown fault '" + k +
-           "' (expected kill-planner, kill-firmware, plan-range, plan-fingerprint, plan-truncated or plan-too-long)";
+           "' (expected kill-planner, kill-firmware, plan-range, plan-fingerprint, plan-truncated, plan-too-long "
+           "or forge-CH-wrong-key|flipped|replay with CH plan, obstacles, actuator, sensor)";
 }
 
 }  // namespace
@@ -154,8 +161,9 @@ int main(int argc, char** argv) {
                 "stop a run that takes longer than S of wall time (default 120 + 2 x the timeout)", "S",
                 cli::at_least(1e-3));
     app.add_option("--inject", "fault injection (tests), repeatable: FAULT is kill-planner, kill-firmware, "
-                               "plan-range, plan-fingerprint, plan-truncated or plan-too-long, applied at "
-                               "sim time SECONDS (arm_inject)")
+                               "plan-range, plan-fingerprint, plan-truncated, plan-too-long or a forgery "
+                               "forge-CH-wrong-key|flipped|replay (CH plan, obstacles, actuator, sensor; "
+                               "docs/security.md), applied at sim time SECONDS (arm_inject)")
         ->type_name("FAULT@SECONDS")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
         ->check(CLI::Validator(
@@ -170,6 +178,10 @@ int main(int argc, char** argv) {
             injects.push_back(i);
         });
     app.add_flag("--quiet", quiet, "no summary on stdout");
+    int force_port = 0;
+    cli::number(app, "--lcm-port", [&](double x) { force_port = static_cast<int>(x); },
+                "tests: use this udpm port even if another run uses it (docs/security.md: two runs on "
+                "one port keep apart by their keys)", "PORT", cli::at_least(1024));
     app.add_option("--firmware", firmware_exe,
                    "run PROGRAM (with arm_firmware's arguments) in place of arm_firmware, e.g. "
                    "build/bin/arm_pil for a processor-in-the-loop run")
@@ -250,9 +262,9 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "arm_sil: --firmware %s: not found\n", firmware_exe.c_str());
         return 2;
     }
-    int port = 0;
+    int port = force_port;
     try {
-        port = choose_free_lcm_port(static_cast<uint64_t>(getpid()) ^
+        if (port == 0) port = choose_free_lcm_port(static_cast<uint64_t>(getpid()) ^
                                     (static_cast<uint64_t>(time(nullptr)) << 20));
     } catch (const std::exception& e) {
         std::fprintf(stderr, "arm_sil: %s\n", e.what());
@@ -269,6 +281,16 @@ int main(int argc, char** argv) {
     if (ov.tolerance_deg) common.insert(common.end(), {"--tolerance", exact(*ov.tolerance_deg)});
     if (ov.seed) common.insert(common.end(), {"--seed", std::to_string(*ov.seed)});
 
+    // The run key (docs/security.md): made here, handed to each child on an
+    // inherited pipe, never on a command line or in a file.
+    InheritedSecret key;
+    try {
+        const RunKey k = make_run_key();
+        key = InheritedSecret{MSG_AUTH_KEY_FD_ENV, std::vector<uint8_t>(k.begin(), k.end())};
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "arm_sil: %s\n", e.what());
+        return 1;
+    }
     const double t_start = mono_now();
     ProcessGroup pg;
     pid_t plant = 0, firmware = 0, planner = 0;
@@ -280,12 +302,12 @@ int main(int argc, char** argv) {
         if (ov.timeout_s) pa.insert(pa.end(), {"--timeout", exact(*ov.timeout_s)});
         if (ov.plant_substep_s) pa.insert(pa.end(), {"--plant-substep", exact(*ov.plant_substep_s)});
         if (free_run > 0) pa.insert(pa.end(), {"--free-run", exact(free_run)});
-        plant = pg.spawn("arm_plant", pa, out + "/logs/arm_plant.log");
+        plant = pg.spawn("arm_plant", pa, out + "/logs/arm_plant.log", &key);
         firmware = pg.spawn("arm_firmware", {firmware_exe, "--lcm-url", url},
-                            out + "/logs/arm_firmware.log");
+                            out + "/logs/arm_firmware.log", &key);
         std::vector<std::string> la = {bin + "/arm_planner", scenario, "--lcm-url", url};
         la.insert(la.end(), common.begin(), common.end());
-        planner = pg.spawn("arm_planner", la, out + "/logs/arm_planner.log");
+        planner = pg.spawn("arm_planner", la, out + "/logs/arm_planner.log", &key);
         for (const auto& inj : injects) {
             std::vector<std::string> ia = {bin + "/arm_inject", "--lcm-url", url, "--at",
                                            std::to_string(inj.at_s)};
@@ -295,7 +317,7 @@ int main(int argc, char** argv) {
             } else {
                 ia.push_back(inj.kind);
             }
-            pg.spawn("arm_inject", ia, out + "/logs/arm_inject.log");
+            pg.spawn("arm_inject", ia, out + "/logs/arm_inject.log", &key);
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "arm_sil: %s\n", e.what());
@@ -376,6 +398,15 @@ int main(int argc, char** argv) {
         r["status"] = "failed";
         r["reached_goal"] = false;
         r["error"] = "wall-clock timeout: the run took longer than " + std::to_string(wall_timeout) + " s";
+    }
+    // The other nodes' authentication refusals, from the line each prints on exit.
+    for (const char* node : {"arm_firmware", "arm_planner"}) {
+        const std::string log = read_text(out + "/logs/" + node + ".log");
+        const std::string tag = ": rejected_auth ";  // "arm_pil: ..." when it stands in
+        const size_t at = log.rfind(tag);
+        if (at != std::string::npos) {
+            r["rejected_auth"][node] = std::strtoull(log.c_str() + at + tag.size(), nullptr, 10);
+        }
     }
     r["command"] = command;
     r["lcm_url"] = url;

@@ -9,6 +9,14 @@
 //   plan-truncated    publishes a valid plan_t cut short by 5 bytes
 //   plan-too-long     publishes a well-formed plan_t of 300 waypoints (queue: 256)
 //   kill              sends SIGKILL to --pid (a planner or firmware process)
+// The plan-* messages are signed with the run key (a trusted but faulty
+// sender, numbered after the last authentic plan seen), so they reach the
+// firmware's own checks.  The forgeries (docs/security.md) are not:
+//   forge-CH-wrong-key  a well-formed CH message signed with another key
+//   forge-CH-flipped    one signed with the run key, then one payload byte flipped
+//   forge-CH-replay     the last authentic CH message seen, published again
+// where CH is plan, obstacles, actuator or sensor; each must be refused and
+// counted by its receivers (result.json rejected_auth, rejected_messages).
 // and exits 0.  Exits 1 if no status_t reaches S within --wait seconds (default 120).
 #include <lcm/lcm.h>
 #include <signal.h>
@@ -18,6 +26,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -26,6 +35,9 @@
 #include "armsil/status_t.hpp"
 #include "armsim/cli.hpp"
 #include "armsim/eigen_types.hpp"
+#include "armsil/actuator_t.hpp"
+#include "armsil/obstacles_t.hpp"
+#include "armsim/sil_auth.hpp"
 #include "armsim/sil_protocol.hpp"
 
 namespace {
@@ -33,10 +45,18 @@ namespace {
 using armsim::kRadPerDeg;
 namespace sil = armsim::sil;
 
+struct Captured {
+    std::vector<uint8_t> last;  // the newest authentic message
+    int64_t seq = 0;            // its number
+};
+
 struct State {
     int64_t at_utime = 0;
     bool reached = false;
     int64_t seen_utime = -1;
+    int64_t seen_tick = 0;
+    sil::RunKey key{};
+    std::map<std::string, Captured> captured;  // by channel
 };
 
 void on_status(const lcm_recv_buf_t* rbuf, const char*, void* user) {
@@ -44,7 +64,20 @@ void on_status(const lcm_recv_buf_t* rbuf, const char*, void* user) {
     armsil::status_t s;
     if (!sil::decode(rbuf->data, rbuf->data_size, &s)) return;
     st->seen_utime = std::max(st->seen_utime, s.utime);
+    st->seen_tick = std::max(st->seen_tick, s.tick);
     if (s.utime >= st->at_utime) st->reached = true;
+}
+
+void on_command(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
+    auto* st = static_cast<State*>(user);
+    const auto* b = static_cast<const uint8_t*>(rbuf->data);
+    if (!sil::message_tag_ok(st->key, b, rbuf->data_size)) return;
+    Captured& c = st->captured[channel];
+    const int64_t seq = msg_auth_seq(b, rbuf->data_size);
+    if (seq > c.seq) {
+        c.seq = seq;
+        c.last.assign(b, b + rbuf->data_size);
+    }
 }
 
 armsil::plan_t make_plan(int32_t id, int count, double sigma_deg) {
@@ -64,6 +97,53 @@ armsil::plan_t make_plan(int32_t id, int count, double sigma_deg) {
     return p;
 }
 
+// A well-formed message for a channel that, if accepted, would change the run.
+std::vector<uint8_t> harmful_message(const std::string& ch, const State& st) {
+    if (ch == sil::kChPlan) return sil::encode(make_plan(910000, 2, 10.0));
+    if (ch == sil::kChObstacles) {
+        armsil::obstacles_t o{};
+        o.revision = 1000000;
+        o.n_spheres = 1;
+        o.spheres.push_back({0.3, 0.0, 0.3, 0.2});
+        return sil::encode(o);
+    }
+    if (ch == sil::kChActuator) {
+        armsil::actuator_t a{};
+        a.tick = st.seen_tick + 1;
+        a.utime = a.tick * 1000;
+        for (int j = 0; j < 3; ++j) a.voltage_q16[j] = sil::to_q16(55.0);
+        a.mode = armsil::status_t::MODE_TRACKING;
+        return sil::encode(a);
+    }
+    armsil::sensor_t s{};
+    s.tick = st.seen_tick + 2;
+    s.utime = s.tick * 1000;
+    for (int j = 0; j < 3; ++j) s.encoder_counts[j] = 3000;
+    return sil::encode(s);
+}
+
+const char* channel_of(const std::string& name) {
+    if (name == "plan") return sil::kChPlan;
+    if (name == "obstacles") return sil::kChObstacles;
+    if (name == "actuator") return sil::kChActuator;
+    if (name == "sensor") return sil::kChSensor;
+    return nullptr;
+}
+
+// "forge-CH-HOW": the channel and HOW, or false.
+bool parse_forgery(const std::string& kind, const char** ch, std::string* how) {
+    if (kind.rfind("forge-", 0) != 0) return false;
+    for (const char* h : {"-wrong-key", "-flipped", "-replay"}) {
+        const std::string hs(h);
+        if (kind.size() > 6 + hs.size() && kind.compare(kind.size() - hs.size(), hs.size(), hs) == 0) {
+            *ch = channel_of(kind.substr(6, kind.size() - 6 - hs.size()));
+            *how = hs.substr(1);
+            return *ch != nullptr;
+        }
+    }
+    return false;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -80,7 +160,8 @@ int main(int argc, char** argv) {
     app.add_option("KIND", kind,
                    "plan-range (a plan_t with sigma = 200 deg), plan-fingerprint (a sensor_t on ARM_PLAN), "
                    "plan-truncated (a plan_t cut short by 5 bytes), plan-too-long (300 waypoints) or kill "
-                   "(SIGKILL to --pid)")
+                   "(SIGKILL to --pid), or forge-CH-wrong-key, forge-CH-flipped, forge-CH-replay with CH "
+                   "plan, obstacles, actuator or sensor")
         ->required();
     app.add_option("--lcm-url", url, "the run's LCM bus")->type_name("URL")->required();
     cli::number(app, "--at", &at, "sim time to act at", "S", cli::at_least(0))->required();
@@ -94,9 +175,21 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "arm_inject: kill needs --pid\n");
         return 2;
     }
-    if (kind != "kill" && kind != "plan-range" && kind != "plan-fingerprint" &&
+    const char* forge_ch = nullptr;
+    std::string forge_how;
+    const bool forgery = parse_forgery(kind, &forge_ch, &forge_how);
+    if (!forgery && kind != "kill" && kind != "plan-range" && kind != "plan-fingerprint" &&
         kind != "plan-truncated" && kind != "plan-too-long") {
         cli::usage_error(app, "unknown fault '" + kind + "'");
+    }
+    State st;
+    if (kind != "kill") {
+        try {
+            st.key = sil::take_run_key();
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "arm_inject: %s\n", e.what());
+            return 2;
+        }
     }
 
     lcm_t* lcm = lcm_create(url.c_str());
@@ -104,9 +197,10 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "arm_inject: cannot open %s\n", url.c_str());
         return 1;
     }
-    State st;
     st.at_utime = static_cast<int64_t>(std::llround(at * 1e6));
     lcm_subscribe(lcm, sil::kChStatus, on_status, &st);
+    for (const char* ch : {sil::kChPlan, sil::kChObstacles, sil::kChActuator, sil::kChSensor})
+        lcm_subscription_set_queue_capacity(lcm_subscribe(lcm, ch, on_command, &st), 100000);
     const int fd = lcm_get_fileno(lcm);
     double waited = 0;
     while (!st.reached && waited < wait_s) {
@@ -128,7 +222,34 @@ int main(int argc, char** argv) {
         return 1;
     }
 
-    for (int n = 0; n < count; ++n) {
+    for (int n = 0; n < count && forgery; ++n) {
+        // The newest number first, so that only the tag (or the replay) is wrong.
+        while (lcm_handle_timeout(lcm, 0) > 0) {
+        }
+        const Captured& c = st.captured[forge_ch];
+        std::vector<uint8_t> bytes;
+        if (forge_how == "replay") {
+            if (c.last.empty()) {
+                std::fprintf(stderr, "arm_inject: nothing seen on %s to replay\n", forge_ch);
+                lcm_destroy(lcm);
+                return 1;
+            }
+            bytes = c.last;
+        } else {
+            bytes = harmful_message(forge_ch, st);
+            if (forge_how == "wrong-key") {
+                sil::sign_message(sil::make_run_key(), bytes.data(), bytes.size(), c.seq + 1);
+            } else {
+                sil::sign_message(st.key, bytes.data(), bytes.size(), c.seq + 1);
+                bytes[12] ^= 0x01;  // inside the fields, before the tail
+            }
+        }
+        lcm_publish(lcm, forge_ch, bytes.data(), static_cast<unsigned>(bytes.size()));
+        std::fprintf(stderr, "arm_inject: t >= %.3f s: published %s (%zu bytes, seq %lld) on %s\n", at,
+                     kind.c_str(), bytes.size(), static_cast<long long>(msg_auth_seq(bytes.data(), bytes.size())),
+                     forge_ch);
+    }
+    for (int n = 0; n < count && !forgery; ++n) {
         std::vector<uint8_t> bytes;
         const int32_t id = 900000 + n;
         if (kind == "kill") {
@@ -149,6 +270,11 @@ int main(int argc, char** argv) {
             s.encoder_counts[0] = s.encoder_counts[1] = s.encoder_counts[2] = 0;
             bytes = sil::encode(s);
         }
+        // A trusted sender's mistake: numbered after the planner's last plan.
+        while (lcm_handle_timeout(lcm, 0) > 0) {
+        }
+        if (bytes.size() >= MSG_AUTH_TAIL_BYTES)
+            sil::sign_message(st.key, bytes.data(), bytes.size(), st.captured[sil::kChPlan].seq + 1 + n);
         lcm_publish(lcm, sil::kChPlan, bytes.data(), static_cast<unsigned>(bytes.size()));
         std::fprintf(stderr, "arm_inject: t >= %.3f s: published %s (%zu bytes) on %s\n", at,
                      kind.c_str(), bytes.size(), sil::kChPlan);

@@ -266,6 +266,13 @@ int main(int argc, char** argv) {
                      elf.c_str());
         return 2;
     }
+    armsim::sil::RunKey key{};
+    try {
+        key = armsim::sil::take_run_key();
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "arm_pil: %s\n", e.what());
+        return 2;
+    }
 
     struct sigaction sa {};
     sa.sa_handler = on_signal;
@@ -292,7 +299,7 @@ int main(int argc, char** argv) {
             if (lcm_publish(ctx.lcm, ch, d, static_cast<unsigned>(n)) != 0) {
                 std::fprintf(stderr, "arm_pil: publish on %s failed\n", ch);
             }
-        });
+        }, key);
         bridge.set_reply_timeout(reply_timeout);
         pil_config_t pc{cfg.servo.tick_us, cfg.heartbeat_timeout_ticks, PIL_TICK_LOCKSTEP};
         const double t0 = monotonic_s();
@@ -330,6 +337,8 @@ int main(int argc, char** argv) {
                      (unsigned long long)c.frames_in, (unsigned long long)c.published,
                      c.sensor_requests ? 1e6 * c.sensor_time_s / double(c.sensor_requests) : 0.0,
                      1e6 * c.sensor_max_s);
+        // One line in the form arm_sil reads into result.json's rejected_auth.
+        std::fprintf(stderr, "arm_pil: rejected_auth %llu\n", (unsigned long long)c.auth_rejects);
         const frame_stats_t& hs = bridge.decoder_stats();
         std::fprintf(stderr, "arm_pil: host decoder: %u frames, dropped crc %u length %u truncated %u id %u, "
                      "seq gaps %u\n", hs.frames, hs.dropped[0], hs.dropped[1], hs.dropped[2], hs.dropped[3],

@@ -33,8 +33,8 @@ double monotonic_s() {
     return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-PilBridge::PilBridge(TargetPort& port, Publish publish)
-    : port_(port), publish_(std::move(publish)), tx_(FRAME_MAX_SIZE), enc_(512) {
+PilBridge::PilBridge(TargetPort& port, Publish publish, const sil::RunKey& key)
+    : port_(port), publish_(std::move(publish)), tx_(FRAME_MAX_SIZE), enc_(512), key_(key) {
     frame_decoder_init(&dec_, pil_rules_to_host, pil_rules_to_host_count, &PilBridge::frame_cb,
                        nullptr, this);
 }
@@ -72,6 +72,7 @@ void PilBridge::on_frame(const frame_t& f) {
         m.mode = a.mode;
         const int n = armsil_actuator_t_encode(enc_.data(), 0, static_cast<int>(enc_.size()), &m);
         if (n > 0) {
+            sil::sign_message(key_, enc_.data(), static_cast<size_t>(n), ++actuator_seq_);
             publish_(LCM_WIRE_CH_ACTUATOR, enc_.data(), static_cast<size_t>(n));
             ++counters_.published;
         }
@@ -191,8 +192,16 @@ void PilBridge::on_lcm(const std::string& channel, const uint8_t* data, size_t s
     }
 }
 
+bool PilBridge::authentic(sil::ChannelGuard& g, const uint8_t* data, size_t size) {
+    if (g.accept(key_, data, size)) return true;
+    ++counters_.auth_rejects;
+    reject(ARMFW_E_AUTH);
+    return false;
+}
+
 void PilBridge::on_sensor(const uint8_t* data, size_t size) {
     armsil_sensor_t m;
+    if (!authentic(sensor_guard_, data, size)) return;
     if (armsil_sensor_t_decode(data, 0, static_cast<int>(size), &m) != static_cast<int>(size)) {
         reject(ARMFW_E_MESSAGE);
         return;
@@ -220,6 +229,7 @@ void PilBridge::on_plan(const uint8_t* b, size_t usize) {
         reject(rc);
         return;
     }
+    if (!authentic(plan_guard_, b, usize)) return;
     armsil_plan_t m;
     if (armsil_plan_t_decode(b, 0, size, &m) != size) {
         reject(ARMFW_E_MESSAGE);  // cannot happen after the checks above (fixed layout)
@@ -260,6 +270,7 @@ void PilBridge::on_plan_reply(const uint8_t* b, size_t usize) {
         reject(ARMFW_E_MESSAGE);
         return;
     }
+    if (!authentic(reply_guard_, b, usize)) return;
     armsil_plan_reply_t m;
     const int n = armsil_plan_reply_t_decode(b, 0, size, &m);
     if (n < 0) {

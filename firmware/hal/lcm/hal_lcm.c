@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "armfw/hal/lcm_wire.h"
+#include "armfw/msg_auth.h"
 #include "armsil_actuator_t.h"
 #include "armsil_plan_reply_t.h"
 #include "armsil_plan_t.h"
@@ -54,7 +55,7 @@ static void publish_actuator(hal_lcm_t *h, const fw_actuator_msg_t *a)
     }
     m.mode = a->mode;
     n = armsil_actuator_t_encode(h->act_buf, 0, (int)sizeof h->act_buf, &m);
-    if (n > 0) {
+    if (n > 0 && msg_auth_sign(&h->key, h->act_buf, (size_t)n, ++h->actuator_seq) == ARMFW_OK) {
         h->publish(h->ctx, LCM_WIRE_CH_ACTUATOR, h->act_buf, n);
         ++h->published;
     }
@@ -74,6 +75,19 @@ static void reject(hal_lcm_t *h, int code)
     }
 }
 
+/* The message is from a holder of the run key and newer than the last one
+ * accepted on its channel; otherwise it is refused (ARMFW_E_AUTH) and
+ * changes nothing else. */
+static int authentic(hal_lcm_t *h, msg_auth_channel_t *ch, const void *data, int size)
+{
+    if (msg_auth_accept(&h->key, ch, (const uint8_t *)data, wire_size(size)) != ARMFW_OK) {
+        ++h->rejected_auth;
+        reject(h, ARMFW_E_AUTH);
+        return 0;
+    }
+    return 1;
+}
+
 static void on_sensor(hal_lcm_t *h, const void *data, int size)
 {
     armsil_sensor_t m;
@@ -83,6 +97,9 @@ static void on_sensor(hal_lcm_t *h, const void *data, int size)
     fw_status_msg_t ack;
     int j;
     int r;
+    if (!authentic(h, &h->rx_sensor, data, size)) {
+        return; /* no answer: the plant's lost-reply rules resend */
+    }
     if (armsil_sensor_t_decode(data, 0, size, &m) != size) {
         reject(h, ARMFW_E_MESSAGE);
         return;
@@ -119,6 +136,9 @@ static void on_plan(hal_lcm_t *h, const void *data, int size)
     if (r != ARMFW_OK) {
         reject(h, r);
         return;
+    }
+    if (!authentic(h, &h->rx_plan, data, size)) {
+        return; /* the arm keeps its current plan */
     }
     if (armsil_plan_t_decode(data, 0, size, &m) != size) {
         /* Cannot happen after the checks above (the layout is fixed); never
@@ -159,6 +179,9 @@ static void on_plan_reply(hal_lcm_t *h, const void *data, int size)
         reject(h, ARMFW_E_MESSAGE);
         return;
     }
+    if (!authentic(h, &h->rx_reply, data, size)) {
+        return; /* not a heartbeat */
+    }
     n = armsil_plan_reply_t_decode(data, 0, size, &m);
     if (n < 0) {
         reject(h, ARMFW_E_MESSAGE);
@@ -173,12 +196,14 @@ static void on_plan_reply(hal_lcm_t *h, const void *data, int size)
     fw_node_on_heartbeat(&h->node, utime);
 }
 
-int hal_lcm_init(hal_lcm_t *h, const fw_node_cfg_t *cfg, hal_lcm_publish_fn publish, void *ctx)
+int hal_lcm_init(hal_lcm_t *h, const fw_node_cfg_t *cfg, const uint8_t key[MSG_AUTH_KEY_BYTES],
+                 hal_lcm_publish_fn publish, void *ctx)
 {
-    if (h == 0 || publish == 0) {
+    if (h == 0 || publish == 0 || key == 0) {
         return ARMFW_E_NULL;
     }
     memset(h, 0, sizeof *h);
+    hmac_sha256_init(&h->key, key, MSG_AUTH_KEY_BYTES);
     h->publish = publish;
     h->ctx = ctx;
     return fw_node_init(&h->node, cfg);

@@ -37,7 +37,8 @@ int lcm_wire_check_plan(const void *data, size_t size, int64_t fingerprint, uint
     raw = ((unsigned)b[LCM_WIRE_PLAN_COUNT_OFFSET] << 8) | b[LCM_WIRE_PLAN_COUNT_OFFSET + 1];
     n = raw >= 0x8000u ? (int)raw - 0x10000 : (int)raw; /* int16 on the wire */
     if (n < 0 ||
-        size != (size_t)LCM_WIRE_PLAN_HEADER_BYTES + (size_t)LCM_WIRE_PLAN_WAYPOINT_BYTES * (size_t)n) {
+        size != (size_t)LCM_WIRE_PLAN_HEADER_BYTES + (size_t)LCM_WIRE_PLAN_WAYPOINT_BYTES * (size_t)n +
+                     MSG_AUTH_TAIL_BYTES) {
         return ARMFW_E_MESSAGE; /* truncated, or bytes after the message */
     }
     if (count != NULL) {

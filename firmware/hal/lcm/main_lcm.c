@@ -4,7 +4,8 @@
  *   arm_firmware --lcm-url URL [--heartbeat-timeout-ticks N] [--tick-us N]
  *
  * Reads ARM_SENSOR, ARM_PLAN and ARM_PLAN_REPLY (the planner heartbeat),
- * publishes ARM_STATUS and ARM_ACTUATOR.  Runs until SIGINT/SIGTERM; exit
+ * publishes ARM_STATUS and ARM_ACTUATOR.  The run key comes from the
+ * descriptor arm_sil hands down (armfw/hal/run_key.h).  Runs until SIGINT/SIGTERM; exit
  * status 0 then, 2 on bad arguments, 1 if the bus fails.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -19,6 +20,7 @@
 
 #include "armfw/hal/hal_lcm.h"
 #include "armfw/hal/lcm_wire.h"
+#include "armfw/hal/run_key.h"
 
 static volatile sig_atomic_t g_stop = 0;
 
@@ -72,6 +74,8 @@ int main(int argc, char **argv)
     int i;
     int rc;
     fw_status_msg_t st;
+    uint8_t key[MSG_AUTH_KEY_BYTES];
+    char why[128];
 
     fw_node_default_cfg(&cfg);
     for (i = 1; i < argc; ++i) {
@@ -104,12 +108,17 @@ int main(int argc, char **argv)
         usage();
         return 2;
     }
+    if (run_key_take(key, why) != 0) {
+        fprintf(stderr, "arm_firmware: no run key: %s\n", why);
+        return 2;
+    }
     lcm = lcm_create(url);
     if (lcm == 0) {
         fprintf(stderr, "arm_firmware: cannot open LCM bus %s\n", url);
         return 1;
     }
-    rc = hal_lcm_init(&hal, &cfg, publish, lcm);
+    rc = hal_lcm_init(&hal, &cfg, key, publish, lcm);
+    memset(key, 0, sizeof key);
     if (rc != ARMFW_OK) {
         fprintf(stderr, "arm_firmware: firmware init failed (code %d)\n", rc);
         lcm_destroy(lcm);
@@ -151,10 +160,13 @@ int main(int argc, char **argv)
     fw_node_status(&hal.node, &st);
     fprintf(stderr,
             "arm_firmware: stopped at tick %lld: mode %d, plan %d, rejected plans %d, rejected "
-            "messages %d, missed ticks %d, fault flags 0x%x; %llu messages in, %llu out\n",
+            "messages %d (%llu unauthenticated), missed ticks %d, fault flags 0x%x; %llu messages in, "
+            "%llu out\n",
             (long long)st.tick, st.mode, (int)st.plan_id, (int)st.rejected_plans,
-            (int)st.rejected_messages, (int)st.missed_ticks, (unsigned)st.fault_flags,
+            (int)st.rejected_messages, (unsigned long long)hal.rejected_auth, (int)st.missed_ticks, (unsigned)st.fault_flags,
             (unsigned long long)hal.received, (unsigned long long)hal.published);
+    /* One line in the form arm_sil reads into result.json's rejected_auth. */
+    fprintf(stderr, "arm_firmware: rejected_auth %llu\n", (unsigned long long)hal.rejected_auth);
     lcm_destroy(lcm);
     return rc;
 }

@@ -39,11 +39,14 @@ enum armfw_status {
     ARMFW_E_CONFIG = -12,         /**< configuration out of range (tick period, encoder
                                        resolution, limits) */
     ARMFW_E_FAULT = -13,          /**< refused because the servo is in fault mode */
-    ARMFW_E_MESSAGE = -14         /**< malformed message (reported by a transport adapter) */
+    ARMFW_E_MESSAGE = -14,        /**< malformed message (reported by a transport adapter) */
+    ARMFW_E_AUTH = -15            /**< a command message whose MAC is wrong or whose sequence
+                                       number is not newer than the last accepted one
+                                       (armfw/msg_auth.h, docs/security.md) */
 };
 
 /** Number of distinct codes including ARMFW_OK: size of a per-code counter array. */
-#define ARMFW_STATUS_COUNT 15
+#define ARMFW_STATUS_COUNT 16
 
 /**
  * @name Fault flags

@@ -13,10 +13,22 @@
 
 #include <sys/types.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace armsim {
+
+/**
+ * Bytes handed to a child without a command line, an environment value or
+ * a file: they wait in a pipe whose read end only that child inherits, and
+ * the descriptor's number is in the child's environment variable `env_name`
+ * (docs/security.md: the run key).  At most PIPE_BUF (4096) bytes.
+ */
+struct InheritedSecret {
+    std::string env_name;
+    std::vector<uint8_t> bytes;
+};
 
 /** A finished child. */
 struct ChildExit {
@@ -39,11 +51,13 @@ public:
      * Start argv[0] (a path) with arguments argv, its stdout and stderr
      * appended to `log_path` ("" = inherit the caller's).
      * @return the child's pid.
-     * @throws std::runtime_error if fork fails; an exec failure shows up as
-     *         the child exiting with status 127 (and a message in its log).
+     * @param secret if given, handed to the child as InheritedSecret says
+     * @throws std::runtime_error if fork or the pipe fails; an exec failure
+     *         shows up as the child exiting with status 127 (and a message in
+     *         its log).
      */
     pid_t spawn(const std::string& name, const std::vector<std::string>& argv,
-                const std::string& log_path);
+                const std::string& log_path, const InheritedSecret* secret = nullptr);
 
     /** Reap children that have exited since the last call (never blocks). */
     std::vector<ChildExit> poll();

@@ -18,6 +18,7 @@
  */
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "armsim/scenario.hpp"
@@ -40,6 +41,10 @@ struct SilOptions {
     PlannerNodeOptions planner;
     FirmwareNodeOptions firmware;
     PlantFactory plant_factory;   ///< empty: make_arm_plant
+    /// The run key all three nodes share; empty: a fresh random one
+    /// (make_run_key(), as arm_sil makes one for its processes).  The keys
+    /// in plant/planner/firmware are replaced by it.
+    std::optional<RunKey> key;
 };
 
 /**

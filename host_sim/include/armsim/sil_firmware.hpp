@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "armsim/sil_auth.hpp"
 #include "armsim/sil_node.hpp"
 
 namespace armsim::sil {
@@ -27,6 +28,7 @@ struct FirmwareNodeOptions {
     /// outlive the node.  nullptr: gain_table_default.  (void* because the
     /// firmware's C headers are not C++ headers.)
     const void* gain_table = nullptr;
+    RunKey key{};  ///< the run key (docs/security.md)
 };
 
 class FirmwareNode : public SilNode {
@@ -47,6 +49,8 @@ public:
     static int32_t default_heartbeat_timeout_ticks();
     /** The firmware's waypoint queue capacity. */
     static int queue_capacity();
+    /** Messages the firmware refused by authentication. */
+    uint64_t rejected_auth() const;
 
 private:
     struct Impl;

@@ -21,6 +21,10 @@
  *    without one, the last reply is repeated (a lost reply or heartbeat costs
  *    that long, not the run).  The firmware faults when heartbeats stop for
  *    longer than its timeout (in ticks of sim time).
+ * Authentication (docs/security.md): every plan_t and plan_reply_t is
+ * signed with the run key, each send with a new sequence number; an
+ * obstacles_t without a right tag and a newer number is refused, counted
+ * (rejected_auth()) and changes nothing.
  */
 #pragma once
 
@@ -31,6 +35,7 @@
 #include "armsil/plan_reply_t.hpp"
 #include "armsil/plan_t.hpp"
 #include "armsil/status_t.hpp"
+#include "armsim/sil_auth.hpp"
 #include "armsim/sil_node.hpp"
 #include "armsim/sil_setup.hpp"
 
@@ -44,6 +49,7 @@ struct PlannerNodeOptions {
     /// Wall time after which the last reply is sent again when no status
     /// arrived meanwhile (covers a lost reply or heartbeat; 0 = never).
     double heartbeat_repeat_s = 0.1;
+    RunKey key{};                     ///< the run key (docs/security.md)
 };
 
 class PlannerNode : public SilNode {
@@ -65,11 +71,15 @@ public:
     long statuses() const { return statuses_; }
     long heartbeats() const { return heartbeats_; }
     long repeats() const { return repeats_; }
+    /** Messages refused by authentication (wrong tag or replayed). */
+    uint64_t rejected_auth() const { return obstacles_guard_.rejected(); }
 
 private:
     void plan_and_send(Transport& t, const ObstacleSet& obs, const JointVec& start, int32_t revision);
     void send_reply(Transport& t);
     void send_plan(Transport& t);
+    void publish_plan(Transport& t);   // plan_bytes_, signed with a new number
+    void publish_reply(Transport& t);  // reply_, encoded and signed
     const armsil::status_t& latest();  // the newest status, decoded on demand
 
     const SilSetup& setup_;
@@ -93,6 +103,8 @@ private:
     armsil::plan_reply_t reply_{};   // answer being acknowledged / last answer (heartbeat body)
     bool have_reply_ = false;
     long statuses_ = 0, heartbeats_ = 0, repeats_ = 0;
+    ChannelSigner plan_signer_, reply_signer_;
+    ChannelGuard obstacles_guard_;
 };
 
 }  // namespace armsim::sil

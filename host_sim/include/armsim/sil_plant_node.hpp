@@ -22,6 +22,10 @@
  *    sim-time heartbeat timeout can only fire when the planner is really gone
  *    (after heartbeat_wait_s of wall time the gate is dropped for the rest of
  *    the run and the firmware's own timeout takes over).
+ * Authentication (docs/security.md): every sensor_t and obstacles_t it
+ * sends is signed with the run key; an actuator_t, plan_t or plan_reply_t
+ * without a right tag and a newer sequence number is refused and counted
+ * (record().rejected_auth["arm_plant"]) and changes nothing.
  * Free-running: the plant steps on its own clock at `speed` x real time with
  * the latest voltages received, and never waits.
  *
@@ -42,6 +46,7 @@
 #include "armsil/plan_reply_t.hpp"
 #include "armsil/plan_t.hpp"
 #include "armsil/status_t.hpp"
+#include "armsim/sil_auth.hpp"
 #include "armsim/sil_node.hpp"
 #include "armsim/sil_record.hpp"
 #include "armsim/sil_setup.hpp"
@@ -62,6 +67,7 @@ struct PlantNodeOptions {
     double heartbeat_wait_s = 2.0;      ///< wall time the gate waits for the planner
     double fault_hold_s = 2.5;          ///< sim time recorded in FAULT mode before the run ends
     double settle_s = 0.0;              ///< sim time recorded after the goal is held
+    RunKey key{};                       ///< the run key (docs/security.md)
 };
 
 class PlantNode : public SilNode {
@@ -89,6 +95,8 @@ private:
     enum class Phase { kStartup, kAwaitReply, kAwaitPlan, kAwaitHeartbeat, kFreeRun, kDone };
 
     void publish_sensor(Transport& t);
+    void resend_sensor(Transport& t);    // the same reading, signed with a new number
+    bool authentic(ChannelGuard& g, const uint8_t* data, size_t size);
     void tick_complete(Transport& t);
     void advance(Transport& t);          // events, gates, next sensor
     void finish(const std::string& status, const std::string& error);
@@ -109,6 +117,8 @@ private:
     double sent_at_ = 0.0;
     double first_sent_at_ = 0.0;
     std::vector<uint8_t> sensor_bytes_;
+    ChannelSigner sensor_signer_, obstacles_signer_;
+    ChannelGuard actuator_guard_, plan_guard_, reply_guard_;
     bool have_act_ = false, have_status_ = false;
     armsil::actuator_t act_{};
     armsil::status_t status_{};

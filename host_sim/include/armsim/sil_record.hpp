@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,9 @@ struct RunRecord {
     int64_t lockstep_round_trips = 0; ///< sensor -> actuator+status round trips timed
     int64_t heartbeat_gate_waits = 0; ///< ticks at which the plant had to wait for the planner
     double heartbeat_gate_wall_s = 0.0;  ///< wall time spent in those waits
+    /// Messages refused by authentication (docs/security.md), per node name
+    /// ("arm_plant", "arm_planner", "arm_firmware"): wrong tag or replayed.
+    std::map<std::string, uint64_t> rejected_auth;
 };
 
 /** The judged outcome (result.json); field meanings in docs/runs.md. */
@@ -97,6 +101,7 @@ struct SilResult {
     std::string error;
     int32_t rejected_plans = 0;
     int32_t rejected_messages = 0;
+    std::map<std::string, uint64_t> rejected_auth;  ///< RunRecord::rejected_auth
     int32_t missed_ticks = 0;
     int32_t last_error = 0;
     int32_t fault_flags = 0;

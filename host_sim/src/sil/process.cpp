@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <climits>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -35,8 +36,32 @@ ProcessGroup::~ProcessGroup() {
 }
 
 pid_t ProcessGroup::spawn(const std::string& name, const std::vector<std::string>& argv,
-                          const std::string& log_path) {
+                          const std::string& log_path, const InheritedSecret* secret) {
     if (argv.empty()) throw std::invalid_argument("spawn " + name + ": empty argv");
+    // The secret waits in a pipe (close-on-exec, so no other child gets it);
+    // only this child clears the flag on the read end.
+    int secret_fd = -1;
+    std::vector<std::string> env_strings;
+    std::vector<char*> envp;
+    if (secret) {
+        if (secret->bytes.size() > PIPE_BUF) throw std::invalid_argument("spawn " + name + ": secret too long");
+        int p[2];
+        if (pipe2(p, O_CLOEXEC) != 0)
+            throw std::runtime_error("pipe for " + name + " failed: " + std::strerror(errno));
+        const ssize_t w = write(p[1], secret->bytes.data(), secret->bytes.size());
+        close(p[1]);
+        if (w != static_cast<ssize_t>(secret->bytes.size())) {
+            close(p[0]);
+            throw std::runtime_error("pipe for " + name + ": short write");
+        }
+        secret_fd = p[0];
+        const std::string prefix = secret->env_name + "=";
+        for (char** e = environ; *e; ++e)
+            if (std::strncmp(*e, prefix.c_str(), prefix.size()) != 0) env_strings.emplace_back(*e);
+        env_strings.push_back(prefix + std::to_string(secret_fd));
+        for (auto& e : env_strings) envp.push_back(e.data());
+        envp.push_back(nullptr);
+    }
     // Everything the child needs is prepared before fork: after fork only
     // async-signal-safe calls are allowed (the caller may have threads).
     std::vector<char*> args;
@@ -46,7 +71,10 @@ pid_t ProcessGroup::spawn(const std::string& name, const std::vector<std::string
     const pid_t want_group = pgid_;
 
     const pid_t pid = fork();
-    if (pid < 0) throw std::runtime_error("fork for " + name + " failed: " + std::strerror(errno));
+    if (pid < 0) {
+        if (secret_fd >= 0) close(secret_fd);
+        throw std::runtime_error("fork for " + name + " failed: " + std::strerror(errno));
+    }
     if (pid == 0) {
         setpgid(0, want_group);  // 0: become the leader of a new group
         prctl(PR_SET_PDEATHSIG, SIGKILL);
@@ -66,13 +94,19 @@ pid_t ProcessGroup::spawn(const std::string& name, const std::vector<std::string
                 close(fd);
             }
         }
-        execv(args[0], args.data());
+        if (secret_fd >= 0) {
+            fcntl(secret_fd, F_SETFD, 0);
+            execve(args[0], args.data(), envp.data());
+        } else {
+            execv(args[0], args.data());
+        }
         const char* msg = "exec failed: ";
         (void)!write(2, msg, std::strlen(msg));
         (void)!write(2, args[0], std::strlen(args[0]));
         (void)!write(2, "\n", 1);
         _exit(127);
     }
+    if (secret_fd >= 0) close(secret_fd);
     // Set the group from the parent too, so it holds before the child runs.
     setpgid(pid, want_group == 0 ? pid : want_group);
     if (pgid_ == 0) pgid_ = pid;

@@ -11,12 +11,17 @@ namespace armsim::sil {
 
 SilResult run_sil_batch(const SilSetup& setup, const PlanFn& plan, const SilOptions& opt,
                         RunRecord* record) {
+    const RunKey key = opt.key ? *opt.key : make_run_key();
     PlantNodeOptions popt = opt.plant;
     popt.lockstep = true;
+    popt.key = key;
     const PlantFactory factory = opt.plant_factory ? opt.plant_factory : PlantFactory(make_arm_plant);
     PlantNode plant(setup, factory(setup), popt);
-    FirmwareNode firmware(opt.firmware);
+    FirmwareNodeOptions fopt = opt.firmware;
+    fopt.key = key;
+    FirmwareNode firmware(fopt);
     PlannerNodeOptions plopt = opt.planner;
+    plopt.key = key;
     plopt.queue_capacity = FirmwareNode::queue_capacity();
     PlannerNode planner(setup, plan, plopt);
 
@@ -55,6 +60,8 @@ SilResult run_sil_batch(const SilSetup& setup, const PlanFn& plan, const SilOpti
     if (log) lcm_eventlog_destroy(log);
 
     RunRecord& rec = plant.record();
+    rec.rejected_auth["arm_firmware"] = firmware.rejected_auth();
+    rec.rejected_auth["arm_planner"] = planner.rejected_auth();
     SilResult r = evaluate_run(setup, rec);
     r.mode = "single-process";
     r.command = opt.command;

@@ -27,7 +27,7 @@ FirmwareNode::FirmwareNode(FirmwareNodeOptions opt) : impl_(std::make_unique<Imp
     if (opt.heartbeat_timeout_ticks >= 0) cfg.heartbeat_timeout_ticks = opt.heartbeat_timeout_ticks;
     if (opt.tick_us > 0) cfg.servo.tick_us = opt.tick_us;
     if (opt.gain_table) cfg.servo.gain_table = static_cast<const gain_table_t*>(opt.gain_table);
-    const int rc = hal_lcm_init(&impl_->hal, &cfg, &Impl::publish, impl_.get());
+    const int rc = hal_lcm_init(&impl_->hal, &cfg, opt.key.data(), &Impl::publish, impl_.get());
     if (rc != ARMFW_OK) {
         throw std::runtime_error("firmware node: init refused the configuration (code " +
                                  std::to_string(rc) + ")");
@@ -54,6 +54,8 @@ int32_t FirmwareNode::heartbeat_timeout_ticks() const { return impl_->hb_timeout
 int32_t FirmwareNode::default_heartbeat_timeout_ticks() {
     return FW_NODE_HEARTBEAT_TIMEOUT_TICKS_DEFAULT;
 }
+
+uint64_t FirmwareNode::rejected_auth() const { return impl_->hal.rejected_auth; }
 
 int FirmwareNode::queue_capacity() { return static_cast<int>(TRACKER_CAPACITY); }
 

@@ -77,9 +77,20 @@ void PlannerNode::plan_and_send(Transport& t, const ObstacleSet& obs, const Join
     send_plan(t);
 }
 
+void PlannerNode::publish_plan(Transport& t) {
+    plan_signer_.sign(opt_.key, plan_bytes_);
+    t.publish(kChPlan, plan_bytes_);
+}
+
+void PlannerNode::publish_reply(Transport& t) {
+    std::vector<uint8_t> b = encode(reply_);
+    reply_signer_.sign(opt_.key, b);
+    t.publish(kChPlanReply, b);
+}
+
 void PlannerNode::send_plan(Transport& t) {
     plan_held_ = false;
-    t.publish(kChPlan, plan_bytes_);
+    publish_plan(t);
     awaiting_ack_ = true;
     sends_ = 1;
     deadline_ = t.now() + opt_.ack_timeout_s;
@@ -95,7 +106,7 @@ const armsil::status_t& PlannerNode::latest() {
 
 void PlannerNode::send_reply(Transport& t) {
     reply_.utime = have_status_ ? latest_.utime : 0;
-    t.publish(kChPlanReply, encode(reply_));
+    publish_reply(t);
     have_reply_ = true;
     if (have_status_) last_heartbeat_tick_ = latest_.tick;
     deadline_ = t.now() + opt_.heartbeat_repeat_s;
@@ -132,13 +143,14 @@ void PlannerNode::on_message(Transport& t, const std::string& channel, const uin
         if (have_reply_ && k > 0 && tick >= 0 &&
             (last_heartbeat_tick_ < 0 || tick / k > last_heartbeat_tick_ / k)) {
             reply_.utime = utime;
-            t.publish(kChPlanReply, encode(reply_));
+            publish_reply(t);
             last_heartbeat_tick_ = tick;
             ++heartbeats_;
             deadline_ = t.now() + opt_.heartbeat_repeat_s;
         }
     } else if (channel == kChObstacles) {
         armsil::obstacles_t m;
+        if (!obstacles_guard_.accept(opt_.key, data, size)) return;
         if (!decode(data, size, &m) || m.revision <= revision_) return;
         revision_ = m.revision;
         const JointVec start = have_status_ ? joints_from_q16(latest().measured_q16) : setup_.start;
@@ -151,7 +163,7 @@ void PlannerNode::on_deadline(Transport& t) {
         // Nothing new from the firmware for a while (the plant may be waiting
         // for exactly this message, or it was lost): say it again.
         if (have_reply_ && opt_.heartbeat_repeat_s > 0) {
-            t.publish(kChPlanReply, encode(reply_));
+            publish_reply(t);
             ++repeats_;
             deadline_ = t.now() + opt_.heartbeat_repeat_s;
         } else {
@@ -160,7 +172,7 @@ void PlannerNode::on_deadline(Transport& t) {
         return;
     }
     if (sends_ < opt_.ack_max_sends) {
-        t.publish(kChPlan, plan_bytes_);
+        publish_plan(t);
         ++sends_;
         deadline_ = t.now() + opt_.ack_timeout_s;
         return;

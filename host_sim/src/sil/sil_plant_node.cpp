@@ -50,6 +50,7 @@ PlantNode::PlantNode(const SilSetup& setup, std::unique_ptr<PlantModel> plant,
     if (!plant_) throw std::invalid_argument("PlantNode: no plant model");
     planner_view_ = setup_.planner_obstacles;
     gate_enabled_ = opt_.lockstep && opt_.heartbeat_period_ticks > 0;
+    rec_.rejected_auth["arm_plant"] = 0;
 }
 
 std::vector<std::string> PlantNode::channels() const {
@@ -72,10 +73,22 @@ void PlantNode::publish_sensor(Transport& t) {
     const auto c = plant_->encoder_counts();
     for (int j = 0; j < 3; ++j) s.encoder_counts[j] = c[static_cast<size_t>(j)];
     sensor_bytes_ = encode(s);
+    sensor_signer_.sign(opt_.key, sensor_bytes_);
     t.publish(kChSensor, sensor_bytes_);
     sends_ = 1;
     sent_at_ = first_sent_at_ = t.now();
     have_act_ = have_status_ = false;
+}
+
+void PlantNode::resend_sensor(Transport& t) {
+    sensor_signer_.sign(opt_.key, sensor_bytes_);
+    t.publish(kChSensor, sensor_bytes_);
+}
+
+bool PlantNode::authentic(ChannelGuard& g, const uint8_t* data, size_t size) {
+    if (g.accept(opt_.key, data, size)) return true;
+    ++rec_.rejected_auth["arm_plant"];
+    return false;
 }
 
 void PlantNode::on_message(Transport& t, const std::string& channel, const uint8_t* data,
@@ -83,6 +96,7 @@ void PlantNode::on_message(Transport& t, const std::string& channel, const uint8
     if (phase_ == Phase::kDone) return;
     if (channel == kChActuator) {
         armsil::actuator_t a;
+        if (!authentic(actuator_guard_, data, size)) return;
         if (!decode(data, size, &a)) return;  // not ours to count: the firmware counts inputs
         if (phase_ == Phase::kFreeRun) {
             if (a.tick <= tick_) act_ = a;
@@ -112,6 +126,7 @@ void PlantNode::on_message(Transport& t, const std::string& channel, const uint8
         }
     } else if (channel == kChPlan) {
         armsil::plan_t p;
+        if (!authentic(plan_guard_, data, size)) return;
         if (!decode(data, size, &p)) return;
         if (plans_seen_.size() >= kMaxPlansSeen) plans_seen_.erase(plans_seen_.begin());
         plans_seen_[p.plan_id] = p;
@@ -122,6 +137,7 @@ void PlantNode::on_message(Transport& t, const std::string& channel, const uint8
 
 void PlantNode::on_reply(Transport& t, const uint8_t* data, size_t size) {
     armsil::plan_reply_t r;
+    if (!authentic(reply_guard_, data, size)) return;
     if (!decode(data, size, &r)) return;
     latest_heartbeat_utime_ = std::max(latest_heartbeat_utime_, r.utime);
     if (replies_.find(r.request_id) == replies_.end()) replies_[r.request_id] = r;
@@ -252,8 +268,10 @@ void PlantNode::advance(Transport& t) {
             if (ev_tick <= tick_) {
                 append_obstacles(planner_view_, ev.add);
                 ++revision_;
-                t.publish(kChObstacles,
-                          encode(obstacles_to_msg(planner_view_, revision_, tick_ * setup_.tick_us)));
+                std::vector<uint8_t> ob =
+                    encode(obstacles_to_msg(planner_view_, revision_, tick_ * setup_.tick_us));
+                obstacles_signer_.sign(opt_.key, ob);
+                t.publish(kChObstacles, ob);
                 rec_.events.push_back(EventLog{revision_, tick_, ev.description});
                 ++next_event_;
                 if (opt_.lockstep) {
@@ -334,7 +352,9 @@ void PlantNode::free_run_tick(Transport& t) {
         s.tick = tick_;
         const auto c = plant_->encoder_counts();
         for (int j = 0; j < 3; ++j) s.encoder_counts[j] = c[static_cast<size_t>(j)];
-        t.publish(kChSensor, encode(s));
+        std::vector<uint8_t> b = encode(s);
+        sensor_signer_.sign(opt_.key, b);
+        t.publish(kChSensor, b);
     }
 }
 
@@ -343,7 +363,7 @@ void PlantNode::on_deadline(Transport& t) {
     switch (phase_) {
         case Phase::kStartup:
             if (sends_ < opt_.startup_max_sends) {
-                t.publish(kChSensor, sensor_bytes_);
+                resend_sensor(t);
                 ++sends_;
                 deadline_ = t.now() + opt_.startup_resend_s;
             } else {
@@ -354,7 +374,7 @@ void PlantNode::on_deadline(Transport& t) {
             return;
         case Phase::kAwaitReply:
             if (sends_ <= opt_.reply_max_resends) {
-                t.publish(kChSensor, sensor_bytes_);
+                resend_sensor(t);
                 ++sends_;
                 ++rec_.sensor_resends;
                 if (rec_.notes.size() < kMaxNotes) {
@@ -380,7 +400,7 @@ void PlantNode::on_deadline(Transport& t) {
                 // one that started late may have missed the only one there
                 // was.  The last sensor message again makes the firmware
                 // repeat its cached status (no step).
-                t.publish(kChSensor, sensor_bytes_);
+                resend_sensor(t);
                 deadline_ = std::min(plan_deadline_, t.now() + opt_.plan_nudge_s);
                 return;
             }

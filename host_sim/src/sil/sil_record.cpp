@@ -179,6 +179,7 @@ SilResult evaluate_run(const SilSetup& setup, const RunRecord& rec) {
         r.replans = static_cast<int>(rec.plans.size()) - 1;
     }
 
+    r.rejected_auth = rec.rejected_auth;
     if (!rec.ticks.empty()) {
         const auto& st = rec.ticks.back().status;
         r.rejected_plans = st.rejected_plans;
@@ -304,6 +305,7 @@ std::string result_json(const SilResult& r) {
     j["mode"] = r.mode;
     j["rejected_plans"] = r.rejected_plans;
     j["rejected_messages"] = r.rejected_messages;
+    j["rejected_auth"] = r.rejected_auth;
     j["missed_ticks"] = r.missed_ticks;
     j["last_error"] = r.last_error;
     j["fault_flags"] = r.fault_flags;

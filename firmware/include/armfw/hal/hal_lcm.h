@@ -9,6 +9,16 @@
  * connects it to the in-process bus, so both run exactly this code on
  * exactly the same bytes.
  *
+ * Authentication (armfw/msg_auth.h, docs/security.md): every sensor_t,
+ * plan_t and plan_reply_t must carry a correct HMAC-SHA256 tag under the
+ * run key and a sequence number newer than the last accepted on its
+ * channel; anything else is refused with ::ARMFW_E_AUTH (counted in
+ * rejected_messages and in hal_lcm_t::rejected_auth) and changes nothing:
+ * a forged sensor_t gets no answer (the plant's lost-reply rules apply), a
+ * forged plan_t leaves the current plan running, a forged plan_reply_t is
+ * no heartbeat.  Every actuator_t is signed (status_t is telemetry and is
+ * not).
+ *
  * Input checks before anything reaches the servo (the raw ones are those of
  * armfw/hal/lcm_wire.h; each refusal is counted through fw_node_reject(),
  * i.e. in status_t.rejected_messages, and answered with a status_t):
@@ -26,6 +36,7 @@
 #include <stdint.h>
 
 #include "armfw/app/fw_node.h"
+#include "armfw/msg_auth.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -44,12 +55,22 @@ typedef struct {
     fw_plan_msg_t plan; /* decode buffer (3 KB: kept off the stack) */
     uint8_t act_buf[HAL_LCM_MAX_FIXED_MSG];
     uint8_t st_buf[HAL_LCM_MAX_FIXED_MSG];
+    hmac_sha256_key_t key;          /* the run key, prepared */
+    msg_auth_channel_t rx_sensor;   /* ARM_SENSOR: last accepted number, refusals */
+    msg_auth_channel_t rx_plan;     /* ARM_PLAN */
+    msg_auth_channel_t rx_reply;    /* ARM_PLAN_REPLY */
+    int64_t actuator_seq;           /* last number signed on ARM_ACTUATOR */
+    uint64_t rejected_auth;         /* messages refused by authentication */
     uint64_t received;  /* messages handed in */
     uint64_t published; /* messages sent */
 } hal_lcm_t;
 
-/** @return the codes of fw_node_init(). */
-int hal_lcm_init(hal_lcm_t *h, const fw_node_cfg_t *cfg, hal_lcm_publish_fn publish, void *ctx);
+/**
+ * @param key the run key (MSG_AUTH_KEY_BYTES; copied as prepared pad states)
+ * @return the codes of fw_node_init(); ::ARMFW_E_NULL for a NULL argument.
+ */
+int hal_lcm_init(hal_lcm_t *h, const fw_node_cfg_t *cfg, const uint8_t key[MSG_AUTH_KEY_BYTES],
+                 hal_lcm_publish_fn publish, void *ctx);
 
 /** One received message (any channel; those the firmware does not read are ignored). */
 void hal_lcm_receive(hal_lcm_t *h, const char *channel, const void *data, int size);

@@ -29,6 +29,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "armfw/msg_auth.h"
 #include "armfw/status.h"
 #include "armfw/status_fields.h"
 
@@ -53,7 +54,8 @@ extern "C" {
 
 /** @name plan_t layout
  * fingerprint 8, utime 8, plan_id 4, shaping 1, tolerance 4, velocity 3x4,
- * accel 3x4, count 2, then count waypoints of 3x4 bytes.
+ * accel 3x4, count 2, then count waypoints of 3x4 bytes, then the
+ * authentication tail (MSG_AUTH_TAIL_BYTES, armfw/msg_auth.h).
  * @{ */
 #define LCM_WIRE_PLAN_COUNT_OFFSET (LCM_WIRE_FINGERPRINT_BYTES + 8 + 4 + 1 + 4 + 12 + 12)
 #define LCM_WIRE_PLAN_HEADER_BYTES (LCM_WIRE_PLAN_COUNT_OFFSET + 2)
@@ -63,10 +65,12 @@ extern "C" {
 /** @name plan_reply_t layout
  * fingerprint 8, utime 8, request_id 4, plan_id 4, status 1, message
  * (int32 length incl. NUL, then the bytes), map_time 8, plan_time 8,
- * expanded_nodes 4, path_length 8, waypoint_count 2.
+ * expanded_nodes 4, path_length 8, waypoint_count 2, the authentication
+ * tail.
  * @{ */
 #define LCM_WIRE_REPLY_STRING_OFFSET (LCM_WIRE_FINGERPRINT_BYTES + 8 + 4 + 4 + 1)
-#define LCM_WIRE_REPLY_FIXED_BYTES (LCM_WIRE_REPLY_STRING_OFFSET + 4 + 8 + 8 + 4 + 8 + 2)
+#define LCM_WIRE_REPLY_FIXED_BYTES \
+    (LCM_WIRE_REPLY_STRING_OFFSET + 4 + 8 + 8 + 4 + 8 + 2 + MSG_AUTH_TAIL_BYTES)
 /** @} */
 
 /** @name status_t layout
@@ -88,8 +92,8 @@ int64_t lcm_wire_be64(const uint8_t *p);
  * Check an encoded plan_t before it is decoded, in this order:
  *  - at least a fingerprint, equal to @p fingerprint (else it is not a plan_t);
  *  - the whole header (through count);
- *  - count >= 0 and @p size exactly the header plus count waypoints (nothing
- *    missing, nothing after the message);
+ *  - count >= 0 and @p size exactly the header plus count waypoints plus
+ *    the authentication tail (nothing missing, nothing after the message);
  *  - count <= @p capacity (the waypoints the firmware can hold).
  * @param data        @p size bytes as received (may be NULL if @p size is 0)
  * @param fingerprint the plan_t fingerprint (__armsil_plan_t_get_hash())

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "armsim/sil_auth.hpp"
 #include "armfw/proto/frame.h"
 #include "armfw/proto/pil_msg.h"
 
@@ -58,6 +59,7 @@ struct BridgeCounters {
     uint64_t sensor_requests = 0;  ///< SENSOR round trips completed
     double sensor_time_s = 0;      ///< their total wall time
     double sensor_max_s = 0;       ///< the slowest one
+    uint64_t auth_rejects = 0;     ///< of lcm_messages, refused by authentication
 };
 
 /** The firmware side of the bus, through a target. */
@@ -66,8 +68,14 @@ public:
     /** Publish one encoded LCM message (channel, bytes). */
     using Publish = std::function<void(const char* channel, const void* data, size_t size)>;
 
-    /** @p port must outlive the bridge. */
-    PilBridge(TargetPort& port, Publish publish);
+    /**
+     * @p port must outlive the bridge.  The bridge terminates the run's
+     * message authentication (docs/security.md) on the LCM side: a sensor_t,
+     * plan_t or plan_reply_t without a right tag under @p key and a newer
+     * sequence number goes to the target as a REJECT of ARMFW_E_AUTH (as
+     * hal_lcm.c refuses it), and every actuator_t it publishes is signed.
+     */
+    PilBridge(TargetPort& port, Publish publish, const sil::RunKey& key);
     PilBridge(const PilBridge&) = delete;
     PilBridge& operator=(const PilBridge&) = delete;
 
@@ -125,6 +133,10 @@ private:
     pil_link_stats_t stats_{};
     BridgeCounters counters_;
     std::vector<uint8_t> tx_, enc_;
+    sil::RunKey key_;
+    sil::ChannelGuard sensor_guard_, plan_guard_, reply_guard_;
+    int64_t actuator_seq_ = 0;
+    bool authentic(sil::ChannelGuard& g, const uint8_t* data, size_t size);
 };
 
 /** Wall-clock seconds (CLOCK_MONOTONIC). */

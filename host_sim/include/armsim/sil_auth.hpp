@@ -1,0 +1,74 @@
+/**
+ * @file sil_auth.hpp
+ * @brief Authenticated command channels on the host (docs/security.md): the
+ *        per-run key, signing and checking the authentication tail that
+ *        armfw/msg_auth.h defines, with libsodium's crypto_auth_hmacsha256.
+ *
+ * The layout (the last 40 bytes of the LCM encoding: auth_seq, then the
+ * HMAC-SHA256 of everything before the tag) and the replay rule (a number
+ * newer than the last one accepted on the channel) are those of
+ * armfw/msg_auth.h; the firmware's own HMAC implements the same function and
+ * tests/firmware/test_msg_auth.c checks the two agree.
+ */
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "armfw/msg_auth.h"
+
+namespace armsim::sil {
+
+/** The per-run key. */
+using RunKey = std::array<uint8_t, MSG_AUTH_KEY_BYTES>;
+
+/**
+ * A fresh random key (libsodium randombytes_buf).
+ * @throws std::runtime_error if libsodium cannot be initialised.
+ */
+RunKey make_run_key();
+
+/**
+ * The key arm_sil handed to this process (armfw/hal/run_key.h: read once
+ * from the inherited descriptor, which is then closed).
+ * @throws std::runtime_error naming the reason when there is none.
+ */
+RunKey take_run_key();
+
+/** Write seq and the tag into the tail of an encoded message (size >= MSG_AUTH_TAIL_BYTES). */
+void sign_message(const RunKey& key, uint8_t* msg, size_t size, int64_t seq);
+
+/** True if the tag at the end of the message is right under `key` (false if too short). */
+bool message_tag_ok(const RunKey& key, const uint8_t* msg, size_t size);
+
+/** The sender side of one channel: numbers its messages 1, 2, 3, ... */
+class ChannelSigner {
+public:
+    /** Sign `bytes` (an encoded message) with the next number. */
+    void sign(const RunKey& key, std::vector<uint8_t>& bytes) {
+        sign_message(key, bytes.data(), bytes.size(), ++seq_);
+    }
+    int64_t last_seq() const { return seq_; }
+
+private:
+    int64_t seq_ = 0;
+};
+
+/** The receiver side of one channel: the replay window and the refusals. */
+class ChannelGuard {
+public:
+    /** Accept a message with a right tag and a newer number; count anything else. */
+    bool accept(const RunKey& key, const uint8_t* msg, size_t size);
+    int64_t last_seq() const { return last_seq_; }
+    uint64_t forged() const { return forged_; }      ///< wrong tag, or too short for one
+    uint64_t replayed() const { return replayed_; }  ///< right tag, number not newer
+    uint64_t rejected() const { return forged_ + replayed_; }
+
+private:
+    int64_t last_seq_ = 0;
+    uint64_t forged_ = 0, replayed_ = 0;
+};
+
+}  // namespace armsim::sil

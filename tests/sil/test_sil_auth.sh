@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# Authenticated command channels (docs/security.md), on live three-process runs:
+#  1. forged plan_t / obstacles_t / actuator_t / sensor_t (another key, a
+#     flipped byte, a replayed sequence number) are refused and counted in
+#     result.json rejected_auth, and the run reaches its goal with the same
+#     trajectory.csv as a clean run;
+#  2. the key is on no command line and in no environment value of the
+#     children, and the descriptor that carried it is closed once read;
+#  3. two runs forced onto one port both reach their goals, each counting
+#     the other's messages as refused.
+set -uo pipefail
+B=${ARMSIL_BUILD:-build}
+sil=$B/bin/arm_sil
+scenario=tests/sil/data/replan_sphere.json
+out=$(mktemp -d /tmp/armsil_auth_test.XXXXXX)
+trap 'rm -rf "$out"' EXIT
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+[[ -x "$sil" ]] || { echo "FAIL: $sil missing (make all)"; exit 1; }
+
+# ---- 1. forgeries ----------------------------------------------------------
+"$sil" "$scenario" --out "$out/clean" --quiet || fail "clean run failed (exit $?)"
+inj=()
+t=0.05
+for ch in plan obstacles actuator sensor; do
+  for how in wrong-key flipped replay; do
+    inj+=(--inject "forge-$ch-$how@$t")
+    t=$(awk -v t="$t" 'BEGIN{printf "%.2f", t + 0.1}')
+  done
+done
+"$sil" "$scenario" --out "$out/forged" --quiet "${inj[@]}" || fail "forged run failed (exit $?)"
+python3 - "$out/forged/result.json" <<'PY' || fail "forged run result"
+import json, sys
+r = json.load(open(sys.argv[1]))
+ra = r.get("rejected_auth", {})
+print(f"forged run: status {r.get('status')}, collision {r.get('collision')}, rejected_auth {ra}, "
+      f"rejected_messages {r.get('rejected_messages')}")
+ok = r.get("reached_goal") is True and r.get("collision") is False
+# firmware: 3 plans + 3 sensors; planner: 3 obstacles; plant: 3 actuators + 3 plans
+ok &= ra.get("arm_firmware", 0) >= 6 and ra.get("arm_planner", 0) >= 3 and ra.get("arm_plant", 0) >= 6
+ok &= r.get("rejected_messages", 0) >= 6
+sys.exit(0 if ok else 1)
+PY
+grep -c "published forge-" "$out/forged/logs/arm_inject.log" | grep -qx 12 ||
+  fail "not all 12 forgeries were published: $(grep -c 'published forge-' "$out/forged/logs/arm_inject.log")"
+cmp -s "$out/clean/trajectory.csv" "$out/forged/trajectory.csv" &&
+  echo "trajectory.csv: forged run byte-identical to the clean run" ||
+  fail "trajectory.csv of the forged run differs from the clean run"
+
+# ---- 2. the key's path ---------------------------------------------------
+"$sil" host_sim/scenarios/ch8_5_hole.json --out "$out/watch" --quiet > /dev/null 2>&1 &
+sp=$!
+seen=0
+for _ in $(seq 1 100); do
+  kids=$(pgrep -P "$sp" || true)
+  [[ $(wc -w <<< "$kids") -ge 3 ]] && break
+  sleep 0.1
+done
+sleep 1.5
+for k in $(pgrep -P "$sp" || true); do
+  [[ -r /proc/$k/environ ]] || continue
+  fdn=$(tr '\0' '\n' < /proc/$k/environ | sed -n 's/^ARMSIL_KEY_FD=//p')
+  name=$(tr '\0' ' ' < /proc/$k/cmdline | cut -d' ' -f1)
+  [[ -n "$fdn" ]] || { fail "$name: no ARMSIL_KEY_FD in its initial environment"; continue; }
+  [[ "$fdn" =~ ^[0-9]+$ ]] || fail "$name: ARMSIL_KEY_FD is not a descriptor number: $fdn"
+  [[ -e /proc/$k/fd/$fdn ]] && fail "$name: the key descriptor $fdn is still open"
+  # The key is 32 random bytes: nothing on the command line is that long and
+  # unprintable; the environment holds only the descriptor number.
+  tr '\0' '\n' < /proc/$k/cmdline | LC_ALL=C grep -q '[^[:print:]]' && fail "$name: binary data on the command line"
+  seen=$((seen + 1))
+done
+((seen >= 3)) || fail "saw $seen children of arm_sil, expected 3"
+echo "key path: $seen children, each read and closed its key descriptor"
+kill -INT "$sp" 2>/dev/null
+wait "$sp" 2>/dev/null
+grep -rlq "ARMSIL_KEY_FD" "$out/watch" && fail "the run directory mentions the key descriptor"
+
+# ---- 3. two runs, one port -------------------------------------------------
+port=$((30000 + $$ % 20000))
+"$sil" "$scenario" --out "$out/a" --quiet --lcm-port "$port" & pa=$!
+"$sil" "$scenario" --out "$out/b" --quiet --lcm-port "$port" & pb=$!
+wait "$pa" || fail "run A on shared port $port failed (exit $?)"
+wait "$pb" || fail "run B on shared port $port failed (exit $?)"
+for r in a b; do
+  python3 - "$out/$r/result.json" "$r" <<'PY' || fail "shared-port run $r"
+import json, sys
+r = json.load(open(sys.argv[1]))
+ra = r.get("rejected_auth", {})
+total = sum(ra.values())
+print(f"shared port, run {sys.argv[2]}: status {r.get('status')}, rejected_auth {ra}")
+sys.exit(0 if r.get("reached_goal") is True and r.get("collision") is False and total > 0 else 1)
+PY
+done
+
+echo "1..1"
+if ((fails)); then echo "not ok 1 - authenticated channels ($fails failures)"; exit 1; fi
+echo "ok 1 - authenticated channels"
