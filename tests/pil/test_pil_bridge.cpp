@@ -39,6 +39,20 @@ struct Capture : sil::Transport {
 
 int32_t deg_q16(double deg) { return sil::to_q16(deg * kRadPerDeg); }
 
+// One run key for both firmwares; every message signed with the next number
+// of its channel (docs/security.md), as the plant and planner sign theirs.
+const sil::RunKey kKey = [] {
+    sil::RunKey k{};
+    for (size_t i = 0; i < k.size(); ++i) k[i] = static_cast<uint8_t>(7 * i + 3);
+    return k;
+}();
+
+std::vector<uint8_t> signed_bytes(std::vector<uint8_t> b, sil::ChannelSigner& s) {
+    s.sign(kKey, b);
+    return b;
+}
+sil::ChannelSigner g_sensor_seq, g_plan_seq, g_reply_seq;
+
 std::vector<uint8_t> sensor(int64_t tick) {
     armsil::sensor_t m{};
     m.utime = tick * 1000;
@@ -47,7 +61,7 @@ std::vector<uint8_t> sensor(int64_t tick) {
     m.encoder_counts[0] = static_cast<int32_t>((tick * 3) % 16384) - 8192;
     m.encoder_counts[1] = 1000 + static_cast<int32_t>(tick % 700);
     m.encoder_counts[2] = -2000 + static_cast<int32_t>((tick * 2) % 900);
-    return sil::encode(m);
+    return signed_bytes(sil::encode(m), g_sensor_seq);
 }
 
 std::vector<uint8_t> plan(int32_t id, int n, int8_t shaping, int bad_angle_at = -1) {
@@ -65,7 +79,7 @@ std::vector<uint8_t> plan(int32_t id, int n, int8_t shaping, int bad_angle_at = 
         p.waypoints_q16.push_back({deg_q16(-170 + (i * 7) % 340), deg_q16(10 + i % 60),
                                    deg_q16(i == bad_angle_at ? 175 : -10 - i % 90)});
     }
-    return sil::encode(p);
+    return signed_bytes(sil::encode(p), g_plan_seq);
 }
 
 std::vector<uint8_t> heartbeat(int64_t tick) {
@@ -75,7 +89,7 @@ std::vector<uint8_t> heartbeat(int64_t tick) {
     r.plan_id = 1;
     r.status = 0;
     r.message = "heartbeat";
-    return sil::encode(r);
+    return signed_bytes(sil::encode(r), g_reply_seq);
 }
 
 /** The test's message sequence. */
@@ -122,7 +136,9 @@ std::vector<Msg> script() {
 void test_bridge_publishes_what_the_sil_firmware_publishes(void**) {
     const std::vector<Msg> in = script();
 
-    sil::FirmwareNode sil_fw;
+    sil::FirmwareNodeOptions fo;
+    fo.key = kKey;
+    sil::FirmwareNode sil_fw(fo);
     Capture sil_out;
     sil_fw.start(sil_out);
     for (const auto& [ch, b] : in) sil_fw.on_message(sil_out, ch, b.data(), b.size());
@@ -134,7 +150,7 @@ void test_bridge_publishes_what_the_sil_firmware_publishes(void**) {
     pil::PilBridge bridge(target, [&](const char* ch, const void* d, size_t n) {
         const auto* b = static_cast<const uint8_t*>(d);
         pil_out.emplace_back(ch, std::vector<uint8_t>(b, b + n));
-    });
+    }, kKey);
     const pil_config_t pc{cfg.servo.tick_us, cfg.heartbeat_timeout_ticks, PIL_TICK_LOCKSTEP};
     const pil_hello_t h = bridge.connect(pc, 1.0);
     assert_int_equal(h.queue_capacity, sil::FirmwareNode::queue_capacity());
@@ -199,7 +215,7 @@ void test_a_frame_lost_on_the_line_costs_one_request_not_the_run(void**) {
     int actuators = 0;
     pil::PilBridge bridge(port, [&](const char* ch, const void*, size_t) {
         if (std::string(ch) == "ARM_ACTUATOR") ++actuators;
-    });
+    }, kKey);
     bridge.set_reply_timeout(0.05);
     bridge.connect(pil_config_t{cfg.servo.tick_us, 0, PIL_TICK_LOCKSTEP}, 1.0);
     auto s0 = sensor(0), s1 = sensor(1);
@@ -209,7 +225,8 @@ void test_a_frame_lost_on_the_line_costs_one_request_not_the_run(void**) {
     bridge.on_lcm("ARM_SENSOR", s1.data(), s1.size());
     assert_true(pil::monotonic_s() - t0 < 1.0);
     assert_int_equal(bridge.counters().timeouts, 1);
-    bridge.on_lcm("ARM_SENSOR", s1.data(), s1.size());  // the plant re-sends it
+    s1 = sensor(1);  // the plant re-sends it, with a new number
+    bridge.on_lcm("ARM_SENSOR", s1.data(), s1.size());
     assert_int_equal(actuators, 2);
 }
 

@@ -76,7 +76,8 @@ static void test_plan_check_accepts_what_the_encoder_writes(void **st)
         int size;
         int count = -1;
         uint8_t *b = encode_plan(counts[k], &size);
-        assert_int_equal(size, LCM_WIRE_PLAN_HEADER_BYTES + LCM_WIRE_PLAN_WAYPOINT_BYTES * counts[k]);
+        assert_int_equal(size, LCM_WIRE_PLAN_HEADER_BYTES + LCM_WIRE_PLAN_WAYPOINT_BYTES * counts[k] +
+                                   (int)MSG_AUTH_TAIL_BYTES);
         assert_int_equal(lcm_wire_check_plan(b, (size_t)size, __armsil_plan_t_get_hash(),
                                              TRACKER_CAPACITY, &count),
                          ARMFW_OK);
