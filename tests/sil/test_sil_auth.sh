@@ -63,7 +63,8 @@ for k in $(pgrep -P "$sp" || true); do
   name=$(tr '\0' ' ' < /proc/$k/cmdline | cut -d' ' -f1)
   [[ -n "$fdn" ]] || { fail "$name: no ARMSIL_KEY_FD in its initial environment"; continue; }
   [[ "$fdn" =~ ^[0-9]+$ ]] || fail "$name: ARMSIL_KEY_FD is not a descriptor number: $fdn"
-  [[ -e /proc/$k/fd/$fdn ]] && fail "$name: the key descriptor $fdn is still open"
+  # Closed once read (the number may since be reused, by a socket: not a pipe).
+  [[ "$(readlink "/proc/$k/fd/$fdn" 2>/dev/null)" == pipe:* ]] && fail "$name: the key pipe $fdn is still open"
   # The key is 32 random bytes: nothing on the command line is that long and
   # unprintable; the environment holds only the descriptor number.
   tr '\0' '\n' < /proc/$k/cmdline | LC_ALL=C grep -q '[^[:print:]]' && fail "$name: binary data on the command line"
