@@ -12,6 +12,7 @@
  */
 #include "board.h"
 
+#include "armfw/msg_auth.h"
 #include "armfw/proto/pil_link.h"
 #include "armfw/servo.h"
 
@@ -156,6 +157,44 @@ static void run_link(void)
     report("pil_tick", &s);
 }
 
+/* The authentication a tick would cost if the target checked the LCM
+ * messages itself (docs/security.md; in PIL arm_pil does it on the host):
+ * verify one sensor_t (76 encoded bytes) and sign one actuator_t (77),
+ * HMAC-SHA256 with the pads prepared once, 2 + 2 compressions. */
+static void run_auth(void)
+{
+    static const uint8_t key[MSG_AUTH_KEY_BYTES] = {1, 2, 3, 4, 5, 6, 7, 8};
+    hmac_sha256_key_t k;
+    msg_auth_channel_t ch = {0, 0, 0};
+    uint8_t sensor[76];
+    uint8_t actuator[77];
+    stat_t sv = {0, 0, 0, 0};
+    stat_t sg = {0, 0, 0, 0};
+    int bad = 0;
+    hmac_sha256_init(&k, key, sizeof key);
+    for (uint32_t i = 0; i < sizeof sensor; i++)
+        sensor[i] = (uint8_t)(i * 7u);
+    for (uint32_t i = 0; i < sizeof actuator; i++)
+        actuator[i] = (uint8_t)(i * 5u);
+    for (uint32_t n = 0; n < BENCH_TICKS; n++) {
+        sensor[20] = (uint8_t)n;
+        (void)msg_auth_sign(&k, sensor, sizeof sensor, (int64_t)n + 1);
+        uint32_t t0 = board_cycle_counter();
+        bad |= msg_auth_accept(&k, &ch, sensor, sizeof sensor);
+        uint32_t t1 = board_cycle_counter();
+        stat_add(&sv, elapsed(t0, t1));
+        actuator[20] = (uint8_t)n;
+        t0 = board_cycle_counter();
+        (void)msg_auth_sign(&k, actuator, sizeof actuator, (int64_t)n + 1);
+        t1 = board_cycle_counter();
+        stat_add(&sg, elapsed(t0, t1));
+    }
+    report("auth_verify_sensor", &sv);
+    report("auth_sign_actuator", &sg);
+    if (bad != 0)
+        put_str("auth: a signed message was refused\n");
+}
+
 int main(void)
 {
     static q16_t wp[8][3];
@@ -187,6 +226,7 @@ int main(void)
     make_plan(wp, &plan, 2, TRACKER_SHAPING_LINEAR);
     run_servo("servo_step_linear", &plan);
     run_link();
+    run_auth();
 
     put_str("stack_used bytes=");
     put_u32(board_stack_used());

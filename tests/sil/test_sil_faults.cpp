@@ -62,16 +62,25 @@ private:
     bool dead_ = false;
 };
 
-// Publishes `bytes` on ARM_PLAN right after the status of tick `at`.
+// Publishes `bytes` on ARM_PLAN right after the status of tick `at`, signed
+// with the run key (the nodes' default) and numbered after the planner's last
+// plan, as a trusted but faulty sender would (unless `sign` is false: a forgery).
 class Injector : public SilNode {
 public:
-    Injector(int64_t at, std::vector<uint8_t> bytes) : at_(at), bytes_(std::move(bytes)) {}
-    std::vector<std::string> channels() const override { return {kChStatus}; }
+    Injector(int64_t at, std::vector<uint8_t> bytes, bool sign = true)
+        : at_(at), bytes_(std::move(bytes)), sign_(sign) {}
+    std::vector<std::string> channels() const override { return {kChStatus, kChPlan}; }
     void start(Transport&) override {}
-    void on_message(Transport& t, const std::string&, const uint8_t* d, size_t n) override {
+    void on_message(Transport& t, const std::string& ch, const uint8_t* d, size_t n) override {
+        if (ch == kChPlan) {
+            if (n >= MSG_AUTH_TAIL_BYTES) last_seq_ = std::max(last_seq_, msg_auth_seq(d, n));
+            return;
+        }
         armsil::status_t st;
         if (done_ || !decode(d, n, &st) || st.tick < at_) return;
         done_ = true;
+        if (sign_ && bytes_.size() >= MSG_AUTH_TAIL_BYTES)
+            sign_message(RunKey{}, bytes_.data(), bytes_.size(), last_seq_ + 1);
         t.publish(kChPlan, bytes_);
     }
     bool finished() const override { return false; }
@@ -79,6 +88,8 @@ public:
 private:
     int64_t at_;
     std::vector<uint8_t> bytes_;
+    bool sign_;
+    int64_t last_seq_ = 0;
     bool done_ = false;
 };
 
@@ -130,10 +141,10 @@ armsil::plan_t plan(int32_t id, int count, double sigma_deg) {
 // A bad plan at tick 1500: rejected and counted, and the motion is exactly
 // the motion of the run without it.
 void expect_rejected_and_motion_kept(const std::vector<uint8_t>& bad, bool counts_as_plan,
-                                     int expected_code) {
+                                     int expected_code, bool sign = true) {
     static const std::string clean = clean_trajectory();
     World w;
-    Injector inj(1500, bad);
+    Injector inj(1500, bad, sign);
     w.bus.attach(w.plant.get());
     w.bus.attach(w.fw.get(), false);
     w.bus.attach(w.planner.get(), false);
@@ -156,6 +167,17 @@ void expect_rejected_and_motion_kept(const std::vector<uint8_t>& bad, bool count
 void test_plan_with_out_of_range_angle_is_rejected_and_motion_kept(void** state) {
     (void)state;
     expect_rejected_and_motion_kept(encode(plan(900001, 2, 200.0)), true, ARMFW_E_ANGLE_RANGE);
+}
+
+// docs/security.md: a plan that would move the arm, but not signed with the
+// run key (here: another key), is refused by authentication before any check.
+void test_plan_signed_with_another_key_is_rejected_and_motion_kept(void** state) {
+    (void)state;
+    std::vector<uint8_t> b = encode(plan(900004, 2, 10.0));
+    RunKey other{};
+    other[0] = 1;
+    sign_message(other, b.data(), b.size(), 1000);
+    expect_rejected_and_motion_kept(b, false, ARMFW_E_AUTH, false);
 }
 
 void test_message_with_wrong_fingerprint_is_rejected_and_motion_kept(void** state) {
@@ -233,6 +255,7 @@ void test_firmware_death_ends_the_run_with_an_error_naming_the_missing_tick(void
 int main() {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_plan_with_out_of_range_angle_is_rejected_and_motion_kept),
+        cmocka_unit_test(test_plan_signed_with_another_key_is_rejected_and_motion_kept),
         cmocka_unit_test(test_message_with_wrong_fingerprint_is_rejected_and_motion_kept),
         cmocka_unit_test(test_truncated_plan_is_rejected_and_motion_kept),
         cmocka_unit_test(test_plan_longer_than_the_queue_is_rejected_and_motion_kept),
