@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -95,6 +96,45 @@ void test_exec_failure_shows_as_status_127(void** state) {
     assert_int_equal(ex[0].code, 127);
 }
 
+// docs/security.md: the secret reaches only the child it is for, through the
+// descriptor its variable names, and is on no command line or in no value.
+void test_a_secret_reaches_only_its_child_through_an_inherited_pipe(void** state) {
+    (void)state;
+    char dir[] = "/tmp/armsil_secret_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    const std::string d(dir);
+    ProcessGroup pg;
+    armsim::InheritedSecret sec{"ARMSIL_TEST_FD", {'k', 'e', 'y', 0x01, 0xfe, 'x'}};
+    // The child reads its secret and records its environment; a sibling
+    // started after it looks for any pipe it might have inherited.
+    pg.spawn("with", {"/bin/sh", "-c", "cat <&$ARMSIL_TEST_FD > " + d + "/got; env > " + d + "/env"}, "", &sec);
+    pg.spawn("without", {"/bin/sh", "-c", "ls -l /proc/self/fd > " + d + "/pipes; env > " + d + "/env2"},
+             "");
+    const auto ex = wait_all(pg, 10);
+    assert_int_equal(ex.size(), 2);
+    auto slurp = [](const std::string& p) {
+        std::string s;
+        if (FILE* f = std::fopen(p.c_str(), "rb")) {
+            char b[4096];
+            size_t n;
+            while ((n = std::fread(b, 1, sizeof b, f)) > 0) s.append(b, n);
+            std::fclose(f);
+        }
+        return s;
+    };
+    assert_true(slurp(d + "/got") == std::string(sec.bytes.begin(), sec.bytes.end()));
+    assert_true(slurp(d + "/env").find("ARMSIL_TEST_FD=") != std::string::npos);
+    assert_true(slurp(d + "/env").find("key") == std::string::npos);
+    assert_true(slurp(d + "/env2").find("ARMSIL_TEST_FD") == std::string::npos);
+    // The sibling does not hold the descriptor the secret came on.
+    const std::string env = slurp(d + "/env");
+    const size_t at = env.find("ARMSIL_TEST_FD=");
+    const std::string fdn = env.substr(at + 15, env.find('\n', at) - at - 15);
+    assert_true(slurp(d + "/pipes").find(" " + fdn + " -> pipe:") == std::string::npos);
+    for (const char* f : {"/got", "/env", "/env2", "/pipes"}) ::unlink((d + f).c_str());
+    ::rmdir(dir);
+}
+
 }  // namespace
 
 int main() {
@@ -102,6 +142,7 @@ int main() {
         cmocka_unit_test(test_exit_status_and_killing_signal_are_reported),
         cmocka_unit_test(test_stop_all_leaves_no_process_even_one_ignoring_sigterm_or_with_children),
         cmocka_unit_test(test_exec_failure_shows_as_status_127),
+        cmocka_unit_test(test_a_secret_reaches_only_its_child_through_an_inherited_pipe),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -5,7 +5,7 @@
 #     result.json rejected_auth, and the run reaches its goal with the same
 #     trajectory.csv as a clean run;
 #  2. the key is on no command line and in no environment value of the
-#     children, and the descriptor that carried it is closed once read;
+#     children (only the number of the descriptor that carried it);
 #  3. two runs forced onto one port both reach their goals, each counting
 #     the other's messages as refused.
 set -uo pipefail
@@ -63,15 +63,15 @@ for k in $(pgrep -P "$sp" || true); do
   name=$(tr '\0' ' ' < /proc/$k/cmdline | cut -d' ' -f1)
   [[ -n "$fdn" ]] || { fail "$name: no ARMSIL_KEY_FD in its initial environment"; continue; }
   [[ "$fdn" =~ ^[0-9]+$ ]] || fail "$name: ARMSIL_KEY_FD is not a descriptor number: $fdn"
-  # Closed once read (the number may since be reused, by a socket: not a pipe).
-  [[ "$(readlink "/proc/$k/fd/$fdn" 2>/dev/null)" == pipe:* ]] && fail "$name: the key pipe $fdn is still open"
+  # (That the descriptor is closed once read is tests/sil/test_run_key.c: its
+  # number is reused at once, by LCM's own pipe.)
   # The key is 32 random bytes: nothing on the command line is that long and
   # unprintable; the environment holds only the descriptor number.
   tr '\0' '\n' < /proc/$k/cmdline | LC_ALL=C grep -q '[^[:print:]]' && fail "$name: binary data on the command line"
   seen=$((seen + 1))
 done
 ((seen >= 3)) || fail "saw $seen children of arm_sil, expected 3"
-echo "key path: $seen children, each read and closed its key descriptor"
+echo "key path: $seen children, each given only a descriptor number"
 kill -INT "$sp" 2>/dev/null
 wait "$sp" 2>/dev/null
 grep -rlq "ARMSIL_KEY_FD" "$out/watch" && fail "the run directory mentions the key descriptor"
