@@ -62,7 +62,7 @@ FW_CFLAGS  := -std=c11 $(OPT) $(WARN) -Wpedantic -Wshadow -Wstrict-prototypes \
 # Host C (demos, the LCM HAL, benches): floating point allowed.
 HOST_CFLAGS = -std=c11 $(OPT) $(WARN) -Ifirmware/include -I$(B)/gen/lcm/c $(SYS_LCM)
 CXXFLAGS_ARM = -std=c++17 $(OPT) $(WARN) -Ihost_sim/include -Ifirmware/include \
-               -I$(B)/gen/lcm/cpp -I$(B)/gen/lcm/c $(SYS_EIGEN) $(SYS_LCM) -pthread
+               -I$(B)/gen/lcm/cpp -I$(B)/gen/lcm/c $(SYS_EIGEN) $(SYS_LCM) $(SODIUM_CFLAGS) -pthread
 # Only the tests see tests/ (armsil_test.h and the per-suite helpers).
 TEST_CFLAGS   = $(HOST_CFLAGS) -Itests
 TEST_CXXFLAGS = $(CXXFLAGS_ARM) -Itests
@@ -72,7 +72,7 @@ CXXFLAGS_ARM += -Itools/tune/include -Itools/pil/include -Itools/campaign/includ
 SYS_MPI      = $(patsubst -I%,-isystem %,$(MPI_CFLAGS)) -DOMPI_SKIP_MPICXX=1 -DMPICH_SKIP_MPICXX=1
 # Qhull (reentrant) and GLPK serve only the n-D planner (host_sim/src/ndplan);
 # --as-needed keeps them out of the programs that do not call it.
-LDLIBS_ARM   = $(LCM_LIBS) -Wl,--as-needed -lqhull_r -lglpk -Wl,--no-as-needed -lm -pthread
+LDLIBS_ARM   = $(LCM_LIBS) $(SODIUM_LIBS) -Wl,--as-needed -lqhull_r -lglpk -Wl,--no-as-needed -lm -pthread
 
 # ---- LCM bindings (generated, never committed) ---------------------------
 LCM_DEFS   := $(wildcard lcm_types/*.lcm)
