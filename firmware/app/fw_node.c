@@ -48,6 +48,30 @@ void fw_node_status(const fw_node_t *n, fw_status_msg_t *st)
     st->missed_ticks = n->missed_ticks;
 }
 
+/* A rejection after the last step changes the counters (and last_error) but
+ * not the motion: the reply cached for a repeated tick must say so, or a
+ * plant that only repeats that tick (waiting for a plan) never learns of it. */
+static void refresh_cached_counters(fw_node_t *n, const fw_status_msg_t *now)
+{
+    if (n->last_tick < 0) {
+        return;
+    }
+    n->last_status.last_error = now->last_error;
+    n->last_status.rejected_plans = now->rejected_plans;
+    n->last_status.rejected_messages = now->rejected_messages;
+    n->last_status.missed_ticks = now->missed_ticks;
+}
+
+/* The tick is within FW_NODE_TICK_WINDOW_TICKS ahead of the last stepped
+ * one (of 0 before the first step) and not negative.  A tick beyond the
+ * window is a forgery or a broken plant: taken, it would make every real
+ * tick after it stale (the firmware would freeze). */
+static int tick_in_window(const fw_node_t *n, int64_t tick)
+{
+    const int64_t base = n->last_tick >= 0 ? n->last_tick : 0;
+    return tick >= 0 && tick - base <= (int64_t)FW_NODE_TICK_WINDOW_TICKS;
+}
+
 int fw_node_on_sensor(fw_node_t *n, const fw_sensor_msg_t *in, fw_actuator_msg_t *act,
                       fw_status_msg_t *st)
 {
@@ -64,8 +88,16 @@ int fw_node_on_sensor(fw_node_t *n, const fw_sensor_msg_t *in, fw_actuator_msg_t
         }
         return FW_SENSOR_STALE;
     }
+    if (!tick_in_window(n, in->tick)) {
+        fw_status_msg_t now;
+        servo_reject_message(&n->servo, ARMFW_E_MESSAGE);
+        fw_node_status(n, &now);
+        refresh_cached_counters(n, &now);
+        return FW_SENSOR_REJECTED;
+    }
     if (n->last_tick >= 0 && in->tick > n->last_tick + 1) {
-        /* Skipped ticks (free-running mode): counted, saturating. */
+        /* Skipped ticks (free-running mode): counted, saturating; the window
+         * bounds the gap, so nothing here overflows. */
         const int64_t gap = in->tick - n->last_tick - 1;
         const int64_t sum = (int64_t)n->missed_ticks + gap;
         n->missed_ticks = sum > INT32_MAX ? INT32_MAX : (int32_t)sum;
@@ -74,7 +106,7 @@ int fw_node_on_sensor(fw_node_t *n, const fw_sensor_msg_t *in, fw_actuator_msg_t
      * paused (or runs at 20x real time) never trips it spuriously.  It is
      * checked before the step so the faulted step already holds. */
     if (n->heartbeat_timeout_ticks > 0 &&
-        in->tick - n->heartbeat_tick > (int64_t)n->heartbeat_timeout_ticks) {
+        in->tick > n->heartbeat_tick + (int64_t)n->heartbeat_timeout_ticks) {
         servo_status_t s;
         servo_get_status(&n->servo, &s);
         if (((uint32_t)s.fault_flags & ARMFW_FAULT_HEARTBEAT) == 0u) {
@@ -119,6 +151,9 @@ static int load(fw_node_t *n, const fw_plan_msg_t *p, fw_status_msg_t *ack)
     tp.waypoints = &p->waypoints_q16[0][0];
     rc = servo_load_plan(&n->servo, &tp);
     fw_node_status(n, ack);
+    if (rc != ARMFW_OK) {
+        refresh_cached_counters(n, ack);
+    }
     return rc == ARMFW_OK ? FW_PLAN_LOADED : rc;
 }
 
@@ -147,17 +182,40 @@ int fw_node_take_pending_plan(fw_node_t *n, fw_status_msg_t *ack)
     return 1;
 }
 
-void fw_node_on_heartbeat(fw_node_t *n, int64_t utime)
+static int reject_heartbeat(fw_node_t *n)
 {
-    const int64_t tick = n->tick_us > 0u ? utime / (int64_t)n->tick_us : 0;
+    fw_status_msg_t now;
+    servo_reject_message(&n->servo, ARMFW_E_MESSAGE);
+    fw_node_status(n, &now);
+    refresh_cached_counters(n, &now);
+    return ARMFW_E_MESSAGE;
+}
+
+int fw_node_on_heartbeat(fw_node_t *n, int64_t utime)
+{
+    const int64_t base = n->last_tick >= 0 ? n->last_tick : 0;
+    int64_t tick;
+    if (n->tick_us == 0u || utime < 0) {
+        return reject_heartbeat(n);
+    }
+    tick = utime / (int64_t)n->tick_us;
+    /* The planner stamps a heartbeat with the sim time of a status it has
+     * seen, so it is never more than FW_NODE_HEARTBEAT_LEAD_TICKS ahead of
+     * the tick stepped last: one stamped further ahead is forged, and taken
+     * it would keep the watchdog quiet long after the planner died. */
+    if (tick - base > (int64_t)FW_NODE_HEARTBEAT_LEAD_TICKS) {
+        return reject_heartbeat(n);
+    }
     if (tick > n->heartbeat_tick) {
         n->heartbeat_tick = tick;
     }
+    return ARMFW_OK;
 }
 
 int fw_node_reject(fw_node_t *n, int code, fw_status_msg_t *ack)
 {
     servo_reject_message(&n->servo, code);
     fw_node_status(n, ack);
+    refresh_cached_counters(n, ack);
     return n->last_tick >= 0 ? 1 : 0;
 }

@@ -87,7 +87,7 @@ static int32_t on_sensor(pil_link_t *l, const frame_t *f)
     }
     const int r = fw_node_on_sensor(&l->node, &in, &act, &st);
     l->stepped = 1u;
-    if (r == FW_SENSOR_STALE)
+    if (r == FW_SENSOR_STALE || r == FW_SENSOR_REJECTED)
         return r;
     send_status(l, &st);
     send_actuator(l, &act);
@@ -177,6 +177,8 @@ int pil_link_tick(pil_link_t *l, uint32_t elapsed)
         return 0;
     /* The first tick is 0; later ones advance by the SysTick periods that
      * passed, so a late loop shows up as missed ticks in the status. */
+    if (elapsed > (uint32_t)FW_NODE_TICK_WINDOW_TICKS)
+        elapsed = (uint32_t)FW_NODE_TICK_WINDOW_TICKS; /* a stalled loop must not jam the node */
     l->own_tick = l->own_tick < 0 ? 0 : l->own_tick + (int64_t)elapsed;
     in.tick = l->own_tick;
     in.utime = l->own_tick * (int64_t)l->cfg.servo.tick_us;
@@ -209,8 +211,10 @@ static void on_frame(void *ctx, const frame_t *f)
         break;
     case PIL_MSG_HEARTBEAT: {
         int64_t utime;
-        (void)pil_unpack_heartbeat(f->payload, f->len, &utime);
-        fw_node_on_heartbeat(&l->node, utime);
+        if (pil_unpack_heartbeat(f->payload, f->len, &utime) != 0)
+            reject(l, ARMFW_E_MESSAGE);
+        else
+            (void)fw_node_on_heartbeat(&l->node, utime); /* counted there if refused */
         break;
     }
     case PIL_MSG_REJECT: {

@@ -150,6 +150,98 @@ static void test_watchdog_faults_when_heartbeats_stop_for_longer_than_the_timeou
     }
 }
 
+static void test_sensor_tick_far_ahead_is_refused_and_real_ticks_still_step(void **state)
+{
+    fw_sensor_msg_t s = sensor(0, 0);
+    fw_actuator_msg_t a;
+    fw_status_msg_t st;
+    (void)state;
+    init(0);
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a, &st), FW_SENSOR_STEPPED);
+    s = sensor(INT64_MAX, 0); /* forged: taken, every real tick after it is stale */
+    s.utime = 0;
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a, &st), FW_SENSOR_REJECTED);
+    s = sensor(FW_NODE_TICK_WINDOW_TICKS + 1, 0); /* just beyond the window */
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a, &st), FW_SENSOR_REJECTED);
+    s = sensor(1, 0);
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a, &st), FW_SENSOR_STEPPED);
+    assert_int_equal(st.tick, 1);
+    assert_int_equal(st.rejected_messages, 2);
+    assert_int_equal(st.last_error, ARMFW_E_MESSAGE);
+    assert_int_equal(st.missed_ticks, 0);
+    assert_int_equal(servo_steps(), 2);
+}
+
+static void test_negative_or_far_first_tick_is_refused_without_overflow(void **state)
+{
+    fw_sensor_msg_t s = sensor(INT64_MIN, 0);
+    fw_actuator_msg_t a;
+    fw_status_msg_t st;
+    (void)state;
+    init(100); /* watchdog on: `tick - heartbeat_tick` overflowed on INT64_MIN */
+    s.utime = 0;
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a, &st), FW_SENSOR_REJECTED);
+    s = sensor(-1, 0);
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a, &st), FW_SENSOR_REJECTED);
+    s = sensor(FW_NODE_TICK_WINDOW_TICKS + 1, 0);
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a, &st), FW_SENSOR_REJECTED);
+    assert_int_equal(servo_steps(), 0);
+    s = sensor(0, 0);
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a, &st), FW_SENSOR_STEPPED);
+    assert_int_not_equal(st.mode, TRACKER_MODE_FAULT);
+    assert_int_equal(st.rejected_messages, 3);
+}
+
+static void test_heartbeat_from_the_future_is_refused_so_the_watchdog_still_fires(void **state)
+{
+    fw_actuator_msg_t a;
+    fw_status_msg_t st;
+    int64_t t;
+    (void)state;
+    init(100);
+    for (t = 0; t <= 50; ++t) {
+        fw_sensor_msg_t s = sensor(t, 0);
+        (void)fw_node_on_sensor(&node, &s, &a, &st);
+    }
+    /* A forged plan_reply_t stamped INT64_MAX (or just far ahead, or negative). */
+    assert_int_equal(fw_node_on_heartbeat(&node, INT64_MAX), ARMFW_E_MESSAGE);
+    assert_int_equal(fw_node_on_heartbeat(&node, 5000 * 1000), ARMFW_E_MESSAGE);
+    assert_int_equal(fw_node_on_heartbeat(&node, INT64_MIN), ARMFW_E_MESSAGE);
+    assert_int_equal(fw_node_on_heartbeat(&node, 50 * 1000), ARMFW_OK); /* the real one */
+    /* The planner dies here: the watchdog must fire 100 ticks after tick 50. */
+    for (t = 51; t <= 150; ++t) {
+        fw_sensor_msg_t s = sensor(t, 0);
+        (void)fw_node_on_sensor(&node, &s, &a, &st);
+        assert_int_not_equal(st.mode, TRACKER_MODE_FAULT);
+    }
+    {
+        fw_sensor_msg_t s = sensor(151, 0);
+        (void)fw_node_on_sensor(&node, &s, &a, &st);
+        assert_int_equal(st.mode, TRACKER_MODE_FAULT);
+        assert_int_equal(st.rejected_messages, 3);
+    }
+}
+
+static void test_rejection_after_a_step_shows_in_the_repeated_reply(void **state)
+{
+    static fw_plan_msg_t p;
+    fw_sensor_msg_t s = sensor(0, 0);
+    fw_actuator_msg_t a;
+    fw_status_msg_t st, ack;
+    (void)state;
+    init(0);
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a, &st), FW_SENSOR_STEPPED);
+    plan(&p, 4, 20000);
+    p.tolerance_q16 = 0; /* refused by the tracker */
+    assert_true(fw_node_on_plan(&node, &p, &ack) < 0);
+    /* The plant waits for the plan and repeats tick 0: the cached reply must
+     * carry the rejection (it used to carry the counters of the step). */
+    assert_int_equal(fw_node_on_sensor(&node, &s, &a, &st), FW_SENSOR_REPEAT);
+    assert_int_equal(st.rejected_plans, 1);
+    assert_int_equal(st.last_error, ARMFW_E_TOLERANCE);
+    assert_int_equal(st.tick, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -158,6 +250,10 @@ int main(void)
         cmocka_unit_test(test_plan_before_the_first_sensor_is_loaded_right_after_the_first_step),
         cmocka_unit_test(test_resent_plan_is_acknowledged_without_counting_a_rejection),
         cmocka_unit_test(test_watchdog_faults_when_heartbeats_stop_for_longer_than_the_timeout),
+        cmocka_unit_test(test_sensor_tick_far_ahead_is_refused_and_real_ticks_still_step),
+        cmocka_unit_test(test_negative_or_far_first_tick_is_refused_without_overflow),
+        cmocka_unit_test(test_heartbeat_from_the_future_is_refused_so_the_watchdog_still_fires),
+        cmocka_unit_test(test_rejection_after_a_step_shows_in_the_repeated_reply),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -93,7 +93,7 @@ static void on_sensor(hal_lcm_t *h, const void *data, int size)
         in.encoder_counts[j] = m.encoder_counts[j];
     }
     r = fw_node_on_sensor(&h->node, &in, &act, &st);
-    if (r == FW_SENSOR_STALE) {
+    if (r == FW_SENSOR_STALE || r == FW_SENSOR_REJECTED) {
         return;
     }
     /* Status first: whoever waits for both sees the status of a tick before
@@ -170,7 +170,7 @@ static void on_plan_reply(hal_lcm_t *h, const void *data, int size)
         reject(h, ARMFW_E_MESSAGE); /* bytes after the message */
         return;
     }
-    fw_node_on_heartbeat(&h->node, utime);
+    (void)fw_node_on_heartbeat(&h->node, utime); /* counted there if refused */
 }
 
 int hal_lcm_init(hal_lcm_t *h, const fw_node_cfg_t *cfg, hal_lcm_publish_fn publish, void *ctx)

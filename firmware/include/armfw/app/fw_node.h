@@ -16,7 +16,9 @@
  *    the next tick steps, the tick just stepped is answered again from the
  *    cached reply (the plant re-sent it because a reply was lost), an older
  *    tick is ignored; a gap (ticks skipped) steps and counts the skipped
- *    ticks in missed_ticks;
+ *    ticks in missed_ticks; a tick beyond FW_NODE_TICK_WINDOW_TICKS ahead, or
+ *    a negative one, is refused and counted (rejected_messages), nothing
+ *    stepped or sent;
  *  - a plan that arrives before the first sensor message is kept and loaded
  *    right after the first step, so in a lockstep run a plan always takes
  *    effect between the same two ticks however the processes were scheduled;
@@ -41,6 +43,17 @@ extern "C" {
 /** Default heartbeat timeout: 1000 ticks (1 s at 1 kHz); the SIL plant's
  *  heartbeat gate (every 250 ticks) keeps the newest heartbeat within 500. */
 #define FW_NODE_HEARTBEAT_TIMEOUT_TICKS_DEFAULT 1000
+
+/** A sensor tick more than this far ahead of the last stepped tick (of tick 0
+ *  before the first step), or a negative one, is refused and counted: the
+ *  lockstep plant never skips a tick, a free-running one skips only the
+ *  ticks lost on the way (1 s of them at 1 kHz is a dead link anyway). */
+#define FW_NODE_TICK_WINDOW_TICKS 1000
+
+/** A heartbeat stamped more than this many ticks ahead of the last stepped
+ *  tick, or before sim time 0, is refused and counted: the planner stamps
+ *  it with the time of a status the firmware sent. */
+#define FW_NODE_HEARTBEAT_LEAD_TICKS 1
 
 /** sensor_t */
 typedef struct {
@@ -99,7 +112,8 @@ typedef struct {
 enum fw_sensor_result {
     FW_SENSOR_STEPPED = 0, /**< one servo step; *act and *st are the new reply */
     FW_SENSOR_REPEAT = 1,  /**< the tick just stepped, again: *act and *st are the cached reply */
-    FW_SENSOR_STALE = 2    /**< an older tick: ignored, nothing to send */
+    FW_SENSOR_STALE = 2,   /**< an older tick: ignored, nothing to send */
+    FW_SENSOR_REJECTED = 3 /**< outside the tick window: counted, nothing to send */
 };
 
 /** What fw_node_on_plan() did (or a negative armfw_status code: refused). */
@@ -141,8 +155,11 @@ int fw_node_take_pending_plan(fw_node_t *n, fw_status_msg_t *ack);
  */
 int fw_node_on_plan(fw_node_t *n, const fw_plan_msg_t *plan, fw_status_msg_t *ack);
 
-/** A planner heartbeat stamped with sim time `utime` (us). */
-void fw_node_on_heartbeat(fw_node_t *n, int64_t utime);
+/** A planner heartbeat stamped with sim time `utime` (us).
+ *  @retval ARMFW_OK        taken
+ *  @retval ARMFW_E_MESSAGE negative, or ahead of the firmware's clock (see
+ *          FW_NODE_HEARTBEAT_LEAD_TICKS): counted, the watchdog unchanged */
+int fw_node_on_heartbeat(fw_node_t *n, int64_t utime);
 
 /** An input the transport refused (undecodable, truncated, too long): counted
  *  via servo_reject_message(); *ack filled with the status to send.
