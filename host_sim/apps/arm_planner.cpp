@@ -1,10 +1,12 @@
 // arm_planner: the planner node of a three-process SIL run (normally started by arm_sil).
 //
 //   arm_planner SCENARIO.json --lcm-url URL [--tolerance DEG] [--seed N] [--heartbeat-period K]
+//               [--stats FILE]
 //
 // Builds the C-space map, plans, streams plan_t to the firmware until it is
 // acknowledged, answers with plan_reply_t, re-plans on every new obstacles_t
 // revision from the arm's measured pose, and heartbeats (docs/runs.md).
+// --stats FILE: on exit, {"dropped_messages": N} (messages refused) for arm_sil.
 // Runs until SIGINT/SIGTERM.  Exit status: 0 when stopped, 2 bad input, 1 bus failure.
 #include <cmath>
 #include <cstdio>
@@ -15,13 +17,14 @@
 #include "armsim/sil_firmware.hpp"
 #include "armsim/sil_lcm.hpp"
 #include "armsim/sil_planner_node.hpp"
+#include "armsim/sil_record.hpp"
 #include "armsim/sil_cli.hpp"
 #include "armsim/sil_scenario.hpp"
 
 int main(int argc, char** argv) {
     using namespace armsim::sil;
     namespace cli = armsim::cli;
-    std::string scenario, url;
+    std::string scenario, url, stats;
     SilOverrides ov;
     PlannerNodeOptions opt;
     opt.queue_capacity = FirmwareNode::queue_capacity();
@@ -34,6 +37,8 @@ int main(int argc, char** argv) {
     cli::setup(app);
     app.add_option("SCENARIO", scenario, "scenario file (JSON)")->required();
     app.add_option("--lcm-url", url, "the run's LCM bus")->type_name("URL")->required();
+    app.add_option("--stats", stats, "on exit, write {\"dropped_messages\": N} to FILE (arm_sil reads it)")
+        ->type_name("FILE");
     add_override_options(app, &ov, false);
     cli::number(app, "--heartbeat-period", [&](double x) { opt.heartbeat_period_ticks = static_cast<int>(x); },
                 "heartbeat period (ticks)", "K", cli::at_least(0));
@@ -49,6 +54,11 @@ int main(int argc, char** argv) {
                      "arm_planner: stopped after %d plan(s); %ld status messages in, %ld "
                      "heartbeats and %ld repeats out\n",
                      node.plans_made(), node.statuses(), node.heartbeats(), node.repeats());
+        std::fprintf(stderr, "arm_planner: %llu message(s) dropped\n",
+                     static_cast<unsigned long long>(node.dropped_messages()));
+        if (!stats.empty()) {
+            write_file_atomic(stats, "{\"dropped_messages\": " + std::to_string(node.dropped_messages()) + "}\n");
+        }
         return 0;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "arm_planner: %s\n", e.what());

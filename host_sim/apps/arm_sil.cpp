@@ -24,6 +24,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -216,6 +217,24 @@ int main(int argc, char** argv) {
         ::unlink((out + "/" + f).c_str());
     }
 
+    // A run killed from here on leaves a result.json that says so.
+    {
+        SilResult running;
+        running.status = "running";
+        running.scenario = setup.name;
+        running.seed = setup.seed;
+        running.tolerance_deg = setup.tolerance_rad * kDegPerRad;
+        running.mode = single ? "single-process" : "three-process";
+        running.command = command;
+        running.error = "the run has not finished (if no arm_sil is running, it was killed)";
+        try {
+            write_file_atomic(out + "/result.json", result_json(running));
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "arm_sil: %s\n", e.what());
+            return 2;
+        }
+    }
+
     struct sigaction sa {};
     sa.sa_handler = on_signal;
     sigemptyset(&sa.sa_mask);
@@ -228,8 +247,10 @@ int main(int argc, char** argv) {
             opt.out_dir = out;
             opt.command = command;
             opt.overrides = ov;
+            opt.stop = &g_interrupt;
             const SilResult r = run_sil_batch(setup, plan, opt);
             if (!quiet) print_summary(nlohmann::json::parse(result_json(r)), out, "single-process");
+            if (g_interrupt) return 130;
             return r.reached_goal && !r.collision ? 0 : 1;
         } catch (const std::exception& e) {
             std::fprintf(stderr, "arm_sil: %s\n", e.what());
@@ -272,6 +293,8 @@ int main(int argc, char** argv) {
     const double t_start = mono_now();
     ProcessGroup pg;
     pid_t plant = 0, firmware = 0, planner = 0;
+    const std::string planner_stats = out + "/logs/arm_planner.stats.json";
+    ::unlink(planner_stats.c_str());
     std::vector<std::string> incidents;
     try {
         std::vector<std::string> pa = {bin + "/arm_plant", scenario, "--lcm-url", url, "--out", out,
@@ -283,7 +306,8 @@ int main(int argc, char** argv) {
         plant = pg.spawn("arm_plant", pa, out + "/logs/arm_plant.log");
         firmware = pg.spawn("arm_firmware", {firmware_exe, "--lcm-url", url},
                             out + "/logs/arm_firmware.log");
-        std::vector<std::string> la = {bin + "/arm_planner", scenario, "--lcm-url", url};
+        std::vector<std::string> la = {bin + "/arm_planner", scenario, "--lcm-url", url, "--stats",
+                                       planner_stats};
         la.insert(la.end(), common.begin(), common.end());
         planner = pg.spawn("arm_planner", la, out + "/logs/arm_planner.log");
         for (const auto& inj : injects) {
@@ -315,6 +339,13 @@ int main(int argc, char** argv) {
     bool plant_done = false;
     std::vector<ChildExit> exits;
     double stop_sent = -1;
+    std::string node_died;  // a node that died on its own: the run fails at once, naming it
+    auto injected_kill = [&](pid_t pid) {
+        for (const auto& inj : injects)
+            if ((inj.kind == "kill-planner" && pid == planner) || (inj.kind == "kill-firmware" && pid == firmware))
+                return true;
+        return false;
+    };
     while (!plant_done) {
         for (const auto& e : pg.poll()) {
             exits.push_back(e);
@@ -324,12 +355,16 @@ int main(int argc, char** argv) {
             } else if (e.name != "arm_inject") {
                 incidents.push_back(e.name + " " + e.describe() + " during the run (t_wall = " +
                                     std::to_string(mono_now() - t_start).substr(0, 6) + " s)");
+                // Killed on purpose (--inject), the run must show what the
+                // arm does without it; otherwise waiting (up to the 300 s plan
+                // timeout) tells nobody anything more.
+                if (!injected_kill(e.pid) && node_died.empty()) node_died = e.name + " " + e.describe();
             }
         }
         if (plant_done) break;
-        if (stop_sent < 0 && (g_interrupt || mono_now() - t_start > wall_timeout)) {
+        if (stop_sent < 0 && (g_interrupt || !node_died.empty() || mono_now() - t_start > wall_timeout)) {
             interrupted = g_interrupt != 0;
-            timed_out = !interrupted;
+            timed_out = !interrupted && node_died.empty();
             pg.signal(plant, SIGTERM);  // the plant stops and writes what it has
             stop_sent = mono_now();
         }
@@ -372,10 +407,27 @@ int main(int argc, char** argv) {
         r["status"] = "aborted";
         r["reached_goal"] = false;
         r["error"] = "interrupted (SIGINT/SIGTERM)";
+    } else if (!node_died.empty()) {
+        r["status"] = "failed";
+        r["reached_goal"] = false;
+        r["error"] = node_died + " before the run ended; see " + out + "/logs/";
     } else if (timed_out) {
         r["status"] = "failed";
         r["reached_goal"] = false;
         r["error"] = "wall-clock timeout: the run took longer than " + std::to_string(wall_timeout) + " s";
+    }
+    // Messages dropped per node: the plant's own count is in its result, the
+    // firmware counts in its status, the planner reports on exit.
+    if (!r.contains("dropped_messages") || !r["dropped_messages"].is_object())
+        r["dropped_messages"] = nlohmann::ordered_json::object();
+    r["dropped_messages"]["arm_firmware"] = std::max(0, r.value("rejected_messages", 0));
+    try {
+        if (file_exists(planner_stats)) {
+            const auto ps = nlohmann::json::parse(read_text(planner_stats));
+            r["dropped_messages"]["arm_planner"] = ps.at("dropped_messages").get<uint64_t>();
+        }
+    } catch (const std::exception& e) {
+        incidents.push_back(planner_stats + ": " + e.what());
     }
     r["command"] = command;
     r["lcm_url"] = url;

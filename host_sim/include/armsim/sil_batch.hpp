@@ -18,6 +18,7 @@
  */
 #pragma once
 
+#include <csignal>
 #include <string>
 
 #include "armsim/scenario.hpp"
@@ -40,6 +41,9 @@ struct SilOptions {
     PlannerNodeOptions planner;
     FirmwareNodeOptions firmware;
     PlantFactory plant_factory;   ///< empty: make_arm_plant
+    /// When set, the run stops (status "aborted") as soon as *stop is non-zero
+    /// (a signal handler's flag: SIGINT/SIGTERM end a single-process run).
+    const volatile std::sig_atomic_t* stop = nullptr;
 };
 
 /**

@@ -25,9 +25,9 @@ inline void add_override_options(CLI::App& app, SilOverrides* ov, bool timing) {
                 "scenario seed (default: the scenario's)", "N", cli::at_least(0));
     if (!timing) return;
     cli::number(app, "--timeout", [ov](double x) { ov->timeout_s = x; },
-                "simulated time limit (default: the scenario's sil.timeout_s)", "S", cli::at_least(1e-9));
+                "simulated time limit (default: the scenario's sil.timeout_s)", "S", cli::at_least(SilSetup::kMinPlantSubstepS));
     cli::number(app, "--plant-substep", [ov](double x) { ov->plant_substep_s = x; }, "plant integration substep",
-                "S", cli::at_least(1e-9));
+                "S", cli::at_least(SilSetup::kMinPlantSubstepS));
 }
 
 }  // namespace armsim::sil

@@ -12,6 +12,7 @@
  */
 #pragma once
 
+#include <csignal>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
@@ -53,6 +54,24 @@ public:
     virtual void on_deadline(Transport& t) { (void)t; }
     /** True once the node has nothing more to do (the run loop then stops it). */
     virtual bool finished() const = 0;
+
+    /**
+     * on_message() behind a wall: every transport delivers through this.  An
+     * exception from a handler (a generated decoder's std::length_error or
+     * std::bad_alloc on a forged length, say) goes no further than here: the
+     * message counts as dropped and changes nothing more.
+     */
+    void deliver(Transport& t, const std::string& channel, const uint8_t* data, size_t size) noexcept;
+    /** Messages this node dropped: undecodable, out of range, from outside the
+     *  expected window, or whose handler threw. */
+    uint64_t dropped_messages() const { return dropped_; }
+
+protected:
+    /** A handler refused a message (counted in dropped_messages()). */
+    void count_dropped() { ++dropped_; }
+
+private:
+    uint64_t dropped_ = 0;
 };
 
 /**
@@ -85,10 +104,13 @@ public:
      *         after `max_messages` deliveries (a runaway loop).
      */
     void run(uint64_t max_messages = std::numeric_limits<uint64_t>::max());
+    /** run() returns early (nodes unfinished) once *stop is non-zero. */
+    void set_stop_flag(const volatile std::sig_atomic_t* stop) { stop_ = stop; }
 
     uint64_t delivered() const { return delivered_; }
 
 private:
+    const volatile std::sig_atomic_t* stop_ = nullptr;
     struct Entry {
         SilNode* node;
         bool essential;

@@ -83,6 +83,7 @@ private:
     std::vector<uint8_t> latest_bytes_;
     bool latest_decoded_ = false;
     int64_t last_heartbeat_tick_ = -1;
+    int64_t last_status_tick_ = -1;      // newest status tick accepted (window base)
 
     bool awaiting_ack_ = false;
     bool plan_held_ = false;         // planned before any status: sent on the first one

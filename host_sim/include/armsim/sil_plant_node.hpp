@@ -96,6 +96,8 @@ private:
     void free_run_tick(Transport& t);
     void take_plan_reply(Transport& t, const armsil::plan_reply_t& r);
     bool goal_held(const armsil::status_t& st) const;
+    bool actuator_valid(const armsil::actuator_t& a) const;  // tick, time, mode, voltage
+    bool status_valid(const armsil::status_t& s) const;      // tick, time, mode, counts
 
     const SilSetup& setup_;
     std::unique_ptr<PlantModel> plant_;
@@ -112,10 +114,14 @@ private:
     bool have_act_ = false, have_status_ = false;
     armsil::actuator_t act_{};
     armsil::status_t status_{};
+    armsil::status_t counters_{};        // newest valid status (its counters go into the record)
+    bool have_counters_ = false;
 
     // Plans seen on ARM_PLAN, by id, until the planner's reply says which one was accepted.
     std::map<int32_t, armsil::plan_t> plans_seen_;
-    std::map<int32_t, armsil::plan_reply_t> replies_;  // by revision (request_id), first answer
+    // First answer per revision (request_id), only revisions >= the awaited one
+    // and <= the latest published: bounded by the events in flight.
+    std::map<int32_t, armsil::plan_reply_t> replies_;
     int32_t awaited_revision_ = 0;
     bool plan_wait_ = false;             // a plan answer is due before the next tick
     Transport* tp_ = nullptr;

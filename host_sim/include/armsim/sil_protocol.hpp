@@ -71,6 +71,19 @@ bool decode(const void* data, size_t size, Msg* out) {
     return n >= 0 && static_cast<size_t>(n) == size;
 }
 
+/** Largest |coordinate| and radius (m) an obstacles_t may carry: the arm
+ *  reaches about a metre, so anything beyond is not a real obstacle. */
+inline constexpr double kMaxObstacleCoordM = 1000.0;
+
+/**
+ * Decode an obstacles_t from untrusted bytes: every count is checked against
+ * the bytes that are there before the decoder allocates anything, then every
+ * value: finite and within kMaxObstacleCoordM, sphere radius > 0, box min <=
+ * max, revision > 0.
+ * @return "" with *out filled, or why the message was refused.
+ */
+std::string decode_obstacles(const void* data, size_t size, armsil::obstacles_t* out);
+
 /** The obstacles_t message for a set (meshes are flattened into triangles). */
 armsil::obstacles_t obstacles_to_msg(const ObstacleSet& obs, int32_t revision, int64_t utime);
 /** The set carried by an obstacles_t (all triangles in one mesh). */

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,13 @@ struct RunRecord {
     int64_t lockstep_round_trips = 0; ///< sensor -> actuator+status round trips timed
     int64_t heartbeat_gate_waits = 0; ///< ticks at which the plant had to wait for the planner
     double heartbeat_gate_wall_s = 0.0;  ///< wall time spent in those waits
+    /** The newest valid status_t seen (any, not only the one per tick): its
+     *  counters are the firmware's final word, e.g. a rejected plan's. */
+    armsil::status_t firmware_counters{};
+    bool have_firmware_counters = false;
+    /** Messages each node dropped (node name -> count: undecodable, out of
+     *  range, outside the expected window, or a handler threw). */
+    std::map<std::string, uint64_t> dropped_messages;
 };
 
 /** The judged outcome (result.json); field meanings in docs/runs.md. */
@@ -101,6 +109,7 @@ struct SilResult {
     int32_t last_error = 0;
     int32_t fault_flags = 0;
     int64_t ticks = 0;
+    std::map<std::string, uint64_t> dropped_messages;  ///< per node, see RunRecord
     std::vector<std::string> notes;
 };
 

@@ -55,6 +55,9 @@ struct SilSetup {
     /// 1/29 of the motors' electrical time constant; batch campaigns may
     /// choose 0.2 ms for twice the speed (docs/runs.md, "Speed").
     double plant_substep_s = 1e-4;
+    /// The smallest substep accepted (1 us: 1000 RK4 substeps per 1 ms tick);
+    /// below it a run takes hours for no accuracy gained.
+    static constexpr double kMinPlantSubstepS = 1e-6;
     uint64_t seed = 1;                ///< seeds every RNG of the run
 
     /// Independent checker settings (required clearance 0: "collision" means

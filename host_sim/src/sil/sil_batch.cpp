@@ -2,6 +2,7 @@
 
 #include <lcm/eventlog.h>
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 
@@ -46,6 +47,7 @@ SilResult run_sil_batch(const SilSetup& setup, const PlanFn& plan, const SilOpti
         }
     }
 
+    bus.set_stop_flag(opt.stop);
     try {
         bus.run();
     } catch (...) {
@@ -54,7 +56,11 @@ SilResult run_sil_batch(const SilSetup& setup, const PlanFn& plan, const SilOpti
     }
     if (log) lcm_eventlog_destroy(log);
 
+    if (!plant.finished()) plant.abort("aborted", "interrupted (SIGINT/SIGTERM)");
     RunRecord& rec = plant.record();
+    rec.dropped_messages["arm_planner"] = planner.dropped_messages();
+    // The firmware counts what it refuses in its status (rejected_messages).
+    rec.dropped_messages["arm_firmware"] = static_cast<uint64_t>(std::max(0, rec.firmware_counters.rejected_messages));
     SilResult r = evaluate_run(setup, rec);
     r.mode = "single-process";
     r.command = opt.command;

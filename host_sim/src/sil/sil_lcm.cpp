@@ -112,7 +112,7 @@ void LcmTransport::on_raw(const lcm_recv_buf_t* rbuf, const char* channel, void*
     // With a log every channel is subscribed; deliver only the node's own.
     const std::string ch(channel);
     if (std::find(self->chans_.begin(), self->chans_.end(), ch) == self->chans_.end()) return;
-    self->node_->on_message(*self, ch, static_cast<const uint8_t*>(rbuf->data),
+    self->node_->deliver(*self, ch, static_cast<const uint8_t*>(rbuf->data),
                             static_cast<size_t>(rbuf->data_size));
 }
 

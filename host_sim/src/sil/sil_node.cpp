@@ -6,6 +6,15 @@
 
 namespace armsim::sil {
 
+void SilNode::deliver(Transport& t, const std::string& channel, const uint8_t* data,
+                      size_t size) noexcept {
+    try {
+        on_message(t, channel, data, size);
+    } catch (...) {
+        count_dropped();
+    }
+}
+
 void InProcBus::attach(SilNode* node, bool essential) {
     nodes_.push_back(Entry{node, essential, node->channels()});
 }
@@ -29,6 +38,7 @@ bool InProcBus::all_essential_finished() const {
 void InProcBus::run(uint64_t max_messages) {
     for (auto& e : nodes_) e.node->start(*this);
     while (!all_essential_finished()) {
+        if (stop_ && *stop_) return;
         if (!queue_.empty()) {
             // Move the message out first: handlers publish, which may grow the deque.
             Message m = std::move(queue_.front());
@@ -43,7 +53,7 @@ void InProcBus::run(uint64_t max_messages) {
                 if (std::find(e.channels.begin(), e.channels.end(), m.channel) == e.channels.end()) {
                     continue;
                 }
-                e.node->on_message(*this, m.channel, m.bytes.data(), m.bytes.size());
+                e.node->deliver(*this, m.channel, m.bytes.data(), m.bytes.size());
             }
             spare_.push_back(std::move(m.bytes));
             continue;

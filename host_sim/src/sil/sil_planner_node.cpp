@@ -3,6 +3,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "armfw/app/fw_node.h"
 #include "armfw/hal/lcm_wire.h"
 #include "armsil/obstacles_t.hpp"
 #include "armsim/sil_protocol.hpp"
@@ -11,6 +12,8 @@ namespace armsim::sil {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Obstacle revisions the planner may have missed in a row (lost messages).
+constexpr int32_t kMaxRevisionStep = 16;
 }  // namespace
 
 PlannerNode::PlannerNode(const SilSetup& setup, PlanFn plan, PlannerNodeOptions opt)
@@ -108,8 +111,21 @@ void PlannerNode::on_message(Transport& t, const std::string& channel, const uin
         // knows where they are): the planner stays cheap on the every-tick
         // status stream, and decodes the rest when it needs it.
         int64_t utime = 0, tick = 0;
-        if (lcm_wire_status_clock(data, size, armsil::status_t::getHash(), &utime, &tick) != ARMFW_OK)
+        if (lcm_wire_status_clock(data, size, armsil::status_t::getHash(), &utime, &tick) != ARMFW_OK) {
+            count_dropped();
             return;
+        }
+        // The firmware stamps a status with the tick it stepped and that
+        // tick's sim time, and steps at most FW_NODE_TICK_WINDOW_TICKS ahead:
+        // a status outside that is forged, and taken it would stamp the
+        // heartbeats with a time the firmware refuses (the run would fault).
+        const int64_t base = last_status_tick_ >= 0 ? last_status_tick_ : 0;
+        if (tick < 0 || tick - base > FW_NODE_TICK_WINDOW_TICKS ||
+            utime != tick * static_cast<int64_t>(setup_.tick_us)) {
+            count_dropped();
+            return;
+        }
+        if (tick > last_status_tick_) last_status_tick_ = tick;
         latest_bytes_.assign(data, data + size);
         latest_decoded_ = false;
         latest_.utime = utime;
@@ -139,7 +155,14 @@ void PlannerNode::on_message(Transport& t, const std::string& channel, const uin
         }
     } else if (channel == kChObstacles) {
         armsil::obstacles_t m;
-        if (!decode(data, size, &m) || m.revision <= revision_) return;
+        // Revisions go up by one per change: a jump of more than
+        // kMaxRevisionStep is forged, and taken it would make every real
+        // update after it look old.
+        if (!decode_obstacles(data, size, &m).empty() || static_cast<int64_t>(m.revision) > static_cast<int64_t>(revision_) + kMaxRevisionStep) {
+            count_dropped();
+            return;
+        }
+        if (m.revision <= revision_) return;  // one already planned for (a repeat)
         revision_ = m.revision;
         const JointVec start = have_status_ ? joints_from_q16(latest().measured_q16) : setup_.start;
         plan_and_send(t, obstacles_from_msg(m), start, m.revision);

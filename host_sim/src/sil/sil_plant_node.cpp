@@ -9,6 +9,9 @@
 
 #include "armsil/obstacles_t.hpp"
 #include "armsil/sensor_t.hpp"
+#include "armfw/arm_params.h"
+#include "armfw/hal/lcm_wire.h"
+#include "armfw/tracker.h"
 #include "armsim/sil_protocol.hpp"
 
 namespace armsim::sil {
@@ -78,14 +81,37 @@ void PlantNode::publish_sensor(Transport& t) {
     have_act_ = have_status_ = false;
 }
 
+bool PlantNode::actuator_valid(const armsil::actuator_t& a) const {
+    // The firmware answers a sensor_t with its tick and utime, a mode of
+    // status_t and a voltage within the supply clamp.
+    const int32_t vmax = to_q16(ARM_SUPPLY_V);
+    if (a.tick < 0 || a.tick > tick_ || a.utime != a.tick * setup_.tick_us) return false;
+    if (a.mode < armsil::status_t::MODE_IDLE || a.mode > armsil::status_t::MODE_FAULT) return false;
+    for (int32_t v : a.voltage_q16)
+        if (v < -vmax || v > vmax) return false;
+    return true;
+}
+
+bool PlantNode::status_valid(const armsil::status_t& s) const {
+    if (s.tick < 0 || s.tick > tick_ || s.utime != s.tick * setup_.tick_us) return false;
+    if (s.mode < armsil::status_t::MODE_IDLE || s.mode > armsil::status_t::MODE_FAULT) return false;
+    return s.plan_id >= 0 && s.waypoint_count >= 0 && s.waypoint_index >= 0 &&
+           s.rejected_plans >= 0 && s.rejected_messages >= 0 && s.missed_ticks >= 0;
+}
+
 void PlantNode::on_message(Transport& t, const std::string& channel, const uint8_t* data,
                            size_t size) {
     if (phase_ == Phase::kDone) return;
     if (channel == kChActuator) {
         armsil::actuator_t a;
-        if (!decode(data, size, &a)) return;  // not ours to count: the firmware counts inputs
+        // Only the answer to the tick sent counts (stamped with its tick and
+        // time); anything else on the channel is dropped and counted.
+        if (!decode(data, size, &a) || !actuator_valid(a)) {
+            count_dropped();
+            return;
+        }
         if (phase_ == Phase::kFreeRun) {
-            if (a.tick <= tick_) act_ = a;
+            act_ = a;
             return;
         }
         if ((phase_ == Phase::kStartup || phase_ == Phase::kAwaitReply) && a.tick == tick_ &&
@@ -96,9 +122,16 @@ void PlantNode::on_message(Transport& t, const std::string& channel, const uint8
         }
     } else if (channel == kChStatus) {
         armsil::status_t s;
-        if (!decode(data, size, &s)) return;
+        if (!decode(data, size, &s) || !status_valid(s)) {
+            count_dropped();
+            return;
+        }
+        // The newest counters, whichever status carries them (a plan
+        // rejection is acknowledged by a status of its own).
+        counters_ = s;
+        have_counters_ = true;
         if (phase_ == Phase::kFreeRun) {
-            if (s.tick <= tick_) status_ = s;
+            status_ = s;
             return;
         }
         // The first status stamped with the awaited tick is the one the firmware
@@ -112,7 +145,13 @@ void PlantNode::on_message(Transport& t, const std::string& channel, const uint8
         }
     } else if (channel == kChPlan) {
         armsil::plan_t p;
-        if (!decode(data, size, &p)) return;
+        // Counts checked on the raw bytes before the decoder allocates.
+        if (lcm_wire_check_plan(data, size, armsil::plan_t::getHash(), TRACKER_CAPACITY, nullptr) !=
+                ARMFW_OK ||
+            !decode(data, size, &p) || p.plan_id <= 0) {
+            count_dropped();
+            return;
+        }
         if (plans_seen_.size() >= kMaxPlansSeen) plans_seen_.erase(plans_seen_.begin());
         plans_seen_[p.plan_id] = p;
     } else if (channel == kChPlanReply) {
@@ -122,9 +161,29 @@ void PlantNode::on_message(Transport& t, const std::string& channel, const uint8
 
 void PlantNode::on_reply(Transport& t, const uint8_t* data, size_t size) {
     armsil::plan_reply_t r;
-    if (!decode(data, size, &r)) return;
+    // The string length is checked on the raw bytes first: the generated
+    // decoder throws std::length_error on a length of 0.
+    if (lcm_wire_check_plan_reply(data, size, armsil::plan_reply_t::getHash()) != ARMFW_OK ||
+        !decode(data, size, &r)) {
+        count_dropped();
+        return;
+    }
+    // A reply answers an obstacle revision this plant published, and is
+    // stamped with a sim time it has reached: anything else is forged (taken,
+    // an utime of INT64_MAX would open the heartbeat gate for good).
+    if (r.request_id < 0 || r.request_id > revision_ || r.utime < 0 || r.utime > sim_utime() ||
+        r.status < armsil::plan_reply_t::STATUS_SOLVED ||
+        r.status > armsil::plan_reply_t::STATUS_BAD_REQUEST) {
+        count_dropped();
+        return;
+    }
     latest_heartbeat_utime_ = std::max(latest_heartbeat_utime_, r.utime);
-    if (replies_.find(r.request_id) == replies_.end()) replies_[r.request_id] = r;
+    // Only the revision awaited (or one still to come) can be taken: older
+    // answers are history, so the map holds at most the revisions in flight.
+    if (r.request_id >= awaited_revision_ && replies_.find(r.request_id) == replies_.end()) {
+        replies_.erase(replies_.begin(), replies_.lower_bound(awaited_revision_));
+        replies_[r.request_id] = r;
+    }
     if (phase_ == Phase::kAwaitPlan && r.request_id == awaited_revision_) {
         advance(t);
     } else if (phase_ == Phase::kAwaitHeartbeat &&
@@ -422,6 +481,9 @@ void PlantNode::finish(const std::string& status, const std::string& error) {
     if (phase_ == Phase::kDone) return;
     rec_.status = status;
     rec_.error = error;
+    rec_.firmware_counters = counters_;
+    rec_.have_firmware_counters = have_counters_;
+    rec_.dropped_messages["arm_plant"] = dropped_messages();
     rec_.wall_time_s = real_now() - loop_start_;
     phase_ = Phase::kDone;
     deadline_ = kInf;

@@ -54,6 +54,54 @@ armsil::obstacles_t obstacles_to_msg(const ObstacleSet& obs, int32_t revision, i
     return m;
 }
 
+namespace {
+
+// The fixed part of obstacles_t after the fingerprint: utime, revision; then
+// four (int32 count, count x K doubles) arrays.
+constexpr size_t kObstaclesHeadBytes = LCM_WIRE_FINGERPRINT_BYTES + 8 + 4;
+constexpr int kObstacleArrayWidths[4] = {4, 6, 9, 3};
+
+bool all_within(const double* v, int n, double bound) {
+    for (int i = 0; i < n; ++i)
+        if (!std::isfinite(v[i]) || std::fabs(v[i]) > bound) return false;
+    return true;
+}
+
+}  // namespace
+
+std::string decode_obstacles(const void* data, size_t size, armsil::obstacles_t* out) {
+    const auto* b = static_cast<const uint8_t*>(data);
+    if (size < kObstaclesHeadBytes || lcm_wire_be64(b) != armsil::obstacles_t::getHash())
+        return "not an obstacles_t";
+    size_t at = kObstaclesHeadBytes;
+    for (int width : kObstacleArrayWidths) {
+        if (size - at < 4) return "truncated";
+        const auto n = static_cast<int32_t>(lcm_wire_be32(b + at));
+        at += 4;
+        const size_t bytes = static_cast<size_t>(n) * 8u * static_cast<size_t>(width);
+        if (n < 0 || bytes / (8u * static_cast<size_t>(width)) != static_cast<size_t>(n) ||
+            bytes > size - at)
+            return "array count " + std::to_string(n) + " does not fit the message";
+        at += bytes;
+    }
+    if (at != size) return "bytes after the message";
+    if (!decode(data, size, out)) return "undecodable";
+    if (out->revision <= 0) return "revision " + std::to_string(out->revision) + " is not > 0";
+    for (const auto& sp : out->spheres) {
+        if (!all_within(sp.data(), 4, kMaxObstacleCoordM)) return "a sphere value is not finite or out of range";
+        if (!(sp[3] > 0.0)) return "a sphere radius is not > 0";
+    }
+    for (const auto& bx : out->boxes) {
+        if (!all_within(bx.data(), 6, kMaxObstacleCoordM)) return "a box value is not finite or out of range";
+        if (!(bx[0] <= bx[3] && bx[1] <= bx[4] && bx[2] <= bx[5])) return "a box has min > max";
+    }
+    for (const auto& t : out->triangles)
+        if (!all_within(t.data(), 9, kMaxObstacleCoordM)) return "a triangle corner is not finite or out of range";
+    for (const auto& p : out->points)
+        if (!all_within(p.data(), 3, kMaxObstacleCoordM)) return "a point is not finite or out of range";
+    return "";
+}
+
 ObstacleSet obstacles_from_msg(const armsil::obstacles_t& m) {
     ObstacleSet o;
     for (const auto& s : m.spheres) o.spheres.push_back(Sphere{Vec3(s[0], s[1], s[2]), s[3]});

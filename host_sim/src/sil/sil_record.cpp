@@ -179,8 +179,9 @@ SilResult evaluate_run(const SilSetup& setup, const RunRecord& rec) {
         r.replans = static_cast<int>(rec.plans.size()) - 1;
     }
 
-    if (!rec.ticks.empty()) {
-        const auto& st = rec.ticks.back().status;
+    r.dropped_messages = rec.dropped_messages;
+    if (rec.have_firmware_counters || !rec.ticks.empty()) {
+        const auto& st = rec.have_firmware_counters ? rec.firmware_counters : rec.ticks.back().status;
         r.rejected_plans = st.rejected_plans;
         r.rejected_messages = st.rejected_messages;
         r.missed_ticks = st.missed_ticks;
@@ -307,6 +308,7 @@ std::string result_json(const SilResult& r) {
     j["missed_ticks"] = r.missed_ticks;
     j["last_error"] = r.last_error;
     j["fault_flags"] = r.fault_flags;
+    j["dropped_messages"] = r.dropped_messages;
     j["notes"] = r.notes;
     j["command"] = r.command;
     j["error"] = r.error;

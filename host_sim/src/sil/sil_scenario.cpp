@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -154,10 +155,11 @@ SilSetup sil_setup_from_scenario(const Scenario& sc, const SilOverrides& ov) {
         s.timeout_s = *ov.timeout_s;
     }
     if (ov.plant_substep_s) {
-        if (!(*ov.plant_substep_s > 0.0) || *ov.plant_substep_s > s.tick_s()) {
-            throw std::runtime_error(sc.file + ": --plant-substep: expected seconds in (0, " +
-                                     std::to_string(s.tick_s()) + "], got " +
-                                     std::to_string(*ov.plant_substep_s));
+        if (!(*ov.plant_substep_s >= SilSetup::kMinPlantSubstepS) || *ov.plant_substep_s > s.tick_s()) {
+            char b[160];
+            std::snprintf(b, sizeof b, "expected seconds in [%g, %g] (the control tick), got %g",
+                          SilSetup::kMinPlantSubstepS, s.tick_s(), *ov.plant_substep_s);
+            throw std::runtime_error(sc.file + ": --plant-substep: " + b);
         }
         s.plant_substep_s = *ov.plant_substep_s;
     }
