@@ -72,11 +72,29 @@ static int tick_in_window(const fw_node_t *n, int64_t tick)
     return tick >= 0 && tick - base <= (int64_t)FW_NODE_TICK_WINDOW_TICKS;
 }
 
+/* A message refused here: counted, and visible in the cached reply too. */
+static void count_refused(fw_node_t *n)
+{
+    fw_status_msg_t now;
+    servo_reject_message(&n->servo, ARMFW_E_MESSAGE);
+    fw_node_status(n, &now);
+    refresh_cached_counters(n, &now);
+}
+
+static int reject_sensor(fw_node_t *n)
+{
+    count_refused(n);
+    return FW_SENSOR_REJECTED;
+}
+
 int fw_node_on_sensor(fw_node_t *n, const fw_sensor_msg_t *in, fw_actuator_msg_t *act,
                       fw_status_msg_t *st)
 {
     q16_t volts[ARM_NUM_JOINTS];
     int j;
+    if (in->tick < 0) {
+        return reject_sensor(n); /* no plant sends one: forged, or a broken link */
+    }
     if (n->last_tick >= 0 && in->tick == n->last_tick) {
         *act = n->last_act;
         *st = n->last_status;
@@ -89,11 +107,7 @@ int fw_node_on_sensor(fw_node_t *n, const fw_sensor_msg_t *in, fw_actuator_msg_t
         return FW_SENSOR_STALE;
     }
     if (!tick_in_window(n, in->tick)) {
-        fw_status_msg_t now;
-        servo_reject_message(&n->servo, ARMFW_E_MESSAGE);
-        fw_node_status(n, &now);
-        refresh_cached_counters(n, &now);
-        return FW_SENSOR_REJECTED;
+        return reject_sensor(n);
     }
     if (n->last_tick >= 0 && in->tick > n->last_tick + 1) {
         /* Skipped ticks (free-running mode): counted, saturating; the window
@@ -184,10 +198,7 @@ int fw_node_take_pending_plan(fw_node_t *n, fw_status_msg_t *ack)
 
 static int reject_heartbeat(fw_node_t *n)
 {
-    fw_status_msg_t now;
-    servo_reject_message(&n->servo, ARMFW_E_MESSAGE);
-    fw_node_status(n, &now);
-    refresh_cached_counters(n, &now);
+    count_refused(n);
     return ARMFW_E_MESSAGE;
 }
 

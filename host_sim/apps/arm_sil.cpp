@@ -11,8 +11,10 @@
 // then SIGKILL), and completes DIR/result.json.  Ctrl-C stops the run
 // cleanly (the plant still writes what it recorded).  --single-process runs
 // the same nodes in this process (sil_batch.hpp).
-// --inject FAULT@S (tests): FAULT is kill-planner, kill-firmware, plan-range,
-// plan-fingerprint, plan-truncated or plan-too-long, applied at sim time S (arm_inject).
+// --inject FAULT@S (tests): FAULT is kill-planner, kill-firmware, or one of
+// arm_inject's forged messages (plan-range, plan-fingerprint, plan-truncated,
+// plan-too-long, obstacles-forged, reply-empty-string, reply-utime-max,
+// sensor-tick-max, sensor-tick-min), applied at sim time S.
 // --timeout is simulated time (default: the scenario's sil.timeout_s);
 // --wall-timeout stops a run that takes longer than that in wall time.
 // --firmware PROGRAM runs PROGRAM (with arm_firmware's arguments) in place of
@@ -111,8 +113,9 @@ void print_summary(const nlohmann::json& r, const std::string& dir, const std::s
                 dir.c_str());
 }
 
-const char* const kFaults[] = {"kill-planner", "kill-firmware", "plan-range", "plan-fingerprint", "plan-truncated",
-                               "plan-too-long"};
+const char* const kFaults[] = {"kill-planner",      "kill-firmware",      "plan-range",      "plan-fingerprint",
+                               "plan-truncated",    "plan-too-long",      "obstacles-forged", "reply-empty-string",
+                               "reply-utime-max",   "sensor-tick-max",    "sensor-tick-min"};
 
 // FAULT@SECONDS of --inject; an empty error when it is one.
 std::string parse_inject(const std::string& v, Inject* out) {
@@ -127,8 +130,9 @@ std::string parse_inject(const std::string& v, Inject* out) {
             *out = Inject{k, t};
             return "";
         }
-    return "unknown fault '" + k +
-           "' (expected kill-planner, kill-firmware, plan-range, plan-fingerprint, plan-truncated or plan-too-long)";
+    std::string known;
+    for (const char* f : kFaults) known += (known.empty() ? "" : ", ") + std::string(f);
+    return "unknown fault '" + k + "' (expected one of " + known + ")";
 }
 
 }  // namespace
@@ -154,9 +158,11 @@ int main(int argc, char** argv) {
     cli::number(app, "--wall-timeout", &wall_timeout,
                 "stop a run that takes longer than S of wall time (default 120 + 2 x the timeout)", "S",
                 cli::at_least(1e-3));
-    app.add_option("--inject", "fault injection (tests), repeatable: FAULT is kill-planner, kill-firmware, "
-                               "plan-range, plan-fingerprint, plan-truncated or plan-too-long, applied at "
-                               "sim time SECONDS (arm_inject)")
+    app.add_option("--inject", "fault injection (tests), repeatable: FAULT is kill-planner, kill-firmware or "
+                               "one of arm_inject's forged messages (plan-range, plan-fingerprint, "
+                               "plan-truncated, plan-too-long, obstacles-forged, reply-empty-string, "
+                               "reply-utime-max, sensor-tick-max, sensor-tick-min), applied at sim time "
+                               "SECONDS")
         ->type_name("FAULT@SECONDS")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
         ->check(CLI::Validator(

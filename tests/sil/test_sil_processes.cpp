@@ -244,6 +244,48 @@ void test_interrupt_stops_every_process_and_still_writes_the_run(void** state) {
     expect_no_survivors(r);
 }
 
+const std::string kReplan = "tests/sil/data/replan_sphere.json";
+
+// Issue 16: each forged message, replayed against a live three-process run,
+// leaves the run as it would have been without it (the same trajectory bytes
+// as a clean run), and is counted where it was refused.
+void test_forged_messages_are_dropped_counted_and_the_run_is_unchanged(void** state) {
+    (void)state;
+    const std::string a = tmpdir() + "/replan_forged", b = tmpdir() + "/replan_clean";
+    // The forged obstacles_t comes before the real event at 0.3 s: it used to
+    // replace the planner's world (collision) and make revision 1 look old.
+    assert_int_equal(arm_sil({kReplan, "--out", a, "--quiet", "--inject", "obstacles-forged@0.1", "--inject",
+                              "reply-empty-string@0.5", "--inject", "reply-utime-max@0.7", "--inject",
+                              "sensor-tick-max@0.9", "--inject", "sensor-tick-min@1.1"}),
+                     0);
+    assert_int_equal(arm_sil({kReplan, "--out", b, "--quiet", "--single-process"}), 0);
+    const nlohmann::json r = result(a);
+    std::printf("    dropped %s, rejected_messages %d\n", r["dropped_messages"].dump().c_str(),
+                r["rejected_messages"].get<int>());
+    assert_string_equal(r["status"].get<std::string>().c_str(), "reached_goal");
+    assert_false(r["collision"].get<bool>());
+    assert_int_equal(r["replans"].get<int>(), 1);  // the real event was still planned for
+    assert_true(r["dropped_messages"]["arm_planner"].get<int>() >= 1);  // obstacles_t
+    assert_true(r["dropped_messages"]["arm_plant"].get<int>() >= 2);    // both plan_reply_t
+    // The firmware: the two plan_reply_t and the two sensor_t.
+    assert_int_equal(r["rejected_messages"].get<int>(), 4);
+    assert_int_equal(r["dropped_messages"]["arm_firmware"].get<int>(), 4);
+    assert_true(slurp(a + "/trajectory.csv") == slurp(b + "/trajectory.csv"));
+    expect_no_survivors(r);
+}
+
+void test_heartbeat_from_the_future_does_not_hide_a_killed_planner(void** state) {
+    (void)state;
+    const std::string a = tmpdir() + "/two_future_heartbeat";
+    assert_int_equal(arm_sil({kTwo, "--out", a, "--quiet", "--inject", "reply-utime-max@1.0", "--inject",
+                              "kill-planner@1.5"}),
+                     1);
+    const nlohmann::json r = result(a);
+    assert_string_equal(r["status"].get<std::string>().c_str(), "fault");
+    assert_true((r["fault_flags"].get<unsigned>() & ARMFW_FAULT_HEARTBEAT) != 0);
+    expect_no_survivors(r);
+}
+
 }  // namespace
 
 int main() {
@@ -253,6 +295,8 @@ int main() {
         cmocka_unit_test(test_killed_planner_makes_the_firmware_hold_its_pose_and_report_the_fault),
         cmocka_unit_test(test_killed_firmware_ends_the_run_with_an_error_naming_the_missing_tick),
         cmocka_unit_test(test_interrupt_stops_every_process_and_still_writes_the_run),
+        cmocka_unit_test(test_forged_messages_are_dropped_counted_and_the_run_is_unchanged),
+        cmocka_unit_test(test_heartbeat_from_the_future_does_not_hide_a_killed_planner),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -8,19 +8,32 @@
 //   plan-fingerprint  publishes a sensor_t's bytes on ARM_PLAN (wrong type hash)
 //   plan-truncated    publishes a valid plan_t cut short by 5 bytes
 //   plan-too-long     publishes a well-formed plan_t of 300 waypoints (queue: 256)
+//   obstacles-forged  publishes an obstacles_t of revision INT32_MAX whose one sphere
+//                     is (NaN, inf, 1e308) with radius -1: the planner refuses it
+//   reply-empty-string publishes a plan_reply_t whose string length is 0 (the
+//                     generated C++ decoder throws std::length_error on it)
+//   reply-utime-max   publishes a well-formed plan_reply_t stamped INT64_MAX (a
+//                     heartbeat from the future)
+//   sensor-tick-max   publishes a sensor_t of tick INT64_MAX
+//   sensor-tick-min   publishes a sensor_t of tick INT64_MIN
 //   kill              sends SIGKILL to --pid (a planner or firmware process)
 // and exits 0.  Exits 1 if no status_t reaches S within --wait seconds (default 120).
 #include <lcm/lcm.h>
 #include <signal.h>
 #include <sys/select.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <limits>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
 
+#include "armsil/obstacles_t.hpp"
+#include "armsil/plan_reply_t.hpp"
 #include "armsil/plan_t.hpp"
 #include "armsil/sensor_t.hpp"
 #include "armsil/status_t.hpp"
@@ -94,8 +107,10 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "arm_inject: kill needs --pid\n");
         return 2;
     }
-    if (kind != "kill" && kind != "plan-range" && kind != "plan-fingerprint" &&
-        kind != "plan-truncated" && kind != "plan-too-long") {
+    const char* const kinds[] = {"kill", "plan-range", "plan-fingerprint", "plan-truncated", "plan-too-long",
+                                 "obstacles-forged", "reply-empty-string", "reply-utime-max",
+                                 "sensor-tick-max", "sensor-tick-min"};
+    if (std::none_of(std::begin(kinds), std::end(kinds), [&](const char* k) { return kind == k; })) {
         cli::usage_error(app, "unknown fault '" + kind + "'");
     }
 
@@ -130,6 +145,7 @@ int main(int argc, char** argv) {
 
     for (int n = 0; n < count; ++n) {
         std::vector<uint8_t> bytes;
+        const char* channel = sil::kChPlan;
         const int32_t id = 900000 + n;
         if (kind == "kill") {
             kill(static_cast<pid_t>(pid), SIGKILL);
@@ -148,10 +164,37 @@ int main(int argc, char** argv) {
             s.tick = 0;
             s.encoder_counts[0] = s.encoder_counts[1] = s.encoder_counts[2] = 0;
             bytes = sil::encode(s);
+        } else if (kind == "obstacles-forged") {
+            armsil::obstacles_t o{};
+            o.utime = 0;
+            o.revision = std::numeric_limits<int32_t>::max();
+            o.n_spheres = 1;
+            o.spheres = {{std::nan(""), std::numeric_limits<double>::infinity(), 1e308, -1.0}};
+            bytes = sil::encode(o);
+            channel = sil::kChObstacles;
+        } else if (kind == "reply-empty-string" || kind == "reply-utime-max") {
+            armsil::plan_reply_t r{};
+            r.utime = kind == "reply-utime-max" ? std::numeric_limits<int64_t>::max() : 0;
+            r.request_id = 0;
+            r.plan_id = 1;
+            r.status = armsil::plan_reply_t::STATUS_SOLVED;
+            r.message = "forged";
+            bytes = sil::encode(r);
+            if (kind == "reply-empty-string") {
+                for (int k = 0; k < 4; ++k) bytes[LCM_WIRE_REPLY_STRING_OFFSET + k] = 0;
+            }
+            channel = sil::kChPlanReply;
+        } else if (kind == "sensor-tick-max" || kind == "sensor-tick-min") {
+            armsil::sensor_t s{};
+            s.tick = kind == "sensor-tick-max" ? std::numeric_limits<int64_t>::max()
+                                               : std::numeric_limits<int64_t>::min();
+            s.utime = 0;
+            bytes = sil::encode(s);
+            channel = sil::kChSensor;
         }
-        lcm_publish(lcm, sil::kChPlan, bytes.data(), static_cast<unsigned>(bytes.size()));
+        lcm_publish(lcm, channel, bytes.data(), static_cast<unsigned>(bytes.size()));
         std::fprintf(stderr, "arm_inject: t >= %.3f s: published %s (%zu bytes) on %s\n", at,
-                     kind.c_str(), bytes.size(), sil::kChPlan);
+                     kind.c_str(), bytes.size(), channel);
     }
     lcm_destroy(lcm);
     return 0;

@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
             read_fixed(v, &g);
             fixed = g;
         });
-    cli::number(app, "--seed", [&](double x) { o.seed = std::uint64_t(x); }, "waypoint seed (default 1)", "N");
+    cli::integer(app, "--seed", [&](long long x) { o.seed = std::uint64_t(x); }, "waypoint seed (default 1)", "N", 0);
     cli::number(app, "--timeout-per-waypoint", &o.timeout_per_waypoint_s,
                 "give up a path after S s at one waypoint (default 30)", "S");
     cli::number(app, "--paths", [&](double x) { o.paths = int(x); }, "paths (default 20)", "N");

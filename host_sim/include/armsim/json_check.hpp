@@ -28,6 +28,18 @@
 namespace armsim {
 namespace jsonck {
 
+/** Deepest nesting of arrays and objects a JSON input file may have (the
+ *  deepest real file is about 6; 100,000 used to overflow the stack). */
+inline constexpr int kMaxJsonDepth = 64;
+
+/**
+ * Read and parse the JSON file at @p path.  Every failure is a
+ * std::runtime_error starting "<path>: ": not a regular file (a directory),
+ * cannot be read (with strerror), nested deeper than kMaxJsonDepth, or any
+ * nlohmann exception (malformed JSON, a number out of range such as 1e309).
+ */
+nlohmann::json parse_file(const std::string& path);
+
 /** "<where>.<field>", or "<where> <field>" when where ends in ':'. */
 std::string join(const std::string& where, const std::string& field);
 

@@ -15,17 +15,19 @@
 
 namespace armsim::sil {
 
-/** --tolerance DEG (> 0) and --seed N (>= 0) into @p ov; with @p timing
- *  also --timeout S and --plant-substep S (> 0), which only the programs
+/** --tolerance DEG (> 0) and --seed N (an integer in [0, 2^63 - 1]) into @p ov;
+ *  with @p timing also --timeout S (> 0) and --plant-substep S (>=
+ *  SilSetup::kMinPlantSubstepS), which only the programs
  *  that simulate take. */
 inline void add_override_options(CLI::App& app, SilOverrides* ov, bool timing) {
     cli::number(app, "--tolerance", [ov](double x) { ov->tolerance_deg = x; },
                 "tube tolerance (default: the scenario's)", "DEG", cli::at_least(1e-9));
-    cli::number(app, "--seed", [ov](double x) { ov->seed = static_cast<uint64_t>(x); },
-                "scenario seed (default: the scenario's)", "N", cli::at_least(0));
+    // An integer, exactly: 1e300, 1.9 or 2^64 - 1 used to become 0 or 1 silently.
+    cli::integer(app, "--seed", [ov](long long x) { ov->seed = static_cast<uint64_t>(x); },
+                 "scenario seed (default: the scenario's)", "N", 0);
     if (!timing) return;
     cli::number(app, "--timeout", [ov](double x) { ov->timeout_s = x; },
-                "simulated time limit (default: the scenario's sil.timeout_s)", "S", cli::at_least(SilSetup::kMinPlantSubstepS));
+                "simulated time limit (default: the scenario's sil.timeout_s)", "S", cli::at_least(1e-9));
     cli::number(app, "--plant-substep", [ov](double x) { ov->plant_substep_s = x; }, "plant integration substep",
                 "S", cli::at_least(SilSetup::kMinPlantSubstepS));
 }

@@ -1,10 +1,40 @@
 #include "armsim/json_check.hpp"
 
+#include <sys/stat.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace armsim {
 namespace jsonck {
+
+nlohmann::json parse_file(const std::string& path) {
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+    if (!S_ISREG(st.st_mode)) throw std::runtime_error(path + ": not a regular file (a directory?)");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    if (in.bad()) throw std::runtime_error(path + ": cannot read: " + std::strerror(errno));
+    const std::string text = ss.str();
+    struct TooDeep {};
+    try {
+        // Refused while parsing, before anything deep is built (or printed).
+        return nlohmann::json::parse(text, [](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+            if (depth > kMaxJsonDepth) throw TooDeep{};
+            return true;
+        });
+    } catch (const TooDeep&) {
+        throw std::runtime_error(path + ": nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+    } catch (const nlohmann::json::exception& e) {
+        throw std::runtime_error(path + ": not valid JSON: " + e.what());
+    }
+}
 
 std::string join(const std::string& where, const std::string& field) {
     if (!where.empty() && where.back() == ':') return where + " " + field;

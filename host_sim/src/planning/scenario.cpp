@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "armsim/json_check.hpp"
 #include "armsim/obstacle_io.hpp"
 
 #if __has_include("armsim/arm_model_json.hpp")
@@ -123,7 +124,8 @@ ObstacleSet event_obstacles(const Reader& rd, const json& elem, const std::strin
 
 }  // namespace
 
-Scenario scenario_from_json(const json& doc, const std::string& file, const std::string& base_dir) {
+namespace {
+Scenario scenario_from_json_unchecked(const json& doc, const std::string& file, const std::string& base_dir) {
     const Reader rd{file};
     rd.object(doc, "", {"name", "description", "seed", "arm", "obstacles", "start", "goal", "planner", "margin",
                         "link_radius_m", "self_collision", "sil"});
@@ -316,16 +318,18 @@ Scenario scenario_from_json(const json& doc, const std::string& file, const std:
     }
     return sc;
 }
+}  // namespace
+
+Scenario scenario_from_json(const json& doc, const std::string& file, const std::string& base_dir) {
+    try {
+        return scenario_from_json_unchecked(doc, file, base_dir);
+    } catch (const json::exception& e) {
+        throw std::runtime_error(file + ": " + e.what());  // a conversion the checks missed
+    }
+}
 
 Scenario load_scenario(const std::string& path) {
-    std::ifstream f(path);
-    if (!f) throw std::runtime_error(path + ": cannot open scenario file");
-    json doc;
-    try {
-        doc = json::parse(f);
-    } catch (const json::parse_error& e) {
-        throw std::runtime_error(path + ": not valid JSON: " + e.what());
-    }
+    const json doc = jsonck::parse_file(path);
     const size_t slash = path.find_last_of('/');
     const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
     return scenario_from_json(doc, path, dir);

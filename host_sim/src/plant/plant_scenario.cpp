@@ -115,9 +115,11 @@ PlantScenario parse_plant_scenario(const nlohmann::json& j, const std::string& f
         s.options.substep_s = number_above(j, where, "substep_s", 0, 0.01, "a number in (0, 0.01] (s)");
     if (has(j, "output_rate_hz"))
         s.output_rate_hz = number_above(j, where, "output_rate_hz", 0, 1e6, "a number > 0 (Hz)");
-    s.q0 = vec3(j, where, "q0_deg", -kInf, kInf, "finite (deg)", kRadPerDeg);
+    // Bounded: one turn either way, and a rate no motor reaches (1e308 used to
+    // run and write a CSV of 1e+308).
+    s.q0 = vec3(j, where, "q0_deg", -360.0, 360.0, "a number in [-360, 360] (deg)", kRadPerDeg);
     if (has(j, "qd0_deg_s"))
-        s.qd0 = vec3(j, where, "qd0_deg_s", -kInf, kInf, "finite (deg/s)", kRadPerDeg);
+        s.qd0 = vec3(j, where, "qd0_deg_s", -1e5, 1e5, "a number in [-1e5, 1e5] (deg/s)", kRadPerDeg);
     if (has(j, "arm")) s.arm = arm_model_from_json(j["arm"], join(where, "arm"));
 
     // The time grid: whole substeps per output interval and per run.
@@ -163,17 +165,12 @@ PlantScenario parse_plant_scenario(const nlohmann::json& j, const std::string& f
 }
 
 PlantScenario load_plant_scenario(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
-    std::stringstream ss;
-    ss << in.rdbuf();
-    nlohmann::json j;
+    const nlohmann::json j = jsonck::parse_file(path);
     try {
-        j = nlohmann::json::parse(ss.str());
-    } catch (const nlohmann::json::parse_error& e) {
-        throw std::runtime_error(path + ": malformed JSON: " + e.what());
+        return parse_plant_scenario(j, path);
+    } catch (const nlohmann::json::exception& e) {
+        throw std::runtime_error(path + ": " + e.what());
     }
-    return parse_plant_scenario(j, path);
 }
 
 std::string plant_csv_header() {

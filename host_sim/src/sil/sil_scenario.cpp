@@ -8,10 +8,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "armfw/tracker.h"
 #include "armsil/plan_reply_t.hpp"
+#include "armsim/json_check.hpp"
 #include "armsim/kinematics.hpp"
 #include "armsim/plant.hpp"
 #include "armsim/planner.hpp"
+#include "armsim/sil_protocol.hpp"
 
 namespace armsim::sil {
 
@@ -91,16 +94,38 @@ JointVec resolve_start(const Scenario& sc, PlanOutcome* first_plan) {
     throw std::runtime_error(sc.file + ": start.position_m: out of the arm's reach");
 }
 
+// The firmware's own limits (tracker.h), on the Q16.16 values the plan_t
+// will carry: a value it would refuse fails here, before anything runs, and
+// not 10 s into the run as a refused plan.
+void check_firmware_limits(const std::string& file, const SilSetup& s, const std::string& tol_field) {
+    auto deg = [](double q16) { return q16 / kQ16One * kDegPerRad; };
+    auto fail = [&](const std::string& field, double got, double lo_q16, double hi_q16, const char* name) {
+        char b[240];
+        std::snprintf(b, sizeof b, "%s: %s: %g is outside the firmware's range [%.6g, %.6g] (%s)", file.c_str(),
+                      field.c_str(), got, deg(lo_q16), deg(hi_q16), name);
+        throw std::runtime_error(b);
+    };
+    const int32_t tol = to_q16(s.tolerance_rad);
+    if (tol < 1 || tol > TRACKER_TOL_MAX)
+        fail(tol_field, s.tolerance_rad * kDegPerRad, 1, TRACKER_TOL_MAX, "deg, TRACKER_TOL_MAX; Q16.16 > 0");
+    for (int j = 0; j < 3; ++j) {
+        const std::string idx = "[" + std::to_string(j) + "]";
+        const int32_t v = to_q16(s.max_velocity[j]);
+        if (v < TRACKER_VEL_MIN || v > TRACKER_VEL_MAX)
+            fail("sil.max_joint_velocity_dps" + idx, s.max_velocity[j] * kDegPerRad, TRACKER_VEL_MIN,
+                 TRACKER_VEL_MAX, "deg/s, TRACKER_VEL_MIN/MAX");
+        const int32_t a = to_q16(s.max_accel[j]);
+        if (a < TRACKER_ACC_MIN || a > TRACKER_ACC_MAX)
+            fail("sil.max_joint_accel_dps2" + idx, s.max_accel[j] * kDegPerRad, TRACKER_ACC_MIN, TRACKER_ACC_MAX,
+                 "deg/s^2, TRACKER_ACC_MIN/MAX");
+    }
+}
+
 }  // namespace
 
 Scenario load_scenario_with_seed(const std::string& path, std::optional<uint64_t> seed) {
     if (!seed) return load_scenario(path);
-    nlohmann::json doc;
-    try {
-        doc = nlohmann::json::parse(read_file(path));
-    } catch (const nlohmann::json::parse_error& e) {
-        throw std::runtime_error(path + ": not valid JSON: " + e.what());
-    }
+    nlohmann::json doc = jsonck::parse_file(path);
     if (!doc.is_object()) throw std::runtime_error(path + ": expected a JSON object");
     doc["seed"] = *seed;
     return scenario_from_json(doc, path, dir_of(path));
@@ -146,6 +171,7 @@ SilSetup sil_setup_from_scenario(const Scenario& sc, const SilOverrides& ov) {
     }
     s.max_velocity = sil.max_velocity_dps * kRadPerDeg;
     s.max_accel = sil.max_accel_dps2 * kRadPerDeg;
+    check_firmware_limits(sc.file, s, ov.tolerance_deg ? "--tolerance" : "sil.tolerance_deg");
     s.timeout_s = sil.timeout_s;
     if (ov.timeout_s) {
         if (!(*ov.timeout_s > 0.0)) {
