@@ -45,19 +45,29 @@ pid_t ProcessGroup::spawn(const std::string& name, const std::vector<std::string
     const pid_t parent = getpid();
     const pid_t want_group = pgid_;
 
+    // SIGINT/SIGTERM held across fork: one that arrives before the child has
+    // reset its dispositions would run the caller's handler in the child
+    // and be lost (the child would then ignore its stop request).
+    sigset_t stop_signals, before;
+    sigemptyset(&stop_signals);
+    sigaddset(&stop_signals, SIGINT);
+    sigaddset(&stop_signals, SIGTERM);
+    sigprocmask(SIG_BLOCK, &stop_signals, &before);
     const pid_t pid = fork();
+    if (pid != 0) sigprocmask(SIG_SETMASK, &before, nullptr);
     if (pid < 0) throw std::runtime_error("fork for " + name + " failed: " + std::strerror(errno));
     if (pid == 0) {
         setpgid(0, want_group);  // 0: become the leader of a new group
         prctl(PR_SET_PDEATHSIG, SIGKILL);
         if (getppid() != parent) _exit(126);  // the caller died before prctl took effect
-        // Default dispositions and an empty mask: the caller may block or catch signals.
-        sigset_t none;
-        sigemptyset(&none);
-        sigprocmask(SIG_SETMASK, &none, nullptr);
+        // Default dispositions, then an empty mask (a stop signal already
+        // pending now acts by default): the caller may block or catch signals.
         ::signal(SIGINT, SIG_DFL);
         ::signal(SIGTERM, SIG_DFL);
         ::signal(SIGPIPE, SIG_DFL);
+        sigset_t none;
+        sigemptyset(&none);
+        sigprocmask(SIG_SETMASK, &none, nullptr);
         if (!log_path.empty()) {
             const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
             if (fd >= 0) {
