@@ -3,12 +3,16 @@
 // a process "dying" (its node stops answering) or a bad message injected at
 // an exact tick.
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
 
 #include "armfw/status.h"
+#include "armsil/actuator_t.hpp"
+#include "armsil/obstacles_t.hpp"
+#include "armsil/plan_reply_t.hpp"
 #include "armsil/plan_t.hpp"
 #include "armsil/sensor_t.hpp"
 #include "armsil/status_t.hpp"
@@ -228,6 +232,119 @@ void test_firmware_death_ends_the_run_with_an_error_naming_the_missing_tick(void
     assert_int_equal(rec.sensor_resends, PlantNodeOptions{}.reply_max_resends);
 }
 
+// A transport that only records (node-level tests of the handlers).
+class Recorder : public Transport {
+public:
+    void publish(const std::string& channel, const void*, size_t) override { sent.push_back(channel); }
+    double now() const override { return 0.0; }
+    std::vector<std::string> sent;
+};
+
+std::vector<uint8_t> reply_bytes(int32_t request_id, int64_t utime) {
+    armsil::plan_reply_t r;
+    r.utime = utime;
+    r.request_id = request_id;
+    r.plan_id = 1;
+    r.status = armsil::plan_reply_t::STATUS_SOLVED;
+    r.message = "forged";
+    return encode(r);
+}
+
+void test_plan_reply_with_string_length_zero_is_dropped_not_thrown(void** state) {
+    (void)state;
+    World w;
+    Recorder t;
+    w.plant->start(t);
+    std::vector<uint8_t> b = reply_bytes(0, 0);
+    for (int k = 0; k < 4; ++k) b[LCM_WIRE_REPLY_STRING_OFFSET + k] = 0;
+    // The generated decoder throws std::length_error on it: it killed arm_plant.
+    w.plant->on_message(t, kChPlanReply, b.data(), b.size());
+    w.plant->deliver(t, kChPlanReply, b.data(), b.size());
+    assert_int_equal(w.plant->dropped_messages(), 2);
+    assert_false(w.plant->finished());
+}
+
+void test_replies_to_revisions_never_published_are_dropped_so_memory_stays_bounded(void** state) {
+    (void)state;
+    World w;
+    Recorder t;
+    w.plant->start(t);
+    // Distinct request ids used to be kept forever (PlantNode::replies_).
+    for (int32_t id = 1; id <= 100000; ++id) {
+        const std::vector<uint8_t> b = reply_bytes(id, 0);
+        w.plant->deliver(t, kChPlanReply, b.data(), b.size());
+    }
+    // A heartbeat from the future, too.
+    const std::vector<uint8_t> f = reply_bytes(0, INT64_MAX);
+    w.plant->deliver(t, kChPlanReply, f.data(), f.size());
+    assert_int_equal(w.plant->dropped_messages(), 100001);
+}
+
+void test_actuator_for_another_tick_or_out_of_range_is_dropped(void** state) {
+    (void)state;
+    World w;
+    Recorder t;
+    w.plant->start(t);
+    armsil::actuator_t a{};
+    a.tick = 0;
+    a.utime = 0;
+    a.voltage_q16[0] = to_q16(1e4);  // far above the supply
+    std::vector<uint8_t> b = encode(a);
+    w.plant->deliver(t, kChActuator, b.data(), b.size());
+    a.voltage_q16[0] = 0;
+    a.tick = 5;  // not the tick sent
+    a.utime = 5000;
+    b = encode(a);
+    w.plant->deliver(t, kChActuator, b.data(), b.size());
+    a.tick = 0;
+    a.utime = 123;  // not the time of tick 0
+    b = encode(a);
+    w.plant->deliver(t, kChActuator, b.data(), b.size());
+    assert_int_equal(w.plant->dropped_messages(), 3);
+}
+
+void test_forged_obstacles_are_dropped_and_later_real_updates_still_apply(void** state) {
+    (void)state;
+    World w;
+    int plans = 0;
+    PlannerNodeOptions po;
+    po.queue_capacity = FirmwareNode::queue_capacity();
+    PlannerNode planner(
+        w.setup,
+        [&](const ObstacleSet&, const JointVec& start) {
+            ++plans;
+            PlanOutcome o;
+            o.waypoints = {start};
+            return o;
+        },
+        po);
+    Recorder t;
+    planner.start(t);
+    assert_int_equal(plans, 1);
+    auto forged = [](int32_t revision, std::vector<double> sphere) {
+        armsil::obstacles_t o{};
+        o.revision = revision;
+        o.n_spheres = 1;
+        o.spheres = {sphere};
+        return encode(o);
+    };
+    const double nan = std::nan(""), inf = INFINITY;
+    for (const auto& b : {forged(INT32_MAX, {0.5, 0, 0.5, 0.1}), forged(1, {nan, 0, 0, 0.1}),
+                          forged(1, {inf, 0, 0, 0.1}), forged(1, {1e308, 0, 0, 0.1}), forged(1, {0.5, 0, 0.5, -1})}) {
+        planner.deliver(t, kChObstacles, b.data(), b.size());
+    }
+    // A count far beyond the bytes: refused before the decoder allocates.
+    std::vector<uint8_t> big = forged(1, {0.5, 0, 0.5, 0.1});
+    big[8 + 8 + 4] = 0x7f;
+    planner.deliver(t, kChObstacles, big.data(), big.size());
+    assert_int_equal(planner.dropped_messages(), 6);
+    assert_int_equal(plans, 1);  // nothing re-planned
+    const std::vector<uint8_t> real = forged(1, {0.5, 0, 0.5, 0.1});
+    planner.deliver(t, kChObstacles, real.data(), real.size());
+    assert_int_equal(plans, 2);
+    assert_int_equal(planner.dropped_messages(), 6);
+}
+
 }  // namespace
 
 int main() {
@@ -238,6 +355,10 @@ int main() {
         cmocka_unit_test(test_plan_longer_than_the_queue_is_rejected_and_motion_kept),
         cmocka_unit_test(test_planner_death_makes_firmware_hold_its_pose_and_report_the_fault),
         cmocka_unit_test(test_firmware_death_ends_the_run_with_an_error_naming_the_missing_tick),
+        cmocka_unit_test(test_plan_reply_with_string_length_zero_is_dropped_not_thrown),
+        cmocka_unit_test(test_replies_to_revisions_never_published_are_dropped_so_memory_stays_bounded),
+        cmocka_unit_test(test_actuator_for_another_tick_or_out_of_range_is_dropped),
+        cmocka_unit_test(test_forged_obstacles_are_dropped_and_later_real_updates_still_apply),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
