@@ -223,18 +223,24 @@ int main(int argc, char** argv) {
         ::unlink((out + "/" + f).c_str());
     }
 
+    // A result.json that says only how the run ended, for when no node wrote one.
+    const std::string mode = single ? "single-process" : "three-process";
+    auto bare_result = [&](const std::string& status, const std::string& error) {
+        SilResult f;
+        f.status = status;
+        f.scenario = setup.name;
+        f.seed = setup.seed;
+        f.tolerance_deg = setup.tolerance_rad * kDegPerRad;
+        f.mode = mode;
+        f.command = command;
+        f.error = error;
+        return result_json(f);
+    };
     // A run killed from here on leaves a result.json that says so.
     {
-        SilResult running;
-        running.status = "running";
-        running.scenario = setup.name;
-        running.seed = setup.seed;
-        running.tolerance_deg = setup.tolerance_rad * kDegPerRad;
-        running.mode = single ? "single-process" : "three-process";
-        running.command = command;
-        running.error = "the run has not finished (if no arm_sil is running, it was killed)";
         try {
-            write_file_atomic(out + "/result.json", result_json(running));
+            write_file_atomic(out + "/result.json",
+                              bare_result("running", "the run has not finished (if no arm_sil is running, it was killed)"));
         } catch (const std::exception& e) {
             std::fprintf(stderr, "arm_sil: %s\n", e.what());
             return 2;
@@ -260,6 +266,10 @@ int main(int argc, char** argv) {
             return r.reached_goal && !r.collision ? 0 : 1;
         } catch (const std::exception& e) {
             std::fprintf(stderr, "arm_sil: %s\n", e.what());
+            try {
+                write_file_atomic(out + "/result.json", bare_result("error", e.what()));
+            } catch (const std::exception&) {
+            }
             return 1;
         }
     }
@@ -392,22 +402,16 @@ int main(int argc, char** argv) {
     if (file_exists(rpath)) {
         try {
             r = nlohmann::ordered_json::parse(read_text(rpath));
-            have_result = r.is_object();
+            // Still the marker written at the start: the plant wrote nothing.
+            have_result = r.is_object() && r.value("status", "") != "running";
         } catch (const std::exception&) {
             have_result = false;
         }
     }
     if (!have_result) {
-        SilResult f;
-        f.status = "error";
-        f.scenario = setup.name;
-        f.seed = setup.seed;
-        f.tolerance_deg = setup.tolerance_rad * kDegPerRad;
-        f.mode = "three-process";
-        f.command = command;
-        f.error = "arm_plant " + plant_exit.describe() + " without writing result.json; see " + out +
-                  "/logs/arm_plant.log";
-        r = nlohmann::ordered_json::parse(result_json(f));
+        r = nlohmann::ordered_json::parse(bare_result(
+            "error", "arm_plant " + plant_exit.describe() + " without writing result.json; see " + out +
+                         "/logs/arm_plant.log"));
     }
     if (interrupted) {
         r["status"] = "aborted";
