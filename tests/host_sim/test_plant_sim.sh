@@ -102,7 +102,7 @@ bad_case() { # name json expected-substring...
   pass "bad input $name: $err"
 }
 ok='"duration_s": 1, "q0_deg": [0, 0, 0], "joints": [{"torque_nm": 0}, {"torque_nm": 0}, {"torque_nm": 0}]'
-bad_case malformed '{"duration_s": 1, "q0_deg": [0, 0, 0' "malformed JSON"
+bad_case malformed '{"duration_s": 1, "q0_deg": [0, 0, 0' "not valid JSON"
 bad_case unknown_model "{\"model\": \"quantum\", $ok}" "model" "\"rigid\", \"thesis\" or \"thesis_signfix\"" "quantum"
 bad_case negative_mass "{\"arm\": {\"mass_kg\": [0.184, -0.5, 1.021]}, $ok}" "arm.mass_kg[1]" ">= 0" "-0.5"
 bad_case missing_duration '{"q0_deg": [0, 0, 0], "joints": [{"torque_nm": 0}, {"torque_nm": 0}, {"torque_nm": 0}]}' "duration_s" "missing"

@@ -70,8 +70,9 @@ PY
 "$B/bin/arm_plant_sim" "$tmp/q0.json" --out "$tmp/q0.csv" > "$tmp/q0.log" 2>&1; rc=$?
 check "arm_plant_sim: q0_deg 1e308 is refused" "[[ $rc == 1 ]] && grep -q 'q0_deg' $tmp/q0.log && [[ ! -s $tmp/q0.csv ]]"
 
-# SIGINT ends a single-process run: exit 130, result marked.
-"$sil" host_sim/scenarios/ch8_5_hole.json --single-process --quiet --plant-substep 1e-6 --out "$tmp/int" \
+# SIGINT ends a single-process run: exit 130, result marked.  (Tolerance
+# 0.001 deg never lets the tracker switch: the run would go on for 1e5 s sim.)
+"$sil" host_sim/scenarios/ch8_5_hole.json --single-process --quiet --tolerance 0.001 --timeout 100000 --out "$tmp/int" \
   > /dev/null 2>&1 & pid=$!
 sleep 3; kill -INT $pid; wait $pid; rc=$?
 check "SIGINT ends --single-process with exit 130" "[[ $rc == 130 ]]"
@@ -79,7 +80,7 @@ check "... and result.json says aborted" \
   "python3 -c 'import json,sys; assert json.load(open(sys.argv[1]))[\"status\"]==\"aborted\"' $tmp/int/result.json"
 
 # A killed arm_sil leaves a result.json that says the run never finished.
-"$sil" host_sim/scenarios/ch8_5_hole.json --single-process --quiet --plant-substep 1e-6 --out "$tmp/kill" \
+"$sil" host_sim/scenarios/ch8_5_hole.json --single-process --quiet --tolerance 0.001 --timeout 100000 --out "$tmp/kill" \
   > /dev/null 2>&1 & pid=$!
 sleep 2; kill -KILL $pid; wait $pid 2>/dev/null
 check "SIGKILL of arm_sil leaves result.json with status running" \
