@@ -11,8 +11,10 @@
 // then SIGKILL), and completes DIR/result.json.  Ctrl-C stops the run
 // cleanly (the plant still writes what it recorded).  --single-process runs
 // the same nodes in this process (sil_batch.hpp).
-// --inject FAULT@S (tests): FAULT is kill-planner, kill-firmware, plan-range,
-// plan-fingerprint, plan-truncated or plan-too-long, applied at sim time S (arm_inject).
+// --inject FAULT@S (tests): FAULT is kill-planner, kill-firmware, or one of
+// arm_inject's forged messages (plan-range, plan-fingerprint, plan-truncated,
+// plan-too-long, obstacles-forged, reply-empty-string, reply-utime-max,
+// sensor-tick-max, sensor-tick-min), applied at sim time S.
 // --timeout is simulated time (default: the scenario's sil.timeout_s);
 // --wall-timeout stops a run that takes longer than that in wall time.
 // --firmware PROGRAM runs PROGRAM (with arm_firmware's arguments) in place of
@@ -24,6 +26,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -111,8 +114,9 @@ void print_summary(const nlohmann::json& r, const std::string& dir, const std::s
                 dir.c_str());
 }
 
-const char* const kFaults[] = {"kill-planner", "kill-firmware", "plan-range", "plan-fingerprint", "plan-truncated",
-                               "plan-too-long",
+const char* const kFaults[] = {"kill-planner",      "kill-firmware",      "plan-range",      "plan-fingerprint",
+                               "plan-truncated",    "plan-too-long",      "obstacles-forged", "reply-empty-string",
+                               "reply-utime-max",   "sensor-tick-max",    "sensor-tick-min",
                                // forgeries (docs/security.md): refused by authentication
                                "forge-plan-wrong-key", "forge-plan-flipped", "forge-plan-replay",
                                "forge-obstacles-wrong-key", "forge-obstacles-flipped", "forge-obstacles-replay",
@@ -132,9 +136,9 @@ std::string parse_inject(const std::string& v, Inject* out) {
             *out = Inject{k, t};
             return "";
         }
-    return "unknown fault '" + k +
-           "' (expected kill-planner, kill-firmware, plan-range, plan-fingerprint, plan-truncated, plan-too-long "
-           "or forge-CH-wrong-key|flipped|replay with CH plan, obstacles, actuator, sensor)";
+    std::string known;
+    for (const char* f : kFaults) known += (known.empty() ? "" : ", ") + std::string(f);
+    return "unknown fault '" + k + "' (expected one of " + known + ")";
 }
 
 }  // namespace
@@ -160,10 +164,13 @@ int main(int argc, char** argv) {
     cli::number(app, "--wall-timeout", &wall_timeout,
                 "stop a run that takes longer than S of wall time (default 120 + 2 x the timeout)", "S",
                 cli::at_least(1e-3));
-    app.add_option("--inject", "fault injection (tests), repeatable: FAULT is kill-planner, kill-firmware, "
-                               "plan-range, plan-fingerprint, plan-truncated, plan-too-long or a forgery "
+    app.add_option("--inject", "fault injection (tests), repeatable: FAULT is kill-planner, kill-firmware or "
+                               "one of arm_inject's forged messages (plan-range, plan-fingerprint, "
+                               "plan-truncated, plan-too-long, obstacles-forged, reply-empty-string, "
+                               "reply-utime-max, sensor-tick-max, sensor-tick-min) or a forgery "
                                "forge-CH-wrong-key|flipped|replay (CH plan, obstacles, actuator, sensor; "
-                               "docs/security.md), applied at sim time SECONDS (arm_inject)")
+                               "docs/security.md), applied at sim time "
+                               "SECONDS")
         ->type_name("FAULT@SECONDS")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
         ->check(CLI::Validator(
@@ -228,6 +235,30 @@ int main(int argc, char** argv) {
         ::unlink((out + "/" + f).c_str());
     }
 
+    // A result.json that says only how the run ended, for when no node wrote one.
+    const std::string mode = single ? "single-process" : "three-process";
+    auto bare_result = [&](const std::string& status, const std::string& error) {
+        SilResult f;
+        f.status = status;
+        f.scenario = setup.name;
+        f.seed = setup.seed;
+        f.tolerance_deg = setup.tolerance_rad * kDegPerRad;
+        f.mode = mode;
+        f.command = command;
+        f.error = error;
+        return result_json(f);
+    };
+    // A run killed from here on leaves a result.json that says so.
+    {
+        try {
+            write_file_atomic(out + "/result.json",
+                              bare_result("running", "the run has not finished (if no arm_sil is running, it was killed)"));
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "arm_sil: %s\n", e.what());
+            return 2;
+        }
+    }
+
     struct sigaction sa {};
     sa.sa_handler = on_signal;
     sigemptyset(&sa.sa_mask);
@@ -240,11 +271,17 @@ int main(int argc, char** argv) {
             opt.out_dir = out;
             opt.command = command;
             opt.overrides = ov;
+            opt.stop = &g_interrupt;
             const SilResult r = run_sil_batch(setup, plan, opt);
             if (!quiet) print_summary(nlohmann::json::parse(result_json(r)), out, "single-process");
+            if (g_interrupt) return 130;
             return r.reached_goal && !r.collision ? 0 : 1;
         } catch (const std::exception& e) {
             std::fprintf(stderr, "arm_sil: %s\n", e.what());
+            try {
+                write_file_atomic(out + "/result.json", bare_result("error", e.what()));
+            } catch (const std::exception&) {
+            }
             return 1;
         }
     }
@@ -294,6 +331,8 @@ int main(int argc, char** argv) {
     const double t_start = mono_now();
     ProcessGroup pg;
     pid_t plant = 0, firmware = 0, planner = 0;
+    const std::string planner_stats = out + "/logs/arm_planner.stats.json";
+    ::unlink(planner_stats.c_str());
     std::vector<std::string> incidents;
     try {
         std::vector<std::string> pa = {bin + "/arm_plant", scenario, "--lcm-url", url, "--out", out,
@@ -305,7 +344,8 @@ int main(int argc, char** argv) {
         plant = pg.spawn("arm_plant", pa, out + "/logs/arm_plant.log", &key);
         firmware = pg.spawn("arm_firmware", {firmware_exe, "--lcm-url", url},
                             out + "/logs/arm_firmware.log", &key);
-        std::vector<std::string> la = {bin + "/arm_planner", scenario, "--lcm-url", url};
+        std::vector<std::string> la = {bin + "/arm_planner", scenario, "--lcm-url", url, "--stats",
+                                       planner_stats};
         la.insert(la.end(), common.begin(), common.end());
         planner = pg.spawn("arm_planner", la, out + "/logs/arm_planner.log", &key);
         for (const auto& inj : injects) {
@@ -337,6 +377,13 @@ int main(int argc, char** argv) {
     bool plant_done = false;
     std::vector<ChildExit> exits;
     double stop_sent = -1;
+    std::string node_died;  // a node that died on its own: the run fails at once, naming it
+    auto injected_kill = [&](pid_t pid) {
+        for (const auto& inj : injects)
+            if ((inj.kind == "kill-planner" && pid == planner) || (inj.kind == "kill-firmware" && pid == firmware))
+                return true;
+        return false;
+    };
     while (!plant_done) {
         for (const auto& e : pg.poll()) {
             exits.push_back(e);
@@ -346,12 +393,16 @@ int main(int argc, char** argv) {
             } else if (e.name != "arm_inject") {
                 incidents.push_back(e.name + " " + e.describe() + " during the run (t_wall = " +
                                     std::to_string(mono_now() - t_start).substr(0, 6) + " s)");
+                // Killed on purpose (--inject), the run must show what the
+                // arm does without it; otherwise waiting (up to the 300 s plan
+                // timeout) tells nobody anything more.
+                if (!injected_kill(e.pid) && node_died.empty()) node_died = e.name + " " + e.describe();
             }
         }
         if (plant_done) break;
-        if (stop_sent < 0 && (g_interrupt || mono_now() - t_start > wall_timeout)) {
+        if (stop_sent < 0 && (g_interrupt || !node_died.empty() || mono_now() - t_start > wall_timeout)) {
             interrupted = g_interrupt != 0;
-            timed_out = !interrupted;
+            timed_out = !interrupted && node_died.empty();
             pg.signal(plant, SIGTERM);  // the plant stops and writes what it has
             stop_sent = mono_now();
         }
@@ -373,27 +424,25 @@ int main(int argc, char** argv) {
     if (file_exists(rpath)) {
         try {
             r = nlohmann::ordered_json::parse(read_text(rpath));
-            have_result = r.is_object();
+            // Still the marker written at the start: the plant wrote nothing.
+            have_result = r.is_object() && r.value("status", "") != "running";
         } catch (const std::exception&) {
             have_result = false;
         }
     }
     if (!have_result) {
-        SilResult f;
-        f.status = "error";
-        f.scenario = setup.name;
-        f.seed = setup.seed;
-        f.tolerance_deg = setup.tolerance_rad * kDegPerRad;
-        f.mode = "three-process";
-        f.command = command;
-        f.error = "arm_plant " + plant_exit.describe() + " without writing result.json; see " + out +
-                  "/logs/arm_plant.log";
-        r = nlohmann::ordered_json::parse(result_json(f));
+        r = nlohmann::ordered_json::parse(bare_result(
+            "error", "arm_plant " + plant_exit.describe() + " without writing result.json; see " + out +
+                         "/logs/arm_plant.log"));
     }
     if (interrupted) {
         r["status"] = "aborted";
         r["reached_goal"] = false;
         r["error"] = "interrupted (SIGINT/SIGTERM)";
+    } else if (!node_died.empty()) {
+        r["status"] = "failed";
+        r["reached_goal"] = false;
+        r["error"] = node_died + " before the run ended; see " + out + "/logs/";
     } else if (timed_out) {
         r["status"] = "failed";
         r["reached_goal"] = false;
@@ -407,6 +456,19 @@ int main(int argc, char** argv) {
         if (at != std::string::npos) {
             r["rejected_auth"][node] = std::strtoull(log.c_str() + at + tag.size(), nullptr, 10);
         }
+    }
+    // Messages dropped per node: the plant's own count is in its result, the
+    // firmware counts in its status, the planner reports on exit.
+    if (!r.contains("dropped_messages") || !r["dropped_messages"].is_object())
+        r["dropped_messages"] = nlohmann::ordered_json::object();
+    r["dropped_messages"]["arm_firmware"] = std::max(0, r.value("rejected_messages", 0));
+    try {
+        if (file_exists(planner_stats)) {
+            const auto ps = nlohmann::json::parse(read_text(planner_stats));
+            r["dropped_messages"]["arm_planner"] = ps.at("dropped_messages").get<uint64_t>();
+        }
+    } catch (const std::exception& e) {
+        incidents.push_back(planner_stats + ": " + e.what());
     }
     r["command"] = command;
     r["lcm_url"] = url;

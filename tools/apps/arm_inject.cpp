@@ -8,6 +8,14 @@
 //   plan-fingerprint  publishes a sensor_t's bytes on ARM_PLAN (wrong type hash)
 //   plan-truncated    publishes a valid plan_t cut short by 5 bytes
 //   plan-too-long     publishes a well-formed plan_t of 300 waypoints (queue: 256)
+//   obstacles-forged  publishes an obstacles_t of revision INT32_MAX whose one sphere
+//                     is (NaN, inf, 1e308) with radius -1: the planner refuses it
+//   reply-empty-string publishes a plan_reply_t whose string length is 0 (the
+//                     generated C++ decoder throws std::length_error on it)
+//   reply-utime-max   publishes a well-formed plan_reply_t stamped INT64_MAX (a
+//                     heartbeat from the future)
+//   sensor-tick-max   publishes a sensor_t of tick INT64_MAX
+//   sensor-tick-min   publishes a sensor_t of tick INT64_MIN
 //   kill              sends SIGKILL to --pid (a planner or firmware process)
 // The plan-* messages are signed with the run key (a trusted but faulty
 // sender, numbered after the last authentic plan seen), so they reach the
@@ -22,7 +30,10 @@
 #include <signal.h>
 #include <sys/select.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <limits>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -30,6 +41,8 @@
 #include <string>
 #include <vector>
 
+#include "armsil/obstacles_t.hpp"
+#include "armsil/plan_reply_t.hpp"
 #include "armsil/plan_t.hpp"
 #include "armsil/sensor_t.hpp"
 #include "armsil/status_t.hpp"
@@ -178,8 +191,10 @@ int main(int argc, char** argv) {
     const char* forge_ch = nullptr;
     std::string forge_how;
     const bool forgery = parse_forgery(kind, &forge_ch, &forge_how);
-    if (!forgery && kind != "kill" && kind != "plan-range" && kind != "plan-fingerprint" &&
-        kind != "plan-truncated" && kind != "plan-too-long") {
+    const char* const kinds[] = {"kill", "plan-range", "plan-fingerprint", "plan-truncated", "plan-too-long",
+                                 "obstacles-forged", "reply-empty-string", "reply-utime-max",
+                                 "sensor-tick-max", "sensor-tick-min"};
+    if (!forgery && std::none_of(std::begin(kinds), std::end(kinds), [&](const char* k) { return kind == k; })) {
         cli::usage_error(app, "unknown fault '" + kind + "'");
     }
     State st;
@@ -199,7 +214,7 @@ int main(int argc, char** argv) {
     }
     st.at_utime = static_cast<int64_t>(std::llround(at * 1e6));
     lcm_subscribe(lcm, sil::kChStatus, on_status, &st);
-    for (const char* ch : {sil::kChPlan, sil::kChObstacles, sil::kChActuator, sil::kChSensor})
+    for (const char* ch : {sil::kChPlan, sil::kChObstacles, sil::kChActuator, sil::kChSensor, sil::kChPlanReply})
         lcm_subscription_set_queue_capacity(lcm_subscribe(lcm, ch, on_command, &st), 100000);
     const int fd = lcm_get_fileno(lcm);
     double waited = 0;
@@ -251,6 +266,7 @@ int main(int argc, char** argv) {
     }
     for (int n = 0; n < count && !forgery; ++n) {
         std::vector<uint8_t> bytes;
+        const char* channel = sil::kChPlan;
         const int32_t id = 900000 + n;
         if (kind == "kill") {
             kill(static_cast<pid_t>(pid), SIGKILL);
@@ -269,15 +285,44 @@ int main(int argc, char** argv) {
             s.tick = 0;
             s.encoder_counts[0] = s.encoder_counts[1] = s.encoder_counts[2] = 0;
             bytes = sil::encode(s);
+        } else if (kind == "obstacles-forged") {
+            armsil::obstacles_t o{};
+            o.utime = 0;
+            o.revision = std::numeric_limits<int32_t>::max();
+            o.n_spheres = 1;
+            o.spheres = {{std::nan(""), std::numeric_limits<double>::infinity(), 1e308, -1.0}};
+            bytes = sil::encode(o);
+            channel = sil::kChObstacles;
+        } else if (kind == "reply-empty-string" || kind == "reply-utime-max") {
+            armsil::plan_reply_t r{};
+            r.utime = kind == "reply-utime-max" ? std::numeric_limits<int64_t>::max() : 0;
+            r.request_id = 0;
+            r.plan_id = 1;
+            r.status = armsil::plan_reply_t::STATUS_SOLVED;
+            r.message = "forged";
+            bytes = sil::encode(r);
+            if (kind == "reply-empty-string") {
+                for (int k = 0; k < 4; ++k) bytes[LCM_WIRE_REPLY_STRING_OFFSET + k] = 0;
+            }
+            channel = sil::kChPlanReply;
+        } else if (kind == "sensor-tick-max" || kind == "sensor-tick-min") {
+            armsil::sensor_t s{};
+            s.tick = kind == "sensor-tick-max" ? std::numeric_limits<int64_t>::max()
+                                               : std::numeric_limits<int64_t>::min();
+            s.utime = 0;
+            bytes = sil::encode(s);
+            channel = sil::kChSensor;
         }
-        // A trusted sender's mistake: numbered after the planner's last plan.
+        // A trusted sender's mistake: signed with the run key and numbered
+        // after the last authentic message on its channel, so it reaches
+        // the receiver's value checks behind the authentication.
         while (lcm_handle_timeout(lcm, 0) > 0) {
         }
         if (bytes.size() >= MSG_AUTH_TAIL_BYTES)
-            sil::sign_message(st.key, bytes.data(), bytes.size(), st.captured[sil::kChPlan].seq + 1 + n);
-        lcm_publish(lcm, sil::kChPlan, bytes.data(), static_cast<unsigned>(bytes.size()));
+            sil::sign_message(st.key, bytes.data(), bytes.size(), st.captured[channel].seq + 1 + n);
+        lcm_publish(lcm, channel, bytes.data(), static_cast<unsigned>(bytes.size()));
         std::fprintf(stderr, "arm_inject: t >= %.3f s: published %s (%zu bytes) on %s\n", at,
-                     kind.c_str(), bytes.size(), sil::kChPlan);
+                     kind.c_str(), bytes.size(), channel);
     }
     lcm_destroy(lcm);
     return 0;

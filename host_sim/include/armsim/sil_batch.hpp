@@ -19,6 +19,7 @@
 #pragma once
 
 #include <optional>
+#include <csignal>
 #include <string>
 
 #include "armsim/scenario.hpp"
@@ -45,6 +46,9 @@ struct SilOptions {
     /// (make_run_key(), as arm_sil makes one for its processes).  The keys
     /// in plant/planner/firmware are replaced by it.
     std::optional<RunKey> key;
+    /// When set, the run stops (status "aborted") as soon as *stop is non-zero
+    /// (a signal handler's flag: SIGINT/SIGTERM end a single-process run).
+    const volatile std::sig_atomic_t* stop = nullptr;
 };
 
 /**

@@ -68,6 +68,13 @@ struct RunRecord {
     /// Messages refused by authentication (docs/security.md), per node name
     /// ("arm_plant", "arm_planner", "arm_firmware"): wrong tag or replayed.
     std::map<std::string, uint64_t> rejected_auth;
+    /** The newest valid status_t seen (any, not only the one per tick): its
+     *  counters are the firmware's final word, e.g. a rejected plan's. */
+    armsil::status_t firmware_counters{};
+    bool have_firmware_counters = false;
+    /** Messages each node dropped (node name -> count: undecodable, out of
+     *  range, outside the expected window, or a handler threw). */
+    std::map<std::string, uint64_t> dropped_messages;
 };
 
 /** The judged outcome (result.json); field meanings in docs/runs.md. */
@@ -106,6 +113,7 @@ struct SilResult {
     int32_t last_error = 0;
     int32_t fault_flags = 0;
     int64_t ticks = 0;
+    std::map<std::string, uint64_t> dropped_messages;  ///< per node, see RunRecord
     std::vector<std::string> notes;
 };
 
