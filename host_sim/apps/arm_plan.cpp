@@ -35,7 +35,7 @@ void mkdirs(const std::string& dir) {
 
 int main(int argc, char** argv) {
     namespace cli = armsim::cli;
-    std::string file, out, planner, method;
+    std::string file, out, planner, method, map_mode;
     double spacing = 0;
     bool progress = false;
     CLI::App app{"Plan one scenario and write its waypoints (degrees) to DIR/waypoints.csv and "
@@ -50,6 +50,8 @@ int main(int argc, char** argv) {
     app.add_option("--planner", planner, "dijkstra, astar, bfs or bellman_ford (default: the scenario's)")
         ->type_name("P");
     app.add_option("--method", method, "certified or thesis_method2 (default: the scenario's)")->type_name("M");
+    app.add_option("--map", map_mode, "lazy (certify the nodes the search reaches) or full (build the whole map first)")
+        ->type_name("MODE");
     app.add_flag("--progress", progress, "print the map build's progress");
     cli::parse(app, argc, argv);
     try {
@@ -67,15 +69,25 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "arm_plan: --method: must be certified or thesis_method2, got \"%s\"\n", method.c_str());
             return 2;
         }
+        if (map_mode == "lazy") cfg.lazy_map = true;
+        else if (map_mode == "full") cfg.lazy_map = false;
+        else if (!map_mode.empty()) {
+            std::fprintf(stderr, "arm_plan: --map: must be lazy or full, got \"%s\"\n", map_mode.c_str());
+            return 2;
+        }
         cfg.progress = cfg.progress || progress;
         const armsim::Planner p(sc.planning_arm, sc.obstacles, cfg);
         const armsim::PlanResult r = p.plan(sc.start, sc.goal);
         const armsim::MapStats& ms = p.map_stats();
         std::printf("scenario:     %s\n", sc.name.c_str());
         std::printf("status:       %s%s%s\n", armsim::to_string(r.status), r.detail.empty() ? "" : " -- ", r.detail.c_str());
-        std::printf("map:          %s, %.3g deg, %zu nodes, %zu free, %.1f ms\n",
-                    cfg.method == armsim::MapMethod::kCertified ? "certified" : "thesis_method2", cfg.spacing_deg,
-                    ms.nodes, ms.free_nodes, ms.build_s * 1e3);
+        if (cfg.lazy_map && cfg.method == armsim::MapMethod::kCertified)
+            std::printf("map:          certified, lazy, %.3g deg, %zu nodes, %zu certified (%zu free)\n",
+                        cfg.spacing_deg, ms.nodes, r.certified_nodes, ms.free_nodes);
+        else
+            std::printf("map:          %s, %.3g deg, %zu nodes, %zu free, %.1f ms\n",
+                        cfg.method == armsim::MapMethod::kCertified ? "certified" : "thesis_method2",
+                        cfg.spacing_deg, ms.nodes, ms.free_nodes, ms.build_s * 1e3);
         std::printf("plan:         %s, %.1f ms, %llu expanded nodes\n", armsim::to_string(cfg.planner), r.plan_s * 1e3,
                     static_cast<unsigned long long>(r.expanded));
         if (r.status != armsim::PlanStatus::kSolved) return 1;

@@ -254,6 +254,52 @@ private:
 };
 
 /**
+ * The certified map, certified on demand.  free() decides a node the first
+ * time it is asked, with exactly the tests build_cspace_map makes for it (the
+ * per-link grids, then the link-3 block tree from the node's top block down
+ * to the first block that decides it), and keeps the answer; so every answer
+ * equals the bit of the full map built with the same options.  Blocks of the
+ * tree tested on the way are kept too, so a neighbour costs at most one new
+ * leaf test.  A search that touches a few thousand nodes pays for those, not
+ * for the whole grid (the first question is answered in milliseconds).
+ *
+ * Not thread-safe: one search at a time.  Memory: two bits per node, the
+ * per-link grids (one byte per (alpha, sigma) and per (sigma, eta)) and the
+ * undecided blocks met so far.
+ */
+class LazyCSpaceMap {
+public:
+    /** @throws std::invalid_argument on a bad spacing (as JointGrid::make). */
+    LazyCSpaceMap(const ArmModel& arm, const ObstacleSet& obs, const MapOptions& opt);
+    ~LazyCSpaceMap();
+    LazyCSpaceMap(const LazyCSpaceMap&) = delete;
+    LazyCSpaceMap& operator=(const LazyCSpaceMap&) = delete;
+
+    const JointGrid& grid() const;
+    /** Free bit of node (ia, is, ie), certified now if never asked before. */
+    bool free(int ia, int is, int ie);
+    bool free(size_t idx) {
+        int c[3];
+        grid().coords(idx, c);
+        return free(c[0], c[1], c[2]);
+    }
+    /** The same bit positions as CSpaceMap::bit_of (searches step by constant offsets). */
+    size_t bit_of(int ia, int is, int ie) const;
+    bool free_bit(size_t b);
+
+    /** Nodes decided so far, free ones among them, link-3 box tests made. */
+    size_t decided_nodes() const;
+    size_t free_nodes() const;
+    size_t link3_evaluations() const;
+    /** Bytes held: the two bit arrays, the per-link grids, the kept blocks. */
+    size_t bytes() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+/**
  * Certified map (see file comment).  Deterministic: the same input gives the
  * same bits for any thread count.
  */

@@ -84,4 +84,15 @@ constexpr double kCostUnitsPerRad = 1e6;
 SearchResult search_grid(const CSpaceMap& map, size_t start, size_t goal, PlannerKind kind,
                          const JointVec& weights, const SearchLimits& limits);
 
+/**
+ * The same search on a map certified on demand: only the nodes the search
+ * looks at (the start, the goal, the neighbours of expanded nodes) are
+ * certified.  Every answer of the lazy map equals the full map's bit, so the
+ * status, the cost and the path are those of search_grid on
+ * build_cspace_map's result (tests/host_sim/test_lazy_map).  With kAStar the
+ * heuristic keeps the certified region near the optimal path.
+ */
+SearchResult search_grid(LazyCSpaceMap& map, size_t start, size_t goal, PlannerKind kind,
+                         const JointVec& weights, const SearchLimits& limits);
+
 }  // namespace armsim

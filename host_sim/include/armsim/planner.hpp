@@ -59,6 +59,10 @@ struct PlannerConfig {
     double spacing_deg = 2.0;                    ///< grid spacing
     PlannerKind planner = PlannerKind::kDijkstra;
     MapMethod method = MapMethod::kCertified;
+    /// Certified method only: certify nodes when the search first reaches
+    /// them (LazyCSpaceMap) instead of building the whole map first.  The
+    /// same statuses, costs and paths (tests/host_sim/test_lazy_map).
+    bool lazy_map = false;
     ClearanceSpec clearance;                     ///< link radius, margin, self-collision
     JointVec weights{1, 1, 1};                   ///< per-joint step-cost weights
     bool shortcut = true;                        ///< certified straight-segment shortcuts
@@ -81,13 +85,19 @@ struct PlanResult {
     double path_length_rad = 0;         ///< weighted joint-space length of the waypoint polyline
     uint64_t expanded = 0;              ///< search expansions (all tries)
     size_t search_bytes = 0;            ///< per-node search state of the successful try
+    size_t certified_nodes = 0;         ///< lazy map: nodes decided so far (all plans of this Planner)
     double plan_s = 0;                  ///< wall time of plan() (endpoints, search, waypoints)
 };
 
 /** Builds the map once (constructor), then plans any number of queries. */
 class Planner {
 public:
-    /** Builds the C-space map.  @throws std::invalid_argument on a bad spacing. */
+    /**
+     * Builds the C-space map (with cfg.lazy_map: prepares the lazy map, which
+     * certifies during the searches).  @throws std::invalid_argument on a
+     * bad spacing.  plan() on one Planner is not to be called from two
+     * threads at once when the map is lazy.
+     */
     Planner(const ArmModel& arm, const ObstacleSet& obs, const PlannerConfig& cfg);
 
     /**
@@ -102,21 +112,28 @@ public:
     /** As plan(start, goal), with another search algorithm on the same map. */
     PlanResult plan(const Endpoint& start, const Endpoint& goal, PlannerKind kind) const;
 
-    const CSpaceMap& map() const { return map_; }
-    const MapStats& map_stats() const { return stats_; }
+    /** The full map (with a lazy map: built now, on the first call, for pictures). */
+    const CSpaceMap& map() const;
+    /** The full map's build, or the lazy map's counts so far (build_s = 0, free_nodes = free among the decided). */
+    MapStats map_stats() const;
     const ClearanceCertifier& certifier() const { return *cert_; }
     const PlannerConfig& config() const { return cfg_; }
 
 private:
     bool endpoint_free(const JointVec& q) const;
     bool connect(const JointVec& q, size_t* node) const;
+    bool node_free(int ia, int is, int ie) const;
+    const JointGrid& grid() const;
     std::vector<JointVec> make_waypoints(const std::vector<JointVec>& poly) const;
 
     ArmModel arm_;
     PlannerConfig cfg_;
     std::unique_ptr<ClearanceCertifier> cert_;
-    CSpaceMap map_;
-    MapStats stats_;
+    ObstacleSet obs_;
+    mutable CSpaceMap map_;
+    mutable MapStats stats_;
+    mutable bool map_built_ = false;
+    mutable std::unique_ptr<LazyCSpaceMap> lazy_;
 };
 
 /** Weighted joint-space distance, alpha the short way. */

@@ -197,9 +197,12 @@ void radix_sort(std::vector<uint32_t>* v) {
     if (src != v->data()) std::copy(src, src + n, v->data());
 }
 
+// Map: const CSpaceMap, or LazyCSpaceMap (which certifies a node when the
+// search first looks at it).
+template <class Map>
 class Searcher {
 public:
-    Searcher(const CSpaceMap& map, const JointVec& w)
+    Searcher(Map& map, const JointVec& w)
         : map_(map), g_(map.grid()), w_(w), dirs_(make_dirs(map.grid().spacing, w)), st_(map.grid().size()) {
         for (int k = 0; k < dirs_.count; ++k) {
             const int* d = dirs_.d[k];
@@ -586,7 +589,7 @@ private:
         r->cost_rad = static_cast<double>(cost) / kCostUnitsPerRad;
     }
 
-    const CSpaceMap& map_;
+    Map& map_;
     const JointGrid& g_;
     JointVec w_;
     Dirs dirs_;
@@ -603,7 +606,13 @@ private:
 
 SearchResult search_grid(const CSpaceMap& map, size_t start, size_t goal, PlannerKind kind,
                          const JointVec& weights, const SearchLimits& limits) {
-    Searcher s(map, weights);
+    Searcher<const CSpaceMap> s(map, weights);
+    return s.run(start, goal, kind, limits);
+}
+
+SearchResult search_grid(LazyCSpaceMap& map, size_t start, size_t goal, PlannerKind kind,
+                         const JointVec& weights, const SearchLimits& limits) {
+    Searcher<LazyCSpaceMap> s(map, weights);
     return s.run(start, goal, kind, limits);
 }
 

@@ -23,18 +23,28 @@ double joint_distance(const JointVec& a, const JointVec& b, const JointVec& w) {
     return d.cwiseProduct(w).norm();
 }
 
-Planner::Planner(const ArmModel& arm, const ObstacleSet& obs, const PlannerConfig& cfg)
-    : arm_(arm), cfg_(cfg) {
-    for (int j = 0; j < 3; ++j)
-        if (!(cfg.weights[j] > 0)) throw std::invalid_argument("joint weights must be > 0");
-    cert_ = std::make_unique<ClearanceCertifier>(arm, obs, cfg.clearance);
+namespace {
+MapOptions map_options(const PlannerConfig& cfg) {
     MapOptions mo;
     mo.spacing_deg = cfg.spacing_deg;
     mo.clearance = cfg.clearance;
     mo.threads = cfg.threads;
     mo.progress = cfg.progress;
-    if (cfg.method == MapMethod::kCertified) {
+    return mo;
+}
+}  // namespace
+
+Planner::Planner(const ArmModel& arm, const ObstacleSet& obs, const PlannerConfig& cfg)
+    : arm_(arm), cfg_(cfg), obs_(obs) {
+    for (int j = 0; j < 3; ++j)
+        if (!(cfg.weights[j] > 0)) throw std::invalid_argument("joint weights must be > 0");
+    cert_ = std::make_unique<ClearanceCertifier>(arm, obs, cfg.clearance);
+    const MapOptions mo = map_options(cfg);
+    if (cfg.method == MapMethod::kCertified && cfg.lazy_map) {
+        lazy_ = std::make_unique<LazyCSpaceMap>(arm, obs, mo);
+    } else if (cfg.method == MapMethod::kCertified) {
         map_ = build_cspace_map(arm, obs, mo, &stats_);
+        map_built_ = true;
     } else {
         // Method 2 works on points only: sample the shapes like the thesis's
         // simulated LIDAR, keep any given point cloud as it is.
@@ -46,7 +56,32 @@ Planner::Planner(const ArmModel& arm, const ObstacleSet& obs, const PlannerConfi
         pts.insert(pts.end(), obs.points.begin(), obs.points.end());
         map_ = build_cspace_map_method2(arm, pts, mo, &stats_);
         stats_.build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        map_built_ = true;
     }
+}
+
+const CSpaceMap& Planner::map() const {
+    if (!map_built_) {
+        map_ = build_cspace_map(arm_, obs_, map_options(cfg_), &stats_);
+        map_built_ = true;
+    }
+    return map_;
+}
+
+MapStats Planner::map_stats() const {
+    if (!lazy_ || map_built_) return stats_;
+    MapStats m;
+    m.nodes = lazy_->grid().size();
+    m.free_nodes = lazy_->free_nodes();
+    m.link3_evaluations = lazy_->link3_evaluations();
+    m.bytes = lazy_->bytes();
+    return m;
+}
+
+const JointGrid& Planner::grid() const { return lazy_ ? lazy_->grid() : map_.grid(); }
+
+bool Planner::node_free(int ia, int is, int ie) const {
+    return lazy_ ? lazy_->free(ia, is, ie) : map_.free(ia, is, ie);
 }
 
 bool Planner::endpoint_free(const JointVec& q) const {
@@ -54,11 +89,11 @@ bool Planner::endpoint_free(const JointVec& q) const {
     // Method 2 has no certificate: the thesis accepts an end point whose node
     // is not inside a grown region.
     int c[3];
-    return map_.grid().nearest(q, c) && map_.free(c[0], c[1], c[2]);
+    return map_.grid().nearest(q, c) && node_free(c[0], c[1], c[2]);
 }
 
 bool Planner::connect(const JointVec& q, size_t* node) const {
-    const JointGrid& g = map_.grid();
+    const JointGrid& g = grid();
     int base[3];
     for (int j = 0; j < 3; ++j) {
         double v = q[j] - g.lo[j];
@@ -78,7 +113,7 @@ bool Planner::connect(const JointVec& q, size_t* node) const {
                 const int s = base[1] + ds, e = base[2] + de;
                 if (g.wrap_alpha) a = (a % g.n[0] + g.n[0]) % g.n[0];
                 if (a < 0 || a >= g.n[0] || s < 0 || s >= g.n[1] || e < 0 || e >= g.n[2]) continue;
-                if (!map_.free(a, s, e)) continue;
+                if (!node_free(a, s, e)) continue;
                 const size_t idx = g.index(a, s, e);
                 cands.push_back({joint_distance(q, g.node(idx), cfg_.weights), idx});
             }
@@ -122,7 +157,7 @@ std::vector<JointVec> Planner::make_waypoints(const std::vector<JointVec>& poly)
     // segment is certified.  Certification is not monotone in j, so j is found
     // by doubling then bisection between a certified and a failed index; every
     // accepted segment is certified, which is all the guarantee needs.
-    const double step = map_.grid().spacing;
+    const double step = grid().spacing;
     std::vector<JointVec> out{m[0]};
     size_t i = 0;
     const size_t last = m.size() - 1;
@@ -156,6 +191,7 @@ PlanResult Planner::plan(const Endpoint& start, const Endpoint& goal, PlannerKin
         r.status = s;
         r.detail = why;
         r.plan_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (lazy_) r.certified_nodes = lazy_->decided_nodes();
         return r;
     };
     auto candidates = [&](const Endpoint& e) {
@@ -207,7 +243,8 @@ PlanResult Planner::plan(const Endpoint& start, const Endpoint& goal, PlannerKin
             st = PlanStatus::kNoPath;
             why = "goal cannot be joined to a free grid node by a certified segment";
         } else {
-            sr = search_grid(map_, ns, ng, kind, cfg_.weights, cfg_.limits);
+            sr = lazy_ ? search_grid(*lazy_, ns, ng, kind, cfg_.weights, cfg_.limits)
+                       : search_grid(map_, ns, ng, kind, cfg_.weights, cfg_.limits);
             r.expanded += sr.expanded;
             st = sr.status;
             why = st == PlanStatus::kSolved ? "" : (st == PlanStatus::kTimeout ? "search limit reached" : "start and goal are not connected in the free C-space");
@@ -223,7 +260,7 @@ PlanResult Planner::plan(const Endpoint& start, const Endpoint& goal, PlannerKin
         r.start_q = qs;
         r.goal_q = qg;
         r.grid_path.push_back(qs);
-        for (size_t n : sr.nodes) r.grid_path.push_back(map_.grid().node(n));
+        for (size_t n : sr.nodes) r.grid_path.push_back(grid().node(n));
         r.grid_path.push_back(qg);
         r.grid_cost_rad = sr.cost_rad;
         r.search_bytes = sr.touched_bytes;

@@ -1,0 +1,128 @@
+// LazyCSpaceMap (cspace_map.hpp): the certified map's bits, decided on demand
+// by the rules the full builder uses (map_rules.hpp).
+#include <cstdint>
+#include <memory>
+#include <unordered_map>
+#include <vector>
+
+#include "armsim/cspace_map.hpp"
+#include "map_rules.hpp"
+
+namespace armsim {
+
+using cspace::CellRules;
+using cspace::IndexBlock;
+
+namespace {
+// Per-link grid entries: not yet asked, passed, failed.
+enum : unsigned char { kUnknown = 0, kPass = 1, kFail = 2 };
+
+// An undecided block of the link-3 tree: the spheres its children are tested against.
+struct KeptBlock {
+    bool tested = false;
+    int result = 0;  // link3_test: 1 certified, 0 undecided, -1 all violating
+    std::unique_ptr<ClearanceCertifier::SphereSubset> keep;  // when undecided
+};
+}  // namespace
+
+struct LazyCSpaceMap::Impl {
+    JointGrid g;
+    ClearanceCertifier cert;
+    MapOptions opt;
+    CellRules rules;
+    CSpaceMap known, freebits;
+    size_t slab_bits = 0;
+    std::vector<unsigned char> l1, col, self;
+    std::unordered_map<uint64_t, KeptBlock> blocks;
+    size_t decided = 0, nfree = 0, evals = 0, settled_blocks = 0;
+
+    Impl(const ArmModel& arm, const ObstacleSet& obs, const MapOptions& o)
+        : g(JointGrid::make(arm, o.spacing_deg)), cert(arm, obs, o.clearance), opt(o), rules(cert, g, opt),
+          known(g, MapMethod::kCertified), freebits(g, MapMethod::kCertified),
+          l1(static_cast<size_t>(g.n[0]), kUnknown), col(static_cast<size_t>(g.n[0]) * g.n[1], kUnknown),
+          self(static_cast<size_t>(g.n[1]) * g.n[2], kUnknown) {
+        slab_bits = known.bit_of(1, 0, 0) - known.bit_of(0, 0, 0);
+    }
+
+    template <class F>
+    static bool once(unsigned char& slot, const F& test) {
+        if (slot == kUnknown) slot = test() ? kPass : kFail;
+        return slot == kPass;
+    }
+
+    // A block is named by its depth below its top block and its lower corner.
+    static uint64_t key(int level, const IndexBlock& b) {
+        return (static_cast<uint64_t>(level) << 60) | (static_cast<uint64_t>(b.lo[0]) << 40) |
+               (static_cast<uint64_t>(b.lo[1]) << 20) | static_cast<uint64_t>(b.lo[2]);
+    }
+
+    bool link3(const int* c) {
+        IndexBlock b = cspace::top_block(rules, c);
+        const ClearanceCertifier::SphereSubset* in = nullptr;
+        JointVec centre, hw;
+        for (int level = 0;; ++level) {
+            cspace::block_box(rules, b, &centre, &hw);
+            if (b.leaf()) {
+                ++evals;
+                return cert.link3_ok(centre, hw, rules.depth, in);
+            }
+            KeptBlock& k = blocks[key(level, b)];
+            if (!k.tested) {
+                ++evals;
+                ClearanceCertifier::SphereSubset keep;
+                k.result = cert.link3_test(centre, hw, in, &keep);
+                k.tested = true;
+                if (k.result == 0) k.keep = std::make_unique<ClearanceCertifier::SphereSubset>(keep);
+                else ++settled_blocks;
+            }
+            if (k.result != 0) return k.result > 0;
+            in = k.keep.get();
+            b = cspace::child_block(b, cspace::child_holding(b, c));
+        }
+    }
+
+    bool decide(int a, int s, int e) {
+        const int c[3] = {a, s, e};
+        if (!once(l1[a], [&] { return rules.link1(a); })) return false;
+        if (!once(col[static_cast<size_t>(a) * g.n[1] + s], [&] { return rules.link2(a, s); })) return false;
+        if (!once(self[static_cast<size_t>(s) * g.n[2] + e], [&] { return rules.self(s, e); })) return false;
+        return link3(c);
+    }
+
+    bool free(int a, int s, int e) {
+        const size_t b = known.bit_of(a, s, e);
+        if (known.free_bit(b)) return freebits.free_bit(b);
+        const bool f = decide(a, s, e);
+        known.set_free(a, s, e, true);
+        freebits.set_free(a, s, e, f);
+        ++decided;
+        nfree += f;
+        return f;
+    }
+};
+
+LazyCSpaceMap::LazyCSpaceMap(const ArmModel& arm, const ObstacleSet& obs, const MapOptions& opt)
+    : impl_(std::make_unique<Impl>(arm, obs, opt)) {}
+LazyCSpaceMap::~LazyCSpaceMap() = default;
+
+const JointGrid& LazyCSpaceMap::grid() const { return impl_->g; }
+bool LazyCSpaceMap::free(int ia, int is, int ie) { return impl_->free(ia, is, ie); }
+size_t LazyCSpaceMap::bit_of(int ia, int is, int ie) const { return impl_->known.bit_of(ia, is, ie); }
+bool LazyCSpaceMap::free_bit(size_t b) {
+    Impl& m = *impl_;
+    if (m.known.free_bit(b)) return m.freebits.free_bit(b);
+    const size_t a = b / m.slab_bits, r = b - a * m.slab_bits;
+    const size_t s = r / static_cast<size_t>(m.g.n[2]);
+    return m.free(static_cast<int>(a), static_cast<int>(s), static_cast<int>(r - s * m.g.n[2]));
+}
+size_t LazyCSpaceMap::decided_nodes() const { return impl_->decided; }
+size_t LazyCSpaceMap::free_nodes() const { return impl_->nfree; }
+size_t LazyCSpaceMap::link3_evaluations() const { return impl_->evals; }
+size_t LazyCSpaceMap::bytes() const {
+    const Impl& m = *impl_;
+    return m.known.bytes() + m.freebits.bytes() + m.l1.size() + m.col.size() + m.self.size() +
+           m.blocks.size() * (sizeof(KeptBlock) + sizeof(uint64_t) + 16) +
+           (m.blocks.size() - m.settled_blocks) * sizeof(ClearanceCertifier::SphereSubset);
+}
+
+}  // namespace armsim
