@@ -73,7 +73,10 @@ struct LazyCSpaceMap::Impl {
                 k.result = cert.link3_test(centre, hw, in, &keep);
                 k.tested = true;
                 if (k.result == 0) k.keep = std::make_unique<ClearanceCertifier::SphereSubset>(keep);
-                else ++settled_blocks;
+                else {
+                    ++settled_blocks;
+                    settle(b, k.result > 0, c);
+                }
             }
             if (k.result != 0) return k.result > 0;
             in = k.keep.get();
@@ -81,22 +84,43 @@ struct LazyCSpaceMap::Impl {
         }
     }
 
-    bool decide(int a, int s, int e) {
-        const int c[3] = {a, s, e};
+    // A block decided as a whole: every cell of it is decided now, as the
+    // builder's fill() does (free = passes the per-link grids, when the
+    // block is certified), except `asking`, which the caller records.
+    void settle(const IndexBlock& b, bool certified, const int* asking) {
+        for (int a = b.lo[0]; a <= b.hi[0]; ++a)
+            for (int s = b.lo[1]; s <= b.hi[1]; ++s)
+                for (int e = b.lo[2]; e <= b.hi[2]; ++e) {
+                    const size_t bit = known.bit_of(a, s, e);
+                    if (known.free_bit(bit) || (a == asking[0] && s == asking[1] && e == asking[2])) continue;
+                    const bool f = certified && per_link(a, s, e);
+                    record(a, s, e, f);
+                }
+    }
+
+    void record(int a, int s, int e, bool f) {
+        known.set_free(a, s, e, true);
+        freebits.set_free(a, s, e, f);
+        ++decided;
+        nfree += f;
+    }
+
+    bool per_link(int a, int s, int e) {
         if (!once(l1[a], [&] { return rules.link1(a); })) return false;
         if (!once(col[static_cast<size_t>(a) * g.n[1] + s], [&] { return rules.link2(a, s); })) return false;
-        if (!once(self[static_cast<size_t>(s) * g.n[2] + e], [&] { return rules.self(s, e); })) return false;
-        return link3(c);
+        return once(self[static_cast<size_t>(s) * g.n[2] + e], [&] { return rules.self(s, e); });
+    }
+
+    bool decide(int a, int s, int e) {
+        const int c[3] = {a, s, e};
+        return per_link(a, s, e) && link3(c);
     }
 
     bool free(int a, int s, int e) {
         const size_t b = known.bit_of(a, s, e);
         if (known.free_bit(b)) return freebits.free_bit(b);
         const bool f = decide(a, s, e);
-        known.set_free(a, s, e, true);
-        freebits.set_free(a, s, e, f);
-        ++decided;
-        nfree += f;
+        record(a, s, e, f);
         return f;
     }
 };

@@ -148,11 +148,12 @@ Scenario scenario_from_json(const json& doc, const std::string& file, const std:
     // Planner block first: its joint ranges bound the start and goal.
     PlannerConfig& pc = sc.planner;
     pc.seed = sc.seed;
+    pc.lazy_map = true;  // proven equal to the full map (tests/host_sim/test_lazy_map)
     sc.planning_arm = sc.arm;
     if (doc.contains("planner")) {
         const json& p = doc["planner"];
         const std::string P = "planner";
-        rd.object(p, P, {"algorithm", "spacing_deg", "map_method", "shortcut", "joint_weights", "timeout_s",
+        rd.object(p, P, {"algorithm", "spacing_deg", "map_method", "map", "shortcut", "joint_weights", "timeout_s",
                          "max_expansions", "refine_depth", "link3_pieces", "lidar_spacing_m", "joint_ranges_deg",
                          "threads"});
         if (p.contains("algorithm")) {
@@ -170,6 +171,12 @@ Scenario scenario_from_json(const json& doc, const std::string& file, const std:
             if (m == "certified") pc.method = MapMethod::kCertified;
             else if (m == "thesis_method2") pc.method = MapMethod::kThesisMethod2;
             else rd.fail(P + ".map_method", "must be \"certified\" or \"thesis_method2\", got \"" + m + "\"");
+        }
+        if (p.contains("map")) {
+            const std::string m = rd.string(p["map"], P + ".map");
+            if (m == "lazy") pc.lazy_map = true;
+            else if (m == "full") pc.lazy_map = false;
+            else rd.fail(P + ".map", "must be \"lazy\" or \"full\", got \"" + m + "\"");
         }
         if (p.contains("shortcut")) pc.shortcut = rd.boolean(p["shortcut"], P + ".shortcut");
         if (p.contains("joint_weights")) pc.weights = rd.per_joint_positive(p["joint_weights"], P + ".joint_weights");
