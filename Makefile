@@ -251,6 +251,22 @@ $(B)/bench/$(basename $(notdir $(1))): $(patsubst %,$(B)/obj/%.o,$(basename $(1)
 endef
 $(foreach s,$(BENCH_SRC),$(eval $(call bench_rule,$(s))))
 
+# ---- the peer benchmark: OMPL side by side (bench-only dependency) ---------
+# `make bench-peer` installs OMPL for itself (tools/bench/peer/install-peer-deps.sh),
+# builds tools/bench/peer/bench_peer.cpp against it and runs it; `make all`
+# and `make test` never touch OMPL.
+PEER_BIN := $(B)/bench/bench_peer
+$(B)/obj/tools/bench/peer/bench_peer.o: tools/bench/peer/bench_peer.cpp $(LCM_STAMP) | $(B)/deps.mk
+	@tools/bench/peer/install-peer-deps.sh
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS_ARM) -isystem /usr/include/ompl-1.5 $(DEPFLAGS) -c $< -o $@
+$(PEER_BIN): $(B)/obj/tools/bench/peer/bench_peer.o $(HOST_LIBS)
+	@mkdir -p $(@D)
+	$(CXX) $^ -lompl -lboost_serialization -lboost_filesystem -lboost_system $(LDLIBS_ARM) -o $@
+.PHONY: bench-peer
+bench-peer: $(PEER_BIN)
+	$(PEER_BIN)
+
 # ---- tests (CMocka, C and C++) -------------------------------------------
 TEST_C_SRC   := $(wildcard tests/*/test_*.c)
 TEST_CXX_SRC := $(wildcard tests/*/test_*.cpp)
