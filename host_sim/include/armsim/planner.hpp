@@ -123,6 +123,14 @@ private:
     bool endpoint_free(const JointVec& q) const;
     bool connect(const JointVec& q, size_t* node) const;
     bool node_free(int ia, int is, int ie) const;
+    /**
+     * Why q is refused, for people: whether the pose itself is blocked (by
+     * the independent checker: which link, which obstacle by type and
+     * index, or self-collision) or only its margin tube, and then which
+     * certificate fails (link 1, link 2, link 3, link 3 against link 1 or
+     * the base column).
+     */
+    std::string why_blocked(const JointVec& q) const;
     const JointGrid& grid() const;
     std::vector<JointVec> make_waypoints(const std::vector<JointVec>& poly) const;
 

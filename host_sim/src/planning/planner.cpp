@@ -7,11 +7,13 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
+#include "armsim/collision_check.hpp"
 #include "armsim/kinematics.hpp"
 #include "armsim/lidar.hpp"
 
@@ -129,6 +131,97 @@ bool Planner::connect(const JointVec& q, size_t* node) const {
 }
 
 namespace {
+// The parts of ClearanceCertifier::certify_point, one at a time.
+bool cspace_refine_ok1(const ClearanceCertifier& c, const JointVec& q, double h, int depth) {
+    if (c.link1_ok(q[0], h)) return true;
+    return depth > 0 && cspace_refine_ok1(c, JointVec(q[0] - 0.5 * h, q[1], q[2]), 0.5 * h, depth - 1) &&
+           cspace_refine_ok1(c, JointVec(q[0] + 0.5 * h, q[1], q[2]), 0.5 * h, depth - 1);
+}
+bool cspace_refine_ok2(const ClearanceCertifier& c, const JointVec& q, double h, int depth) {
+    if (c.link2_ok(q[0], q[1], h, h)) return true;
+    if (depth <= 0) return false;
+    for (int k = 0; k < 4; ++k)
+        if (!cspace_refine_ok2(c, JointVec(q[0] + ((k & 1) ? 0.5 : -0.5) * h, q[1] + ((k & 2) ? 0.5 : -0.5) * h, q[2]),
+                               0.5 * h, depth - 1))
+            return false;
+    return true;
+}
+bool cspace_refine_self(const ClearanceCertifier& c, const JointVec& q, double h, int depth) {
+    if (c.self_ok(q[1], q[2], h, h)) return true;
+    if (depth <= 0) return false;
+    for (int k = 0; k < 4; ++k)
+        if (!cspace_refine_self(c, JointVec(q[0], q[1] + ((k & 1) ? 0.5 : -0.5) * h, q[2] + ((k & 2) ? 0.5 : -0.5) * h),
+                                0.5 * h, depth - 1))
+            return false;
+    return true;
+}
+}  // namespace
+
+std::string Planner::why_blocked(const JointVec& q) const {
+    // The pose itself, by the independent checker, obstacle by obstacle.
+    ArmModel arm = arm_;
+    arm.link_radius = cfg_.clearance.link_radius_m;
+    ArmCheckOptions o;
+    o.required_clearance_m = cfg_.clearance.margin.metric_m();
+    o.base_column_radius_m = cfg_.clearance.self.column_radius_m;
+    o.base_column_height_m = cfg_.clearance.self.column_height_m;
+    o.self_collision = cfg_.clearance.self.enabled;
+    std::string nearest;
+    double best = std::numeric_limits<double>::infinity();
+    int best_link = 0;
+    const auto look = [&](const ObstacleSet& one, const std::string& name) {
+        const Clearance c = ArmChecker(arm, one, o).clearance(q);
+        if (c.obstacle_m < best) {
+            best = c.obstacle_m;
+            best_link = c.link;
+            nearest = name;
+        }
+    };
+    for (size_t i = 0; i < obs_.spheres.size(); ++i) {
+        ObstacleSet one;
+        one.spheres.push_back(obs_.spheres[i]);
+        look(one, "sphere " + std::to_string(i));
+    }
+    for (size_t i = 0; i < obs_.boxes.size(); ++i) {
+        ObstacleSet one;
+        one.boxes.push_back(obs_.boxes[i]);
+        look(one, "box " + std::to_string(i));
+    }
+    for (size_t i = 0; i < obs_.meshes.size(); ++i) {
+        ObstacleSet one;
+        one.meshes.push_back(obs_.meshes[i]);
+        look(one, "mesh " + std::to_string(i));
+    }
+    if (!obs_.points.empty()) {
+        ObstacleSet one;
+        one.points = obs_.points;
+        look(one, "the point cloud");
+    }
+    const Clearance self = ArmChecker(arm, ObstacleSet{}, o).clearance(q);
+    std::ostringstream os;
+    os.precision(3);
+    const double need = o.required_clearance_m;
+    if (best < need)
+        return (os << "the pose itself is blocked: link " << best_link << " is " << best * 1e3 << " mm from "
+                   << nearest << " (needs " << need * 1e3 << " mm)",
+                os.str());
+    if (self.self_m < 0)
+        return "the pose itself is blocked: link 3 touches link 1 or the base column (self-collision)";
+    // The pose is clear: name the certificate of the margin tube that fails.
+    const ClearanceCertifier& c = *cert_;
+    const double h = cfg_.clearance.margin.joint_rad();
+    const int d = cfg_.clearance.refine_depth + 2;
+    std::string part;
+    if (!cspace_refine_ok1(c, q, h, d)) part = "link 1";
+    else if (!cspace_refine_ok2(c, q, h, d)) part = "link 2";
+    else if (!cspace_refine_self(c, q, h, d)) part = "link 3 against link 1 or the base column (self-collision)";
+    else part = "link 3";
+    os << "the pose itself is clear (nearest: " << nearest << ", " << best * 1e3 << " mm from link " << best_link
+       << "), only its margin tube (+-" << h * kDegPerRad << " deg per joint) is blocked, on " << part;
+    return os.str();
+}
+
+namespace {
 bool same_dir(const JointVec& d0, const JointVec& d1) {
     // Collinear and same sense: the cross product vanishes and the dot is positive.
     return d0.cross(d1).norm() <= 1e-9 * d0.norm() * d1.norm() && d0.dot(d1) > 0;
@@ -210,12 +303,14 @@ PlanResult Planner::plan(const Endpoint& start, const Endpoint& goal, PlannerKin
         if (endpoint_free(q)) sf.push_back(q);
     if (sf.empty())
         return finish(PlanStatus::kStartInCollision,
-                      "no start configuration (of " + std::to_string(sc.size()) + ") is clear by link radius + margin");
+                      "no start configuration (of " + std::to_string(sc.size()) + ") is clear by link radius + margin" +
+                          (cfg_.method == MapMethod::kCertified ? ": " + why_blocked(sc.front()) : std::string()));
     for (const JointVec& q : gc)
         if (endpoint_free(q)) gf.push_back(q);
     if (gf.empty())
         return finish(PlanStatus::kGoalInCollision,
-                      "no goal configuration (of " + std::to_string(gc.size()) + ") is clear by link radius + margin");
+                      "no goal configuration (of " + std::to_string(gc.size()) + ") is clear by link radius + margin" +
+                          (cfg_.method == MapMethod::kCertified ? ": " + why_blocked(gc.front()) : std::string()));
 
     struct Pair {
         double d;
