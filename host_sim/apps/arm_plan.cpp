@@ -82,8 +82,8 @@ int main(int argc, char** argv) {
         std::printf("scenario:     %s\n", sc.name.c_str());
         std::printf("status:       %s%s%s\n", armsim::to_string(r.status), r.detail.empty() ? "" : " -- ", r.detail.c_str());
         if (cfg.lazy_map && cfg.method == armsim::MapMethod::kCertified)
-            std::printf("map:          certified, lazy, %.3g deg, %zu nodes, %zu certified (%zu free)\n",
-                        cfg.spacing_deg, ms.nodes, r.certified_nodes, ms.free_nodes);
+            std::printf("map:          certified, lazy, %.3g deg, %zu nodes, %zu certified (%zu free) within the plan's %.1f ms\n",
+                        cfg.spacing_deg, ms.nodes, r.certified_nodes, ms.free_nodes, r.plan_s * 1e3);
         else
             std::printf("map:          %s, %.3g deg, %zu nodes, %zu free, %.1f ms\n",
                         cfg.method == armsim::MapMethod::kCertified ? "certified" : "thesis_method2",
