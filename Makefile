@@ -33,6 +33,16 @@ B := build
 
 -include config.mk
 
+# ---- sanitizer and fuzzer builds -------------------------------------------
+# SANITIZE=FLAGS (make test-sanitize and make fuzz set it, each with its own
+# B) adds FLAGS to every compile and link, C and C++ alike, by adding them to
+# the compiler drivers.
+ifneq ($(strip $(SANITIZE)),)
+override CC := $(CC) $(SANITIZE)
+override CXX := $(CXX) $(SANITIZE)
+FW_NOFLOAT :=
+endif
+
 # ---- dependencies --------------------------------------------------------
 # tools/install-deps.sh installs missing Debian/pip packages and writes the
 # flags it found to $(B)/deps.mk; make rebuilds that file first and restarts.
@@ -54,9 +64,12 @@ SYS_LCM    = $(patsubst -I%,-isystem %,$(LCM_CFLAGS))
 # build itself proves the control path is integer-only.  fw-purity (below)
 # additionally checks that the firmware libraries (core, app layer, serial
 # protocol) link nothing but a tiny libc allowlist.
+# FW_NOFLOAT is empty only in the sanitizer and fuzzer builds (their runtime
+# checks may use floating point); the normal build keeps the proof.
+FW_NOFLOAT ?= -mgeneral-regs-only
 FW_CFLAGS  := -std=c11 $(OPT) $(WARN) -Wpedantic -Wshadow -Wstrict-prototypes \
               -Wmissing-prototypes -Wdouble-promotion -Wvla -fno-common \
-              -mgeneral-regs-only -Ifirmware/include
+              $(FW_NOFLOAT) -Ifirmware/include
 # Host C (demos, the LCM HAL, benches): floating point allowed.
 HOST_CFLAGS = -std=c11 $(OPT) $(WARN) -Ifirmware/include -I$(B)/gen/lcm/c $(SYS_LCM)
 CXXFLAGS_ARM = -std=c++17 $(OPT) $(WARN) -Ihost_sim/include -Ifirmware/include \
@@ -167,7 +180,11 @@ $(B)/bin/arm_firmware: $(FW_HAL_LCM_OBJ) $(FW_APP_LIB) $(FW_LIB) $(LCM_LIB)
 
 .PHONY: fw-purity
 fw-purity: $(FW_LIB) $(FW_APP_LIB) $(PROTO_LIB) $(LCM_WIRE_OBJ)
+ifeq ($(strip $(SANITIZE)),)
 	@tools/fw-purity.sh $^
+else
+	@echo "fw-purity: not checked in a SANITIZE build (the sanitizer runtime is linked in); the normal build checks it"
+endif
 
 # ---- host simulation library and apps (C++17, Eigen) ---------------------
 # One folder per role (host_sim/src/{kinematics,plant,cspace,planning,sil}/).
@@ -269,6 +286,26 @@ $(B)/tests/$(basename $(1:tests/%=%)): $(patsubst %,$(B)/obj/%.o,$(basename $(1)
 endef
 $(foreach s,$(TEST_C_SRC) $(TEST_CXX_SRC),$(eval $(call test_rule,$(s))))
 
+# ---- fuzz harnesses (tests/fuzz/, docs/fuzzing.md) -----------------------
+# tests/fuzz/fuzz_NAME.{c,cpp} defines LLVMFuzzerTestOneInput.  Every build
+# links it with tests/fuzz/replay_main.c into $(B)/tests/fuzz/replay_NAME,
+# which tests/fuzz/test_fuzz_corpora.sh runs on the committed corpus and
+# reproducers (so `make test` and `make test-sanitize` replay them); `make
+# fuzz` links it with libFuzzer into $(FUZZ_B)/fuzz/fuzz_NAME.
+FUZZ_SRC  := $(wildcard tests/fuzz/fuzz_*.c tests/fuzz/fuzz_*.cpp)
+FUZZ_NAMES := $(sort $(basename $(notdir $(FUZZ_SRC))))
+FUZZ_REPLAY_BIN := $(patsubst fuzz_%,$(B)/tests/fuzz/replay_%,$(FUZZ_NAMES))
+FUZZ_BIN := $(patsubst %,$(B)/fuzz/%,$(FUZZ_NAMES))
+define fuzz_rule
+$(B)/tests/fuzz/replay_$(patsubst fuzz_%,%,$(basename $(notdir $(1)))): $(patsubst %,$(B)/obj/%.o,$(basename $(1))) $(B)/obj/tests/fuzz/replay_main.o $(HOST_LIBS)
+	@mkdir -p $$(@D)
+	$$(CXX) $$^ $$(LDLIBS_ARM) -o $$@
+$(B)/fuzz/$(basename $(notdir $(1))): $(patsubst %,$(B)/obj/%.o,$(basename $(1))) $(HOST_LIBS)
+	@mkdir -p $$(@D)
+	$$(CXX) -fsanitize=fuzzer $$^ $$(LDLIBS_ARM) -o $$@
+endef
+$(foreach s,$(FUZZ_SRC),$(eval $(call fuzz_rule,$(s))))
+
 # ---- header check: every public header compiles on its own ---------------
 FW_HDRS  := $(wildcard firmware/include/armfw/*.h firmware/include/armfw/*/*.h)
 # Public contracts, and the private headers shared inside one role folder.
@@ -289,7 +326,7 @@ hdr-check: $(HDR_OK)
 # ---- top-level targets ---------------------------------------------------
 ALL_BIN := $(FW_HOST_BIN) $(APP_BIN) $(SCRIPT_BIN) $(B)/bin/arm_firmware
 .PHONY: all test bench run run-all clean lcm lcm-route
-all: $(FW_LIB) $(FW_APP_LIB) $(PROTO_LIB) $(FW_HAL_LCM_LIB) $(SIM_LIB) $(TUNE_LIB) $(PIL_LIB) $(LCM_LIB) $(ALL_BIN) $(TEST_BIN) $(BENCH_BIN) fw-purity hdr-check
+all: $(FW_LIB) $(FW_APP_LIB) $(PROTO_LIB) $(FW_HAL_LCM_LIB) $(SIM_LIB) $(TUNE_LIB) $(PIL_LIB) $(LCM_LIB) $(ALL_BIN) $(TEST_BIN) $(FUZZ_REPLAY_BIN) $(BENCH_BIN) fw-purity hdr-check
 lcm: $(LCM_STAMP)
 
 lcm-route:
@@ -297,6 +334,32 @@ lcm-route:
 
 test: all lcm-route
 	@tools/run-tests.sh $(B) $(sort $(TEST_BIN))
+
+# ---- sanitizers and fuzzing (docs/fuzzing.md) ----------------------------
+# make test-sanitize: the whole test suite, built with ASan + UBSan into its
+# own build dir.  The firmware objects lose -mgeneral-regs-only there (the
+# normal build proves the firmware integer-only); fw-purity is skipped.
+SAN_B     ?= build/sanitize
+SAN_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+SAN_ENV   := ASAN_OPTIONS=abort_on_error=0:detect_leaks=1:strict_string_checks=1:check_initialization_order=1 \
+             UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+.PHONY: test-sanitize fuzz fuzz-build
+test-sanitize:
+	$(SAN_ENV) $(MAKE) B=$(SAN_B) SANITIZE="$(SAN_FLAGS)" test
+
+# make fuzz: every harness of tests/fuzz/ built with Debian's clang and
+# libFuzzer (installed by tools/install-fuzz-deps.sh, for this target only)
+# into $(FUZZ_B), each run for FUZZ_SECONDS from its committed corpus.  A
+# crash fails the target and names the reproducer.
+FUZZ_B       ?= build/fuzz
+FUZZ_SECONDS ?= 30
+FUZZ_FLAGS   := -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer \
+                -fno-sanitize-recover=undefined
+fuzz:
+	@tools/install-fuzz-deps.sh >/dev/null
+	$(MAKE) B=$(FUZZ_B) CC="ccache clang" CXX="ccache clang++" SANITIZE="$(FUZZ_FLAGS)" fuzz-build
+	@tools/run-fuzz.sh $(FUZZ_B) $(FUZZ_SECONDS) $(FUZZ_NAMES)
+fuzz-build: $(FUZZ_BIN)
 
 bench: all
 	@tools/bench/run.sh $(B)

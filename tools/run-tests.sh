@@ -31,7 +31,7 @@ set -uo pipefail
 B=${1:-build}; shift || true
 bins=("$@")
 export ARMSIL_BUILD=$B
-order=(firmware host_sim tools sil pil)
+order=(firmware host_sim tools fuzz sil pil)
 default_limit=${ARMSIL_TEST_TIMEOUT:-600}
 kill_after=${ARMSIL_TEST_KILL_AFTER:-10}
 passed=0; failed=0; failures=()

@@ -1,0 +1,51 @@
+// The C++ node harnesses' driver: one SIL node (armsim/sil_node.hpp) fed the
+// records of one fuzz input (fuzz_input.h) through on_message(), the call
+// the LCM callback (sil_lcm.cpp) and the in-process bus both make, with no
+// bus: a virtual clock, and what the node publishes dropped.
+#pragma once
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "armsim/sil_node.hpp"
+#include "fuzz/fuzz_input.h"
+
+namespace armsil_fuzz {
+
+class NullTransport : public armsim::sil::Transport {
+public:
+    void publish(const std::string&, const void*, size_t) override { ++published; }
+    double now() const override { return now_s; }
+    double now_s = 0.0;
+    long published = 0;
+};
+
+// Channels: the node's own, then one pseudo-channel meaning "no message
+// came: the clock jumps to the node's next deadline".  Stops once the node
+// has finished.
+inline void feed_node(armsim::sil::SilNode& node, NullTransport& t, const uint8_t* data,
+                      size_t size) {
+    const std::vector<std::string> channels = node.channels();
+    fuzz_input_t in{data, size};
+    unsigned ch;
+    const uint8_t* payload;
+    size_t len;
+    node.start(t);
+    while (!node.finished() &&
+           fuzz_next_record(&in, static_cast<unsigned>(channels.size() + 1), &ch, &payload, &len)) {
+        if (ch == channels.size()) {
+            const double d = node.next_deadline();
+            if (std::isfinite(d)) {
+                if (d > t.now_s) t.now_s = d;
+                node.on_deadline(t);
+            }
+            continue;
+        }
+        // An exact-size heap copy, so that a read past the message is caught.
+        std::vector<uint8_t> msg(payload, payload + len);
+        node.on_message(t, channels[ch], msg.data(), msg.size());
+    }
+}
+
+}  // namespace armsil_fuzz
