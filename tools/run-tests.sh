@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Run the test programs the Makefile built (passed as arguments after BUILD,
 # so a stale binary whose source was removed is never run) and every
-# tests/DIR/test_*.sh script, unit tests first (firmware, host_sim, tools),
+# tests/DIR/test_*.sh script, unit tests first (firmware, host_sim, tools,
+# the fuzz corpora replayed),
 # then the in-the-loop tests (sil, pil).  Prints each test's own output, one
 # verdict line per program, and a closing "tests: N passed, N failed" line
 # (CI reads it); exits non-zero if any test program failed.

@@ -37,9 +37,13 @@ void load_file(const uint8_t* data, size_t size, const char* name, Load load) {
         std::perror(path.c_str());
         std::abort();
     }
+    // ARMSIL_FUZZ_VERBOSE=1: say what each input did (for writing seeds).
+    static const bool verbose = std::getenv("ARMSIL_FUZZ_VERBOSE") != nullptr;
     try {
         load(path);
+        if (verbose) std::fprintf(stderr, "fuzz: %s: loaded\n", name);
     } catch (const std::runtime_error& e) {
+        if (verbose) std::fprintf(stderr, "fuzz: %s: refused: %s\n", name, e.what());
         if (std::strncmp(e.what(), path.c_str(), path.size()) != 0) {
             std::fprintf(stderr, "fuzz: the error does not name the file %s: %s\n", path.c_str(),
                          e.what());

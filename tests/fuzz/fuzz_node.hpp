@@ -5,6 +5,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -45,6 +47,11 @@ inline void feed_node(armsim::sil::SilNode& node, NullTransport& t, const uint8_
         // An exact-size heap copy, so that a read past the message is caught.
         std::vector<uint8_t> msg(payload, payload + len);
         node.on_message(t, channels[ch], msg.data(), msg.size());
+    }
+    // ARMSIL_FUZZ_VERBOSE=1: say what each input did (for writing seeds).
+    if (std::getenv("ARMSIL_FUZZ_VERBOSE") != nullptr) {
+        std::fprintf(stderr, "fuzz: %ld messages published, finished %d\n", t.published,
+                     node.finished() ? 1 : 0);
     }
 }
 
