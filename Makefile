@@ -321,7 +321,12 @@ $(B)/hdr-check/%.hpp.ok: %.hpp $(LCM_STAMP) | $(B)/deps.mk
 	printf '#include "%s"\n' $(abspath $<) | $(CXX) $(CXXFLAGS_ARM) -fsyntax-only -x c++ -
 	@touch $@
 .PHONY: hdr-check
+ifeq ($(strip $(SANITIZE)),)
 hdr-check: $(HDR_OK)
+else
+hdr-check:
+	@echo "hdr-check: not run in a SANITIZE build (it checks no code); the normal build runs it"
+endif
 
 # ---- top-level targets ---------------------------------------------------
 ALL_BIN := $(FW_HOST_BIN) $(APP_BIN) $(SCRIPT_BIN) $(B)/bin/arm_firmware

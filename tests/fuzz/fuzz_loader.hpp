@@ -24,14 +24,24 @@ inline const std::string& scratch_dir() {
             std::perror("mkdtemp");
             std::abort();
         }
+        // Removed at exit, with the input file (plain C strings: the
+        // handler runs after the static strings are destroyed).
+        static char made[sizeof tmpl];
+        std::memcpy(made, tmpl, sizeof tmpl);
+        std::atexit([] {
+            char file[sizeof made + sizeof "/input"];
+            std::snprintf(file, sizeof file, "%s/input", made);
+            std::remove(file);
+            rmdir(made);
+        });
         return std::string(tmpl);
     }();
     return dir;
 }
 
 template <class Load>
-void load_file(const uint8_t* data, size_t size, const char* name, Load load) {
-    const std::string path = scratch_dir() + "/" + name;
+void load_file(const uint8_t* data, size_t size, Load load) {
+    const std::string path = scratch_dir() + "/input";
     std::FILE* f = std::fopen(path.c_str(), "wb");
     if (f == nullptr || std::fwrite(data, 1, size, f) != size || std::fclose(f) != 0) {
         std::perror(path.c_str());
@@ -41,9 +51,9 @@ void load_file(const uint8_t* data, size_t size, const char* name, Load load) {
     static const bool verbose = std::getenv("ARMSIL_FUZZ_VERBOSE") != nullptr;
     try {
         load(path);
-        if (verbose) std::fprintf(stderr, "fuzz: %s: loaded\n", name);
+        if (verbose) std::fprintf(stderr, "fuzz: loaded\n");
     } catch (const std::runtime_error& e) {
-        if (verbose) std::fprintf(stderr, "fuzz: %s: refused: %s\n", name, e.what());
+        if (verbose) std::fprintf(stderr, "fuzz: refused: %s\n", e.what());
         if (std::strncmp(e.what(), path.c_str(), path.size()) != 0) {
             std::fprintf(stderr, "fuzz: the error does not name the file %s: %s\n", path.c_str(),
                          e.what());

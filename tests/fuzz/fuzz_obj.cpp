@@ -4,7 +4,6 @@
 #include "fuzz/fuzz_loader.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-    armsil_fuzz::load_file(data, size, "mesh.obj",
-                           [](const std::string& p) { (void)armsim::load_obj(p); });
+    armsil_fuzz::load_file(data, size, [](const std::string& p) { (void)armsim::load_obj(p); });
     return 0;
 }

@@ -323,7 +323,9 @@ Scenario load_scenario(const std::string& path) {
     json doc;
     try {
         doc = json::parse(f);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+        // Every parser error (a number out of range, 1e309, is out_of_range,
+        // not parse_error) names the file.
         throw std::runtime_error(path + ": not valid JSON: " + e.what());
     }
     const size_t slash = path.find_last_of('/');

@@ -170,7 +170,7 @@ PlantScenario load_plant_scenario(const std::string& path) {
     nlohmann::json j;
     try {
         j = nlohmann::json::parse(ss.str());
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for 1e309
         throw std::runtime_error(path + ": malformed JSON: " + e.what());
     }
     return parse_plant_scenario(j, path);
