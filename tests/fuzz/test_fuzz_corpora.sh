@@ -12,7 +12,11 @@ for src in tests/fuzz/fuzz_*.c tests/fuzz/fuzz_*.cpp; do
   [[ -f "$src" ]] || continue
   n=$(basename "$src"); n=${n%.*}; names+=("${n#fuzz_}")
 done
-echo "1..$((${#names[@]} + 1))"
+# Reproducers of defects not fixed yet (tests/fuzz/pending/README.md):
+# skipped, and counted as skipped.
+pending=()
+for f in tests/fuzz/pending/*/*; do [[ -f "$f" ]] && pending+=("$f"); done
+echo "1..$((${#names[@]} + 1 + ${#pending[@]}))"
 k=0
 for x in "${names[@]}"; do
   k=$((k + 1))
@@ -38,3 +42,7 @@ if ((kb < 200)); then
 else
   echo "not ok $k - seed corpora are small ($kb KB, limit 200 KB)"
 fi
+for f in "${pending[@]}"; do
+  k=$((k + 1))
+  echo "not ok $k # SKIP $f: defect not fixed yet (tests/fuzz/pending/README.md)"
+done
