@@ -331,7 +331,10 @@ endif
 # ---- top-level targets ---------------------------------------------------
 ALL_BIN := $(FW_HOST_BIN) $(APP_BIN) $(SCRIPT_BIN) $(B)/bin/arm_firmware
 .PHONY: all test bench run run-all clean lcm lcm-route
-all: $(FW_LIB) $(FW_APP_LIB) $(PROTO_LIB) $(FW_HAL_LCM_LIB) $(SIM_LIB) $(TUNE_LIB) $(PIL_LIB) $(LCM_LIB) $(ALL_BIN) $(TEST_BIN) $(FUZZ_REPLAY_BIN) $(BENCH_BIN) fw-purity hdr-check
+# A SANITIZE build builds no benchmarks (no test runs them; `make bench`
+# measures the normal build).
+ALL_BENCH := $(if $(strip $(SANITIZE)),,$(BENCH_BIN))
+all: $(FW_LIB) $(FW_APP_LIB) $(PROTO_LIB) $(FW_HAL_LCM_LIB) $(SIM_LIB) $(TUNE_LIB) $(PIL_LIB) $(LCM_LIB) $(ALL_BIN) $(TEST_BIN) $(FUZZ_REPLAY_BIN) $(ALL_BENCH) fw-purity hdr-check
 lcm: $(LCM_STAMP)
 
 lcm-route:
