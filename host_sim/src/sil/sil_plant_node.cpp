@@ -92,6 +92,7 @@ bool PlantNode::authentic(ChannelGuard& g, const uint8_t* data, size_t size) {
     if (g.accept(opt_.key, data, size)) return true;
     ++rec_.rejected_auth["arm_plant"];
     return false;
+}
 
 bool PlantNode::actuator_valid(const armsil::actuator_t& a) const {
     // The firmware answers a sensor_t with its tick and utime, a mode of
