@@ -10,6 +10,7 @@
 
 #include "armfw/hal/lcm_wire.h"
 #include "armpil/pil_bridge.hpp"
+#include "armsim/sil_auth.hpp"
 #include "armpil/pil_host_target.hpp"
 #include "fuzz/fuzz_input.h"
 
@@ -45,7 +46,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     fw_node_cfg_t cfg;
     fw_node_default_cfg(&cfg);
     NoisyPort port(cfg);
-    PilBridge bridge(port, [](const char*, const void*, size_t) {});
+    // Payloads are signed with the bridge's key (a trusted sender), so the
+    // fuzzer reaches the checks behind the authentication.
+    const armsim::sil::RunKey key{1, 2, 3, 4, 5, 6, 7, 8};
+    int64_t seq = 0;
+    PilBridge bridge(port, [](const char*, const void*, size_t) {}, key);
     pil_config_t pc{};
     pc.tick_us = 1000;
     pc.heartbeat_timeout_ticks = FW_NODE_HEARTBEAT_TIMEOUT_TICKS_DEFAULT;
@@ -61,6 +66,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     while (fuzz_next_record(&in, 4, &ch, &payload, &len)) {
         std::vector<uint8_t> msg(payload, payload + len);  // exact size: overreads are caught
         if (ch < 3) {
+            if (msg.size() >= MSG_AUTH_TAIL_BYTES) armsim::sil::sign_message(key, msg.data(), msg.size(), ++seq);
             bridge.on_lcm(kChannels[ch], msg.data(), msg.size());
         } else {
             port.inject(msg.data(), msg.size());
