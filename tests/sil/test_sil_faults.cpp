@@ -262,6 +262,16 @@ public:
     std::vector<std::string> sent;
 };
 
+// A trusted sender's mistake: the message signed with the in-process run
+// key (all zero) and a fresh sequence number, so it passes authentication
+// and reaches the receiver's value checks (an unsigned one is refused before
+// them, as rejected_auth).
+std::vector<uint8_t> trusted(std::vector<uint8_t> b) {
+    static int64_t seq = 1000000;
+    sign_message(RunKey{}, b.data(), b.size(), ++seq);
+    return b;
+}
+
 std::vector<uint8_t> reply_bytes(int32_t request_id, int64_t utime) {
     armsil::plan_reply_t r;
     r.utime = utime;
@@ -280,7 +290,9 @@ void test_plan_reply_with_string_length_zero_is_dropped_not_thrown(void** state)
     std::vector<uint8_t> b = reply_bytes(0, 0);
     for (int k = 0; k < 4; ++k) b[LCM_WIRE_REPLY_STRING_OFFSET + k] = 0;
     // The generated decoder throws std::length_error on it: it killed arm_plant.
+    b = trusted(b);
     w.plant->on_message(t, kChPlanReply, b.data(), b.size());
+    b = trusted(b);
     w.plant->deliver(t, kChPlanReply, b.data(), b.size());
     assert_int_equal(w.plant->dropped_messages(), 2);
     assert_false(w.plant->finished());
@@ -293,11 +305,11 @@ void test_replies_to_revisions_never_published_are_dropped_so_memory_stays_bound
     w.plant->start(t);
     // Distinct request ids used to be kept forever (PlantNode::replies_).
     for (int32_t id = 1; id <= 100000; ++id) {
-        const std::vector<uint8_t> b = reply_bytes(id, 0);
+        const std::vector<uint8_t> b = trusted(reply_bytes(id, 0));
         w.plant->deliver(t, kChPlanReply, b.data(), b.size());
     }
     // A heartbeat from the future, too.
-    const std::vector<uint8_t> f = reply_bytes(0, INT64_MAX);
+    const std::vector<uint8_t> f = trusted(reply_bytes(0, INT64_MAX));
     w.plant->deliver(t, kChPlanReply, f.data(), f.size());
     assert_int_equal(w.plant->dropped_messages(), 100001);
 }
@@ -311,16 +323,16 @@ void test_actuator_for_another_tick_or_out_of_range_is_dropped(void** state) {
     a.tick = 0;
     a.utime = 0;
     a.voltage_q16[0] = to_q16(1e4);  // far above the supply
-    std::vector<uint8_t> b = encode(a);
+    std::vector<uint8_t> b = trusted(encode(a));
     w.plant->deliver(t, kChActuator, b.data(), b.size());
     a.voltage_q16[0] = 0;
     a.tick = 5;  // not the tick sent
     a.utime = 5000;
-    b = encode(a);
+    b = trusted(encode(a));
     w.plant->deliver(t, kChActuator, b.data(), b.size());
     a.tick = 0;
     a.utime = 123;  // not the time of tick 0
-    b = encode(a);
+    b = trusted(encode(a));
     w.plant->deliver(t, kChActuator, b.data(), b.size());
     assert_int_equal(w.plant->dropped_messages(), 3);
 }
@@ -348,7 +360,7 @@ void test_forged_obstacles_are_dropped_and_later_real_updates_still_apply(void**
         o.revision = revision;
         o.n_spheres = 1;
         o.spheres = {sphere};
-        return encode(o);
+        return trusted(encode(o));
     };
     const double nan = std::nan(""), inf = INFINITY;
     for (const auto& b : {forged(INT32_MAX, {0.5, 0, 0.5, 0.1}), forged(1, {nan, 0, 0, 0.1}),
@@ -358,6 +370,7 @@ void test_forged_obstacles_are_dropped_and_later_real_updates_still_apply(void**
     // A count far beyond the bytes: refused before the decoder allocates.
     std::vector<uint8_t> big = forged(1, {0.5, 0, 0.5, 0.1});
     big[8 + 8 + 4] = 0x7f;
+    big = trusted(big);
     planner.deliver(t, kChObstacles, big.data(), big.size());
     assert_int_equal(planner.dropped_messages(), 6);
     assert_int_equal(plans, 1);  // nothing re-planned

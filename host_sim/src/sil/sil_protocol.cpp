@@ -84,7 +84,9 @@ std::string decode_obstacles(const void* data, size_t size, armsil::obstacles_t*
             return "array count " + std::to_string(n) + " does not fit the message";
         at += bytes;
     }
-    if (at != size) return "bytes after the message";
+    // The authentication tail (auth_seq, auth_mac: armfw/msg_auth.h) ends
+    // every command message after its arrays.
+    if (size - at != MSG_AUTH_TAIL_BYTES) return "bytes after the message";
     if (!decode(data, size, out)) return "undecodable";
     if (out->revision <= 0) return "revision " + std::to_string(out->revision) + " is not > 0";
     for (const auto& sp : out->spheres) {
