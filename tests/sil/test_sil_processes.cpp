@@ -260,13 +260,16 @@ void test_forged_messages_are_dropped_counted_and_the_run_is_unchanged(void** st
                      0);
     assert_int_equal(arm_sil({kReplan, "--out", b, "--quiet", "--single-process"}), 0);
     const nlohmann::json r = result(a);
-    std::printf("    dropped %s, rejected_messages %d\n", r["dropped_messages"].dump().c_str(),
+    std::printf("    dropped %s, rejected_auth %s, rejected_messages %d\n", r["dropped_messages"].dump().c_str(),
+                r["rejected_auth"].dump().c_str(),
                 r["rejected_messages"].get<int>());
     assert_string_equal(r["status"].get<std::string>().c_str(), "reached_goal");
     assert_false(r["collision"].get<bool>());
     assert_int_equal(r["replans"].get<int>(), 1);  // the real event was still planned for
-    assert_true(r["dropped_messages"]["arm_planner"].get<int>() >= 1);  // obstacles_t
-    assert_true(r["dropped_messages"]["arm_plant"].get<int>() >= 2);    // both plan_reply_t
+    // Sent unsigned, as an outsider would: refused by authentication before
+    // any value check (the value checks behind it: test_sil_faults).
+    assert_true(r["rejected_auth"]["arm_planner"].get<int>() >= 1);  // obstacles_t
+    assert_true(r["rejected_auth"]["arm_plant"].get<int>() >= 2);    // both plan_reply_t
     // The firmware: the two plan_reply_t and the two sensor_t.
     assert_int_equal(r["rejected_messages"].get<int>(), 4);
     assert_int_equal(r["dropped_messages"]["arm_firmware"].get<int>(), 4);

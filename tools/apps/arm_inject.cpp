@@ -313,13 +313,15 @@ int main(int argc, char** argv) {
             bytes = sil::encode(s);
             channel = sil::kChSensor;
         }
-        // A trusted sender's mistake: signed with the run key and numbered
-        // after the last authentic message on its channel, so it reaches
-        // the receiver's value checks behind the authentication.
+        // A bad plan is a trusted sender's mistake: signed with the run key
+        // and numbered after the planner's last plan, so it reaches the
+        // firmware's plan checks.  The other malformed messages are sent as
+        // an outsider would, unsigned: authentication refuses them before any
+        // value check (those checks are tested in-process, test_sil_faults).
         while (lcm_handle_timeout(lcm, 0) > 0) {
         }
-        if (bytes.size() >= MSG_AUTH_TAIL_BYTES)
-            sil::sign_message(st.key, bytes.data(), bytes.size(), st.captured[channel].seq + 1 + n);
+        if (channel == sil::kChPlan && bytes.size() >= MSG_AUTH_TAIL_BYTES)
+            sil::sign_message(st.key, bytes.data(), bytes.size(), st.captured[sil::kChPlan].seq + 1 + n);
         lcm_publish(lcm, channel, bytes.data(), static_cast<unsigned>(bytes.size()));
         std::fprintf(stderr, "arm_inject: t >= %.3f s: published %s (%zu bytes) on %s\n", at,
                      kind.c_str(), bytes.size(), channel);
