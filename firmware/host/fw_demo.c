@@ -43,6 +43,7 @@ int main(void)
     tracker_plan_t plan = {.plan_id = 1, .shaping = TRACKER_SHAPING_LINEAR,
                            .tolerance = Q16_DEG(0.5), .count = N_WP, .waypoints = &wp[0][0]};
     for (int j = 0; j < 3; ++j) {
+        plan.tube[j] = Q16_DEG(2.0);
         plan.max_velocity[j] = Q16_CONST(0.6);
         plan.max_accel[j] = Q16_CONST(1.5);
     }

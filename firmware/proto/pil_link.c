@@ -34,6 +34,8 @@ static void send_status(pil_link_t *l, const fw_status_msg_t *s)
     m.rejected_plans = s->rejected_plans;
     m.rejected_messages = s->rejected_messages;
     m.missed_ticks = s->missed_ticks;
+    m.tube_breaches = s->tube_breaches;
+    m.speed_scale_q16 = s->speed_scale_q16;
     tx_frame(l, PIL_MSG_STATUS, pil_pack_status(l->payload, &m));
 }
 
@@ -128,6 +130,7 @@ static int32_t on_plan_begin(pil_link_t *l, const frame_t *f)
     l->plan.shaping = m.shaping;
     l->plan.tolerance_q16 = m.tolerance_q16;
     for (int j = 0; j < ARM_NUM_JOINTS; j++) {
+        l->plan.tube_q16[j] = m.tube_q16[j];
         l->plan.max_velocity_q16[j] = m.max_velocity_q16[j];
         l->plan.max_accel_q16[j] = m.max_accel_q16[j];
     }

@@ -140,6 +140,7 @@ size_t pil_pack_plan_begin(uint8_t *p, const pil_plan_begin_t *m)
     q = put32(q, (uint32_t)m->plan_id);
     q = put8(q, (uint8_t)m->shaping);
     q = put32(q, (uint32_t)m->tolerance_q16);
+    q = put32s(q, m->tube_q16, 3);
     q = put32s(q, m->max_velocity_q16, 3);
     q = put32s(q, m->max_accel_q16, 3);
     q = put16(q, m->count);
@@ -154,6 +155,7 @@ int pil_unpack_plan_begin(const uint8_t *p, size_t len, pil_plan_begin_t *m)
     m->plan_id = s32(get32(&p));
     m->shaping = s8(get8(&p));
     m->tolerance_q16 = s32(get32(&p));
+    get32s(&p, m->tube_q16, 3);
     get32s(&p, m->max_velocity_q16, 3);
     get32s(&p, m->max_accel_q16, 3);
     m->count = get16(&p);
@@ -293,6 +295,8 @@ size_t pil_pack_status(uint8_t *p, const pil_status_t *m)
     q = put32(q, (uint32_t)m->rejected_plans);
     q = put32(q, (uint32_t)m->rejected_messages);
     q = put32(q, (uint32_t)m->missed_ticks);
+    q = put32(q, (uint32_t)m->tube_breaches);
+    q = put32(q, (uint32_t)m->speed_scale_q16);
     return (size_t)(q - p);
 }
 
@@ -318,6 +322,8 @@ int pil_unpack_status(const uint8_t *p, size_t len, pil_status_t *m)
     m->rejected_plans = s32(get32(&p));
     m->rejected_messages = s32(get32(&p));
     m->missed_ticks = s32(get32(&p));
+    m->tube_breaches = s32(get32(&p));
+    m->speed_scale_q16 = s32(get32(&p));
     return 0;
 }
 

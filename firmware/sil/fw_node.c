@@ -61,6 +61,8 @@ void fw_node_status(const fw_node_t *n, fw_status_msg_t *st)
     st->rejected_plans = s.rejected_plans;
     st->rejected_messages = s.rejected_messages;
     st->missed_ticks = n->missed_ticks;
+    st->tube_breaches = s.tube_breaches;
+    st->speed_scale_q16 = s.speed_scale_q16;
 }
 
 int fw_node_on_sensor(fw_node_t *n, const fw_sensor_msg_t *in, fw_actuator_msg_t *act,
@@ -127,6 +129,7 @@ static int load(fw_node_t *n, const fw_plan_msg_t *p, fw_status_msg_t *ack)
     tp.shaping = p->shaping;
     tp.tolerance = p->tolerance_q16;
     for (j = 0; j < ARM_NUM_JOINTS; ++j) {
+        tp.tube[j] = p->tube_q16[j];
         tp.max_velocity[j] = p->max_velocity_q16[j];
         tp.max_accel[j] = p->max_accel_q16[j];
     }

@@ -76,6 +76,8 @@ typedef struct {
     int32_t rejected_plans;
     int32_t rejected_messages;
     int32_t missed_ticks;
+    int32_t tube_breaches;
+    int32_t speed_scale_q16;
 } fw_status_msg_t;
 
 /** plan_t, with room for a full waypoint queue. */
@@ -84,6 +86,7 @@ typedef struct {
     int32_t plan_id;
     int8_t shaping;
     int32_t tolerance_q16;
+    int32_t tube_q16[ARM_NUM_JOINTS];
     int32_t max_velocity_q16[ARM_NUM_JOINTS];
     int32_t max_accel_q16[ARM_NUM_JOINTS];
     uint32_t count; /**< [1, TRACKER_CAPACITY]; longer plans never get this far */

@@ -15,10 +15,10 @@
 #define CH_PLAN_REPLY "ARM_PLAN_REPLY"
 
 /* plan_t on the wire (LCM: big-endian, no padding): fingerprint 8, utime 8,
- * plan_id 4, shaping 1, tolerance 4, velocity 12, accel 12, count 2, then
- * 12 bytes per waypoint. */
-#define PLAN_COUNT_OFFSET 49
-#define PLAN_HEADER_BYTES 51
+ * plan_id 4, shaping 1, tolerance 4, tube 12, velocity 12, accel 12,
+ * count 2, then 12 bytes per waypoint. */
+#define PLAN_COUNT_OFFSET 61
+#define PLAN_HEADER_BYTES 63
 #define PLAN_WAYPOINT_BYTES 12
 
 /* plan_reply_t: fingerprint 8, utime 8, request_id 4, plan_id 4, status 1,
@@ -68,6 +68,8 @@ static void publish_status(hal_lcm_t *h, const fw_status_msg_t *s)
     m.rejected_plans = s->rejected_plans;
     m.rejected_messages = s->rejected_messages;
     m.missed_ticks = s->missed_ticks;
+    m.tube_breaches = s->tube_breaches;
+    m.speed_scale_q16 = s->speed_scale_q16;
     n = armsil_status_t_encode(h->st_buf, 0, (int)sizeof h->st_buf, &m);
     if (n > 0) {
         h->publish(h->ctx, CH_STATUS, h->st_buf, n);
@@ -172,6 +174,7 @@ static void on_plan(hal_lcm_t *h, const void *data, int size)
     h->plan.shaping = m.shaping;
     h->plan.tolerance_q16 = m.tolerance_q16;
     for (j = 0; j < ARM_NUM_JOINTS; ++j) {
+        h->plan.tube_q16[j] = m.tube_q16[j];
         h->plan.max_velocity_q16[j] = m.max_velocity_q16[j];
         h->plan.max_accel_q16[j] = m.max_accel_q16[j];
     }

@@ -231,8 +231,10 @@ void servo_get_status(const servo_t *s, servo_status_t *out)
         out->ki_q16[j] = s->gains[j].ki;
         out->kd_q16[j] = s->gains[j].kd;
     }
-    out->fault_flags = (int32_t)(s->fault_flags & 0x7FFFFFFFu) |
-                       ((s->fault_flags & 0x80000000u) ? INT32_MIN : 0);
+    const uint32_t flags = s->fault_flags | (tracker_tube_breached(t) ? ARMFW_FAULT_TUBE : 0u);
+    out->fault_flags = (int32_t)(flags & 0x7FFFFFFFu) | ((flags & 0x80000000u) ? INT32_MIN : 0);
+    out->tube_breaches = tracker_tube_breaches(t);
+    out->speed_scale_q16 = tracker_speed_scale(t);
     out->last_error = s->last_error;
     out->rejected_plans = s->rejected_plans;
     out->rejected_messages = s->rejected_messages;

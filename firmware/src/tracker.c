@@ -1,15 +1,17 @@
-/* Waypoint tracker: validation, ring queue, tolerance switching, shaping.
- * Behaviour and formats in armfw/tracker.h; here: why the arithmetic is
- * shaped the way it is.
+/* Waypoint tracker: validation, ring queue, tolerance switching, the path
+ * parameter, its profiles and the tube's time scaling.  Behaviour and
+ * formats in armfw/tracker.h; here: why the arithmetic is shaped the way
+ * it is.
  *
- * Internal formats: the reference, the unwrapped target and the line's
- * start/delta are Q32.32 rad, so that the low-pass filter has no dead band
- * (a Q16.16 state would stall once c (w - r) rounds to 0 lsb, up to 0.5 deg
- * short of the goal at 1 kHz).  Every state is bounded by +/-4 pi (sigma/eta
- * references lie between measured poses, which the servo clamps to
- * +/-2 pi, and waypoints inside the joint ranges; alpha is re-centred at
- * each segment start), i.e. |x| < 2^35.7 in Q32.32; the products below are
- * sized against that bound. */
+ * Internal formats: the reference, the unwrapped target and the segment's
+ * start/delta are Q32.32 rad, so that the profiles have no dead band (a
+ * Q16.16 state would stall once a step rounds to 0 lsb).  Every state is
+ * bounded by +/-4 pi (sigma/eta references lie between measured poses,
+ * which the servo clamps to +/-2 pi, and waypoints inside the joint ranges;
+ * alpha is re-centred at each segment start), i.e. |x| < 2^35.7 in Q32.32;
+ * the products below are sized against that bound.  The path parameter u
+ * is Q4.60 in [0, 1]; the reference is S + (u >> 33) * D >> 27, so u has
+ * 27 bits (7.5e-9 of the segment) where it meets the joints. */
 #include "armfw/tracker.h"
 
 #include "armfw/status.h"
@@ -66,8 +68,27 @@ static void hold_pose(tracker_t *t, const q16_t pose[ARM_NUM_JOINTS])
         t->rate[j] = 0;
     }
     t->shaping = TRACKER_SHAPING_STEP;
-    t->line.active = 0;
+    t->path.done = 1;
     t->segment_pending = 0;
+    t->speed_scale = Q16_ONE;
+}
+
+/* No plan, no tube: nothing is watched until the next tracker_load(). */
+static void drop_tube(tracker_t *t)
+{
+    t->breached = 0;
+    for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+        t->tube[j] = 0;
+        t->tube_stop[j] = 0;
+        t->tube_inv[j] = 0;
+    }
+}
+
+uint32_t tracker_tube_inverse(q16_t tube)
+{
+    const uint64_t d = (uint64_t)(uint32_t)tube;
+    const uint64_t inv = ((UINT64_C(1) << 32) + d - 1u) / d;
+    return inv > UINT32_MAX ? UINT32_MAX : (uint32_t)inv;
 }
 
 int tracker_init(tracker_t *t, uint32_t tick_us)
@@ -98,6 +119,8 @@ void tracker_reset(tracker_t *t)
     }
     t->head = 0;
     t->total = 0;
+    t->breach_ticks = 0;
+    drop_tube(t);
 }
 
 int tracker_validate_plan(const tracker_plan_t *plan)
@@ -114,6 +137,11 @@ int tracker_validate_plan(const tracker_plan_t *plan)
     }
     if (plan->tolerance <= 0 || plan->tolerance > TRACKER_TOL_MAX) {
         return ARMFW_E_TOLERANCE;
+    }
+    for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+        if (plan->tube[j] <= 0 || plan->tube[j] > TRACKER_TOL_MAX) {
+            return ARMFW_E_TUBE;
+        }
     }
     if (plan->count == 0u) {
         return ARMFW_E_PLAN_EMPTY;
@@ -157,6 +185,9 @@ int tracker_load(tracker_t *t, const tracker_plan_t *plan)
     t->shaping = (uint8_t)plan->shaping;
     t->tolerance = plan->tolerance;
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+        t->tube[j] = plan->tube[j];
+        t->tube_stop[j] = (q16_t)(((int64_t)plan->tube[j] * TRACKER_TUBE_STOP) >> 16);
+        t->tube_inv[j] = tracker_tube_inverse(plan->tube[j]);
         t->max_velocity[j] = plan->max_velocity[j];
         t->max_accel[j] = plan->max_accel[j];
     }
@@ -235,8 +266,10 @@ void tracker_fault(tracker_t *t, const q16_t pose[ARM_NUM_JOINTS])
         t->have_pose = 0; /* the next measurement is latched and held */
     }
     t->shaping = TRACKER_SHAPING_STEP;
-    t->line.active = 0;
+    t->path.done = 1;
     t->segment_pending = 0;
+    t->speed_scale = Q16_ONE;
+    drop_tube(t);
     t->mode = TRACKER_MODE_FAULT;
     t->plan_id = 0;
     t->head = 0;
@@ -252,28 +285,28 @@ void tracker_clear_fault(tracker_t *t)
 
 static uint64_t ceil_div(uint64_t n, uint64_t d) { return n / d + (n % d != 0u); }
 
-/* Plan the synchronised straight line from the reference to the target.
+/* Plan the synchronised straight line's speed profile over |delta|.
  *
- * Discrete trapezoid on the path parameter s (0 -> 1): the speed rises by a
+ * Discrete trapezoid on the path parameter u (0 -> 1): the speed rises by a
  * per tick for n ticks, stays at a n for m ticks, falls by a per tick for n
  * ticks.  Its length is a n (n + m) = a n N with N = n + m, so
- * a = 1 / (n N) lands exactly on s = 1.  Joint j then moves at most |D_j|/N
+ * a = 1 / (n N) lands exactly on u = 1.  Joint j then moves at most |D_j|/N
  * per tick and accelerates by |D_j|/(n N) per tick^2, so the limits hold if
  *     N   >= T_v = max_j |D_j| / (v_j dt)        (ticks)
  *     n N >= T_a = max_j |D_j| / (a_j dt^2)      (ticks^2).
  * Shortest profile: N = ceil(T_v), n = ceil(T_a / N) (trapezoid); if that
  * gives n > N the speed limit is never reached and n = N = ceil(sqrt(T_a))
  * (triangle).  Only the joint needing the most time sets each bound; all
- * joints share s, so they start and arrive together on the line. */
-static void line_start(tracker_t *t)
+ * joints share u, so they start and arrive together on the line.  Time
+ * scaling only ever slows the profile (speed scale <= 1), so the limits
+ * hold for the scaled profile too. */
+static void line_plan(tracker_t *t)
 {
-    tracker_line_t *l = &t->line;
+    tracker_path_t *pa = &t->path;
     uint64_t t_v = 0;
     uint64_t t_a = 0;
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-        l->start[j] = t->ref[j];
-        l->delta[j] = t->target[j] - t->ref[j];
-        const uint64_t d = (uint64_t)(l->delta[j] < 0 ? -l->delta[j] : l->delta[j]);
+        const uint64_t d = (uint64_t)(pa->delta[j] < 0 ? -pa->delta[j] : pa->delta[j]);
         if (d == 0u) {
             continue;
         }
@@ -286,13 +319,6 @@ static void line_start(tracker_t *t)
         t_v = nv > t_v ? nv : t_v;
         t_a = na > t_a ? na : t_a;
     }
-    if (t_v == 0u) { /* already there */
-        l->active = 0;
-        for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-            t->ref[j] = t->target[j];
-        }
-        return;
-    }
     uint64_t n_total = t_v;
     uint64_t n_acc = ceil_div(t_a, n_total);
     if (n_acc > n_total) {
@@ -303,49 +329,20 @@ static void line_start(tracker_t *t)
     }
     /* t_v < 2^28 and t_a < 2^43 for the extreme limits, so n N < 2^44 and
      * the path acceleration keeps >= 16 significant bits. */
-    l->accel = (q60_t)(((uint64_t)Q60_ONE) / (n_acc * n_total));
-    l->n_acc = (uint32_t)n_acc;
-    l->n_cruise = (uint32_t)(n_total - n_acc);
-    l->tick = 0;
-    l->s = 0;
-    l->active = 1;
+    pa->accel = (q60_t)(((uint64_t)Q60_ONE) / (n_acc * n_total));
+    pa->n_acc = (uint32_t)n_acc;
+    pa->n_cruise = (uint32_t)(n_total - n_acc);
+    pa->tau = 0;
 }
 
-static void line_step(tracker_t *t)
-{
-    tracker_line_t *l = &t->line;
-    const uint32_t k = ++l->tick;
-    const uint32_t n = l->n_acc;
-    const uint32_t end = 2u * n + l->n_cruise;
-    q60_t v;
-    if (k <= n) {
-        v = l->accel * k;
-    } else if (k <= n + l->n_cruise) {
-        v = l->accel * n;
-    } else if (k < end) {
-        v = l->accel * (end - k);
-    } else {
-        /* Arrival: the accumulated s misses 1 only by the rounding of accel
-         * (< n N lsb of Q4.60); land on the waypoint exactly. */
-        for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-            t->ref[j] = t->target[j];
-        }
-        l->active = 0;
-        return;
-    }
-    l->s += v;
-    /* s in Q4.27 (s <= 1) times delta (< 2^35.7 in Q32.32) stays < 2^63. */
-    const int64_t s27 = l->s >> 33;
-    for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-        t->ref[j] = l->start[j] + ((s27 * l->delta[j]) >> 27);
-    }
-}
-
-/* Make the current waypoint the goal and start shaping towards it from the
- * present reference. */
+/* Make the current waypoint the goal and start a segment towards it from
+ * the present reference. */
 static void segment_start(tracker_t *t)
 {
+    tracker_path_t *pa = &t->path;
     const q16_t *w = t->queue[t->head & RING_MASK];
+    uint32_t u_per_rad_min = UINT32_MAX;
+    int moves = 0;
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
         t->goal[j] = w[j];
         if (tracker_joint_wraps(j)) {
@@ -360,34 +357,123 @@ static void segment_start(tracker_t *t)
         } else {
             t->target[j] = q32_from_q16(w[j]);
         }
+        pa->start[j] = t->ref[j];
+        pa->delta[j] = t->target[j] - t->ref[j];
+        moves |= pa->delta[j] != 0;
+        /* |D| in Q16.16 lsb is < 2^20 (|D| < 4 pi); a joint moving less than
+         * one lsb over the whole segment needs no cap (u_per_rad 0). */
+        const uint64_t d16 = (uint64_t)(pa->delta[j] < 0 ? -pa->delta[j] : pa->delta[j]) >> 16;
+        pa->u_per_rad[j] = d16 != 0u ? (uint32_t)((UINT64_C(1) << 31) / d16) : 0u;
+        if (pa->u_per_rad[j] != 0u && pa->u_per_rad[j] < u_per_rad_min) {
+            u_per_rad_min = pa->u_per_rad[j];
+        }
     }
-    t->line.active = 0;
-    if (t->shaping == TRACKER_SHAPING_LINEAR) {
-        line_start(t);
-    } else if (t->shaping == TRACKER_SHAPING_STEP) {
+    pa->u = 0;
+    pa->done = !moves;
+    if (!moves) {
         for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
             t->ref[j] = t->target[j];
         }
+        return;
+    }
+    if (t->shaping == TRACKER_SHAPING_LOWPASS) {
+        /* eps = tolerance / max_j |D_j| = tolerance * min_j u_per_rad (Q1.31):
+         * < 2^17 * 2^31, then at most 1; u_end = 1 + eps <= 2 in Q4.60.  A
+         * segment shorter than one lsb on every joint has eps = 1. */
+        uint64_t eps31 = (uint64_t)(uint32_t)t->tolerance * u_per_rad_min;
+        eps31 = u_per_rad_min == UINT32_MAX || eps31 > (UINT64_C(1) << 31) ? (UINT64_C(1) << 31)
+                                                                           : eps31;
+        pa->u_end = Q60_ONE + (q60_t)(eps31 << 29);
+    } else if (t->shaping == TRACKER_SHAPING_LINEAR) {
+        line_plan(t);
     }
 }
 
-static void shape(tracker_t *t)
+/* x * k >> 16 for x in Q4.60 (0 <= x < 2^62) and k in [0, Q16_ONE]: exact
+ * at k = Q16_ONE, else x >> 16 (< 2^46) times k (<= 2^16) < 2^62. */
+static q60_t scale_q60(q60_t x, q16_t k)
 {
-    q32_t before[ARM_NUM_JOINTS];
-    for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-        before[j] = t->ref[j];
-    }
+    return k == Q16_ONE ? x : (q60_t)((uint64_t)(x >> 16) * (uint32_t)k);
+}
+
+/* The profile's step of u for this tick at speed scale k (before the tube
+ * cap).  LINEAR advances its clock tau by k first. */
+static q60_t profile_step(tracker_t *t, q16_t k)
+{
+    tracker_path_t *pa = &t->path;
     if (t->shaping == TRACKER_SHAPING_LOWPASS) {
-        /* r += c (w - r): c < 2^26.2 (20 ms tick) times |w - r| < 2^35.7. */
-        for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-            const int64_t diff = t->target[j] - t->ref[j];
-            t->ref[j] += ((int64_t)t->lowpass_c * diff + (INT64_C(1) << 31)) >> 32;
-        }
-    } else if (t->shaping == TRACKER_SHAPING_LINEAR && t->line.active) {
-        line_step(t);
+        /* c k (u_end - u): k c < 2^26.2 (20 ms tick) in UQ0.32; u_end - u
+         * <= 2^61 split into 32-bit halves so both products stay < 2^59. */
+        const uint64_t kc = k == Q16_ONE ? t->lowpass_c : ((uint64_t)t->lowpass_c * (uint32_t)k) >> 16;
+        const uint64_t diff = (uint64_t)(pa->u_end - pa->u);
+        return (q60_t)((diff >> 32) * kc + (((diff & 0xFFFFFFFFu) * kc) >> 32));
     }
+    if (t->shaping == TRACKER_SHAPING_LINEAR) {
+        /* tau (ticks, UQ48.16) < end < 2^29 ticks.  Nominal speed at the new
+         * tau: a * min(tau, n, end - tau), with a <= 2^60 / (n N): the whole
+         * ticks' product is <= a n < 2^60, the fraction's (a >> 16) * 2^16
+         * < 2^60 (it drops < 2^-44 of u per tick).  Unscaled (k = 1, tau a
+         * whole number k) this is exactly a * min(k, n, end - k): the exact
+         * discrete trapezoid; from tau = end the rest of the segment is
+         * taken at once (it is < 1 lsb of u unscaled, at most a few ticks'
+         * worth scaled), so the reference lands on W exactly. */
+        const uint64_t n16 = (uint64_t)pa->n_acc << 16;
+        const uint64_t end16 = ((uint64_t)pa->n_acc * 2u + pa->n_cruise) << 16;
+        pa->tau += (uint32_t)k;
+        if (pa->tau >= end16) {
+            return scale_q60(Q60_ONE - pa->u, k);
+        }
+        uint64_t x = pa->tau < n16 ? pa->tau : n16;
+        x = end16 - pa->tau < x ? end16 - pa->tau : x;
+        const q60_t v = pa->accel * (q60_t)(x >> 16) + (pa->accel >> 16) * (q60_t)(x & 0xFFFFu);
+        return scale_q60(v, k);
+    }
+    return scale_q60(Q60_ONE - pa->u, k); /* STEP: as far as the tube lets it */
+}
+
+/* Advance the reference along the current segment.  abs_err: |reference -
+ * measured| per joint at the start of the tick (each <= tube). */
+static void advance(tracker_t *t, q16_t k, const q16_t abs_err[ARM_NUM_JOINTS])
+{
+    tracker_path_t *pa = &t->path;
+    const q60_t nominal = profile_step(t, k);
+    q60_t du = nominal;
+    /* Tube cap: after the step |r_j - meas_j| <= |e_j| + du |D_j| must stay
+     * <= TRACKER_TUBE_STOP tube_j, i.e. du <= room_j * u_per_rad_j.  room <
+     * 2^17 lsb times u_per_rad <= 2^31 is < 2^48; a product >= 2^31 allows
+     * the whole segment (no cap), below it << 29 is the cap in Q4.60.
+     * u_per_rad is rounded down: the cap errs on the safe side. */
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-        t->rate[j] = t->ref[j] - before[j];
+        if (pa->u_per_rad[j] == 0u) {
+            continue;
+        }
+        const q16_t room = t->tube_stop[j] - abs_err[j];
+        const uint64_t c = room > 0 ? (uint64_t)(uint32_t)room * pa->u_per_rad[j] : 0u;
+        if (c < (UINT64_C(1) << 31) && (q60_t)(c << 29) < du) {
+            du = (q60_t)(c << 29);
+        }
+    }
+    t->speed_scale = k;
+    if (du < nominal) {
+        /* The cap slowed the step further: report the fraction taken, du /
+         * nominal in Q16.16 (nominal >> 16 > du >> 16 >= 0 fits the
+         * quotient below 2^16; a nominal step under 2^16 lsb is 0 here). */
+        const uint64_t den = (uint64_t)nominal >> 16;
+        t->speed_scale = den != 0u ? (q16_t)((uint64_t)du / den) : 0;
+    }
+    pa->u += du;
+    if (pa->u >= Q60_ONE) {
+        pa->u = Q60_ONE;
+        pa->done = 1;
+        for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+            t->ref[j] = t->target[j];
+        }
+        return;
+    }
+    /* u in Q4.27 (u < 1) times delta (< 2^35.7 in Q32.32) stays < 2^63. */
+    const int64_t u27 = pa->u >> 33;
+    for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+        t->ref[j] = pa->start[j] + ((u27 * pa->delta[j]) >> 27);
     }
 }
 
@@ -411,7 +497,30 @@ void tracker_step(tracker_t *t, const q16_t meas[ARM_NUM_JOINTS], q16_t ref_out[
         t->segment_pending = 0;
         segment_start(t);
     }
-    if (t->mode == TRACKER_MODE_TRACKING) {
+
+    /* The tube: where the arm is relative to the reference (which lies on
+     * the polyline) before the reference moves this tick. */
+    q16_t abs_err[ARM_NUM_JOINTS] = {0};
+    q16_t ratio = 0;
+    int outside = 0;
+    if (t->plan_id != 0) {
+        for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+            abs_err[j] = q16_abs(joint_error(j, q16_from_q32(t->ref[j]), meas[j]));
+            if (abs_err[j] > t->tube[j]) {
+                outside = 1;
+            } else {
+                const q16_t r = tracker_error_ratio(abs_err[j], t->tube_inv[j]);
+                ratio = r > ratio ? r : ratio;
+            }
+        }
+        t->breached = (uint8_t)outside;
+        if (outside && t->breach_ticks < INT32_MAX) {
+            ++t->breach_ticks;
+        }
+    }
+
+    /* Never moves on while outside the tube. */
+    if (t->mode == TRACKER_MODE_TRACKING && !outside && t->path.done) {
         int all_inside = 1;
         for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
             if (q16_abs(joint_error(j, t->goal[j], meas[j])) > t->tolerance) {
@@ -427,9 +536,25 @@ void tracker_step(tracker_t *t, const q16_t meas[ARM_NUM_JOINTS], q16_t ref_out[
             }
         }
     }
-    shape(t);
 
+    /* After any segment start: re-expressing alpha is not motion (nor are
+     * STEP's jumps, below). */
+    q32_t before[ARM_NUM_JOINTS];
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+        before[j] = t->ref[j];
+    }
+    t->speed_scale = Q16_ONE;
+    if (t->mode == TRACKER_MODE_TRACKING && !t->path.done) {
+        if (outside) {
+            t->speed_scale = 0; /* held where it is */
+        } else {
+            advance(t, tracker_speed_law(ratio), abs_err);
+        }
+    }
+
+    const int shaped = t->shaping != TRACKER_SHAPING_STEP;
+    for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+        t->rate[j] = shaped ? t->ref[j] - before[j] : 0;
         ref_out[j] = q16_from_q32(t->ref[j]);
         if (err_out != 0) {
             err_out[j] = joint_error(j, t->goal[j], meas[j]);

@@ -95,6 +95,7 @@ static void make_plan(q16_t wp[8][3], tracker_plan_t *p, int32_t id, int32_t sha
     p->shaping = shaping;
     p->tolerance = deg_q16(2);
     for (int j = 0; j < 3; j++) {
+        p->tube[j] = deg_q16(2);
         p->max_velocity[j] = deg_q16(60);
         p->max_accel[j] = deg_q16(120);
     }

@@ -257,6 +257,10 @@ double step_fitness(const ArmModel& arm, const TuneSettings& s, const Manoeuvre&
     plan.shaping = TRACKER_SHAPING_STEP;  // the thesis tunes on the raw step response
     plan.tolerance = q16_rad(0.5 * kRadPerDeg);
     for (int j = 0; j < 3; ++j) {
+        // The widest tube: the tuner studies the raw step response, which a
+        // tube must not shape (a step of up to TRACKER_TUBE_STOP x the tube,
+        // 67.5 deg, is taken at once; the cells step 20 deg).
+        plan.tube[j] = TRACKER_TOL_MAX;
         plan.max_velocity[j] = Q16_ONE;
         plan.max_accel[j] = Q16_ONE;
     }

@@ -29,8 +29,8 @@ constexpr const char* kChStatus = "ARM_STATUS";
 constexpr const char* kChPlanReply = "ARM_PLAN_REPLY";
 
 // plan_t and plan_reply_t wire offsets, as in hal_lcm.c.
-constexpr int kPlanCountOffset = 49;
-constexpr int kPlanHeaderBytes = 51;
+constexpr int kPlanCountOffset = 61;
+constexpr int kPlanHeaderBytes = 63;
 constexpr int kPlanWaypointBytes = 12;
 constexpr int kReplyStringOffset = 25;
 constexpr int kReplyFixedBytes = 59;
@@ -91,6 +91,8 @@ void PilBridge::on_frame(const frame_t& f) {
         m.rejected_plans = s.rejected_plans;
         m.rejected_messages = s.rejected_messages;
         m.missed_ticks = s.missed_ticks;
+        m.tube_breaches = s.tube_breaches;
+        m.speed_scale_q16 = s.speed_scale_q16;
         const int n = armsil_status_t_encode(enc_.data(), 0, static_cast<int>(enc_.size()), &m);
         if (n > 0) {
             publish_(kChStatus, enc_.data(), static_cast<size_t>(n));
@@ -279,6 +281,7 @@ void PilBridge::on_plan(const uint8_t* b, size_t usize) {
     h.shaping = m.shaping;
     h.tolerance_q16 = m.tolerance_q16;
     for (int j = 0; j < 3; ++j) {
+        h.tube_q16[j] = m.tube_q16[j];
         h.max_velocity_q16[j] = m.max_velocity_q16[j];
         h.max_accel_q16[j] = m.max_accel_q16[j];
     }

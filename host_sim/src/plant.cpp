@@ -225,6 +225,7 @@ void Plant::reset(const JointVec& q0, const JointVec& qd0, double t0) {
     t_ = t0;
     substeps_ = 0;
     for (int i = 0; i < 3; ++i) {
+        ext_[i] = 0.0;
         cmd_.tau0[i] = cmd_.vgain[i] = cmd_.volt[i] = 0.0;
         cmd_.tk[i] = cmd_.vl[i] = cmd_.ra[i] = cmd_.kb[i] = 0.0;
     }
@@ -239,12 +240,12 @@ void Plant::set_command(const JointVec& u, const DriveModes& modes) {
             throw std::invalid_argument("Plant::step: command for joint " + std::to_string(i + 1) +
                                         " is not finite");
         if (modes[i] == Drive::kTorque) {
-            cmd_.tau0[i] = u[i];
+            cmd_.tau0[i] = u[i] + ext_[i];
             cmd_.vgain[i] = 0.0;
             cmd_.volt[i] = 0.0;
             y_.i[i] = 0.0;
         } else {
-            cmd_.tau0[i] = 0.0;
+            cmd_.tau0[i] = ext_[i];  // a disturbance adds to N km i
             cmd_.vgain[i] = 1.0;
             cmd_.volt[i] = clampv(u[i], k_.vmax);
         }
@@ -255,6 +256,14 @@ void Plant::set_command(const JointVec& u, const DriveModes& modes) {
         cmd_.ra[i] = cmd_.vgain[i] * k_.ra_la;
         cmd_.kb[i] = cmd_.vgain[i] * k_.kbn_la;
     }
+}
+
+void Plant::set_disturbance(const JointVec& tau_nm) {
+    for (int i = 0; i < 3; ++i)
+        if (!std::isfinite(tau_nm[i]))
+            throw std::invalid_argument("Plant::set_disturbance: torque for joint " + std::to_string(i + 1) +
+                                        " is not finite");
+    for (int i = 0; i < 3; ++i) ext_[i] = tau_nm[i];
 }
 
 void Plant::step_voltage(const JointVec& volts, double dt) {

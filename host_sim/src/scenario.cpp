@@ -282,13 +282,15 @@ Scenario scenario_from_json(const json& doc, const std::string& file, const std:
             for (size_t i = 0; i < ev.size(); ++i) {
                 const std::string E = S + ".events[" + std::to_string(i) + "]";
                 const json& e = ev[i];
-                rd.object(e, E, {"t_s", "add_sphere", "add_obstacle", "remove_obstacle", "set_goal"});
+                rd.object(e, E, {"t_s", "add_sphere", "add_obstacle", "remove_obstacle", "set_goal", "torque_pulse"});
                 SilEvent out;
                 out.t_s = rd.non_negative(rd.need(e, E, "t_s"), E + ".t_s");
                 const int n = static_cast<int>(e.contains("add_sphere")) + static_cast<int>(e.contains("add_obstacle")) +
-                              static_cast<int>(e.contains("remove_obstacle")) + static_cast<int>(e.contains("set_goal"));
+                              static_cast<int>(e.contains("remove_obstacle")) + static_cast<int>(e.contains("set_goal")) +
+                              static_cast<int>(e.contains("torque_pulse"));
                 if (n != 1)
-                    rd.fail(E, "needs exactly one action: add_sphere, add_obstacle, remove_obstacle or set_goal");
+                    rd.fail(E, "needs exactly one action: add_sphere, add_obstacle, remove_obstacle, set_goal or "
+                               "torque_pulse");
                 if (e.contains("add_sphere")) {
                     json sp = e["add_sphere"];
                     if (!sp.is_object()) rd.fail(E + ".add_sphere", "must be {\"centre\": [x, y, z], \"radius\": r}");
@@ -297,6 +299,13 @@ Scenario scenario_from_json(const json& doc, const std::string& file, const std:
                     out.add = event_obstacles(rd, sp, E + ".add_sphere", base_dir);
                 } else if (e.contains("add_obstacle")) {
                     out.add = event_obstacles(rd, e["add_obstacle"], E + ".add_obstacle", base_dir);
+                } else if (e.contains("torque_pulse")) {
+                    const std::string T = E + ".torque_pulse";
+                    const json& tp = e["torque_pulse"];
+                    rd.object(tp, T, {"torque_nm", "duration_s"});
+                    out.kind = SilEvent::Kind::kTorquePulse;
+                    out.torque_nm = rd.vec3(rd.need(tp, T, "torque_nm"), T + ".torque_nm");
+                    out.duration_s = rd.positive(rd.need(tp, T, "duration_s"), T + ".duration_s");
                 } else if (e.contains("remove_obstacle")) {
                     out.kind = SilEvent::Kind::kRemoveObstacle;
                     const json& v = e["remove_obstacle"];

@@ -62,6 +62,7 @@ void PlannerNode::plan_and_send(Transport& t, const ObstacleSet& obs, const Join
     plan_msg_.plan_id = next_plan_id_++;
     plan_msg_.shaping = static_cast<int8_t>(setup_.shaping);
     plan_msg_.tolerance_q16 = to_q16(setup_.tolerance_rad);
+    for (int j = 0; j < 3; ++j) plan_msg_.tube_q16[j] = to_q16_floor(setup_.tube_rad[j]);
     joints_to_q16(setup_.max_velocity, plan_msg_.max_velocity_q16);
     joints_to_q16(setup_.max_accel, plan_msg_.max_accel_q16);
     plan_msg_.count = static_cast<int16_t>(out.waypoints.size());

@@ -42,6 +42,24 @@ std::string reply_status_name(int8_t s) {
         default: return "status " + std::to_string(s);
     }
 }
+
+// The external torque on the joints over the step that starts at t_s: the
+// sum of the torque pulses in force then.
+JointVec disturbance_at(const SilSetup& setup, double t_s) {
+    JointVec tau = JointVec::Zero();
+    for (const TorquePulse& p : setup.disturbances) {
+        if (t_s >= p.t_s - 1e-12 && t_s < p.t_s + p.duration_s - 1e-12) tau += p.torque_nm;
+    }
+    return tau;
+}
+
+// True once every torque pulse is over: the run may end only then.
+bool disturbances_over(const SilSetup& setup, double t_s) {
+    for (const TorquePulse& p : setup.disturbances) {
+        if (t_s < p.t_s + p.duration_s) return false;
+    }
+    return true;
+}
 }  // namespace
 
 PlantNode::PlantNode(const SilSetup& setup, std::unique_ptr<PlantModel> plant,
@@ -205,7 +223,8 @@ void PlantNode::tick_complete(Transport& t) {
     } else {
         fault_since_ = -1;
     }
-    if (!plan_wait_ && goal_held(status_) && next_event_ >= setup_.events.size()) {
+    if (!plan_wait_ && goal_held(status_) && next_event_ >= setup_.events.size() &&
+        disturbances_over(setup_, t_s)) {
         if (goal_since_ < 0) goal_since_ = tick_;
         if (static_cast<double>(tick_ - goal_since_) * dt >= opt_.settle_s) {
             finish("reached_goal", "");
@@ -218,6 +237,7 @@ void PlantNode::tick_complete(Transport& t) {
         return;
     }
 
+    if (!setup_.disturbances.empty()) plant_->set_disturbance(disturbance_at(setup_, static_cast<double>(tick_) * dt));
     plant_->step(joints_from_q16(act_.voltage_q16), dt);
     ++tick_;
     if (tick_ == 1) {
@@ -309,7 +329,8 @@ void PlantNode::free_run_tick(Transport& t) {
     } else {
         fault_since_ = -1;
     }
-    if (goal_held(status_) && next_event_ >= setup_.events.size()) {
+    if (goal_held(status_) && next_event_ >= setup_.events.size() &&
+        disturbances_over(setup_, static_cast<double>(tick_) * dt)) {
         finish("reached_goal", "");
         return;
     }
@@ -318,6 +339,7 @@ void PlantNode::free_run_tick(Transport& t) {
                               fmt("%.3f", setup_.timeout_s) + " s");
         return;
     }
+    if (!setup_.disturbances.empty()) plant_->set_disturbance(disturbance_at(setup_, static_cast<double>(tick_) * dt));
     plant_->step(joints_from_q16(act_.voltage_q16), dt);
     ++tick_;
     // Replies to re-plans are taken as they come; the arm does not wait.

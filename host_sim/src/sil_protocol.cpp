@@ -10,8 +10,8 @@
 
 namespace armsim::sil {
 
-int32_t to_q16(double x) {
-    const double v = std::nearbyint(x * kQ16One);
+namespace {
+int32_t saturate_q16(double v) {
     if (!(v == v)) return 0;  // NaN: the wire has no NaN; callers validate before
     if (v >= static_cast<double>(std::numeric_limits<int32_t>::max())) {
         return std::numeric_limits<int32_t>::max();
@@ -21,6 +21,11 @@ int32_t to_q16(double x) {
     }
     return static_cast<int32_t>(v);
 }
+}  // namespace
+
+int32_t to_q16_floor(double x) { return saturate_q16(std::floor(x * kQ16One)); }
+
+int32_t to_q16(double x) { return saturate_q16(std::nearbyint(x * kQ16One)); }
 
 void joints_to_q16(const JointVec& q, int32_t out[3]) {
     for (int j = 0; j < 3; ++j) out[j] = to_q16(q[j]);

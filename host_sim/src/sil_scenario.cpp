@@ -127,6 +127,8 @@ SilSetup sil_setup_from_scenario(const Scenario& sc, const SilOverrides& ov) {
         tol = *ov.tolerance_deg;
     }
     s.tolerance_rad = tol * kRadPerDeg;
+    // The tube the plans carry is the margin the planner certified.
+    s.tube_rad = JointVec::Constant(sc.planner.clearance.margin.joint_rad());
     if (sil.shaping == "lowpass") {
         s.shaping = Shaping::kLowpass;
     } else if (sil.shaping == "linear") {
@@ -165,10 +167,14 @@ SilSetup sil_setup_from_scenario(const Scenario& sc, const SilOverrides& ov) {
     }
     for (size_t i = 0; i < sil.events.size(); ++i) {
         const auto& ev = sil.events[i];
+        if (ev.kind == armsim::SilEvent::Kind::kTorquePulse) {
+            s.disturbances.push_back(TorquePulse{ev.t_s, ev.duration_s, ev.torque_nm});
+            continue;
+        }
         if (ev.kind != armsim::SilEvent::Kind::kAddObstacles) {
             throw std::runtime_error(sc.file + ": sil.events[" + std::to_string(i) +
-                                     "]: only events that add obstacles are supported by the SIL "
-                                     "runner");
+                                     "]: only events that add obstacles or push the arm "
+                                     "(torque_pulse) are supported by the SIL runner");
         }
         SilEvent e;
         e.t_s = ev.t_s;
@@ -243,6 +249,7 @@ public:
     void step(const JointVec& volts, double dt) override { plant_.step_voltage(volts, dt); }
     std::array<int32_t, 3> encoder_counts() override { return plant_.encoder_counts(); }
     JointVec q() const override { return plant_.state().q; }
+    void set_disturbance(const JointVec& torque_nm) override { plant_.set_disturbance(torque_nm); }
 
 private:
     Plant plant_;

@@ -37,6 +37,9 @@ PathOutcome run_path(const ArmModel& arm, const gain_table_t* table, const StepS
     plan.shaping = o.shaping;
     plan.tolerance = to_q16(o.tolerance_deg * kRadPerDeg);
     for (int j = 0; j < 3; ++j) {
+        // The widest tube: the sequence measures the loop's own tracking,
+        // with no obstacle certificate to keep.
+        plan.tube[j] = TRACKER_TOL_MAX;
         plan.max_velocity[j] = to_q16(o.max_velocity_rad_s);
         plan.max_accel[j] = to_q16(o.max_accel_rad_s2);
     }

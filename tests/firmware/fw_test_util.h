@@ -50,14 +50,16 @@ static inline void pose_deg(q16_t out[3], double a, double s, double e)
     out[2] = d_q16(e * DEG);
 }
 
-/* A plan with a 0.5 deg tolerance and the same limits (rad/s, rad/s^2) on
- * every joint. */
+/* A plan with a 0.5 deg tolerance, the widest tube (TRACKER_TOL_MAX, so
+ * that only tests about the tube see it act) and the same limits (rad/s,
+ * rad/s^2) on every joint. */
 static inline tracker_plan_t plan_with_limits(int32_t id, int shaping, const q16_t *wp, uint32_t n,
                                               double v, double a)
 {
     tracker_plan_t p = {.plan_id = id, .shaping = shaping, .tolerance = Q16_DEG(0.5),
                         .count = n, .waypoints = wp};
     for (int j = 0; j < 3; ++j) {
+        p.tube[j] = TRACKER_TOL_MAX;
         p.max_velocity[j] = d_q16(v);
         p.max_accel[j] = d_q16(a);
     }

@@ -127,6 +127,7 @@ static void send_plan(board_t *b, int32_t id, unsigned n, int bad_angle_at)
     h.shaping = 0; /* low-pass */
     h.tolerance_q16 = deg_q16(2);
     for (int j = 0; j < 3; j++) {
+        h.tube_q16[j] = TRACKER_TOL_MAX; /* the toy plants here are no arm: no tube to keep */
         h.max_velocity_q16[j] = deg_q16(60);
         h.max_accel_q16[j] = deg_q16(120);
     }
@@ -244,6 +245,8 @@ static void test_plan_whose_points_stop_coming_is_abandoned_and_counted(void **s
     memset(&h, 0, sizeof h);
     h.plan_id = 5;
     h.tolerance_q16 = deg_q16(2);
+    for (int j = 0; j < 3; j++)
+        h.tube_q16[j] = deg_q16(2);
     h.count = 30;
     uint8_t p[FRAME_MAX_PAYLOAD];
     request(b, PIL_MSG_PLAN_BEGIN, p, pil_pack_plan_begin(p, &h), NULL);

@@ -1,5 +1,11 @@
-/* Waypoint tracker: switching rule, shapings, alpha wrap, plan replacement,
- * streaming, queue overflow and input validation. */
+/* Waypoint tracker: switching rule, profiles of the path parameter, the
+ * tube's time scaling (against a double reference), breaches, alpha wrap,
+ * plan replacement, streaming, queue overflow and input validation.
+ *
+ * Most tests move the arm as an ideal follower (the measured pose is the
+ * reference of the tick before, so the error is one tick of motion) and use
+ * the widest tube (fw_test_util.h), so that the profiles run at full speed;
+ * the tube tests narrow it. */
 #include "armsil_test.h"
 
 #include <math.h>
@@ -32,6 +38,15 @@ static tracker_plan_t make_plan(int32_t id, int shaping, const q16_t *wp, uint32
 
 static void step(tracker_t *t, const q16_t meas[3], q16_t ref[3], q16_t err[3])
 {
+    tracker_step(t, meas, ref, err);
+}
+
+/* One tick with the arm exactly where the reference was a tick ago (alpha
+ * measured wrapped, as the servo does); ref holds that reference on entry
+ * and the new one on return. */
+static void follow(tracker_t *t, q16_t ref[3], q16_t err[3])
+{
+    const q16_t meas[3] = {fx_wrap_pi(ref[0]), ref[1], ref[2]};
     tracker_step(t, meas, ref, err);
 }
 
@@ -116,20 +131,36 @@ static void test_lowpass_reference_is_the_thesis_filter_step_response(void **sta
     step(t, p0, ref, err);
     tracker_plan_t p = make_plan(1, TRACKER_SHAPING_LOWPASS, wp, 1);
     assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+    /* The filter's response to a step of (1 + eps)(W - S), eps = tolerance
+     * / max_j |W_j - S_j|, stopped at W: it gets there when the plain
+     * filter would have come within the tolerance of W. */
+    double dmax = 0.0;
+    for (int j = 0; j < 3; ++j) {
+        dmax = fmax(dmax, fabs(q16_d(wp[j]) - q16_d(p0[j])));
+    }
+    const double eps = q16_d(p.tolerance) / dmax;
+    const double t_arrive = log((1.0 + eps) / eps) / ARM_SHAPING_POLE_PER_S;
     double worst = 0.0;
-    for (int k = 1; k <= 8000; ++k) { /* the arm does not move: no switching */
-        step(t, p0, ref, err);
-        const double f = 1.0 - exp(-ARM_SHAPING_POLE_PER_S * k * DT);
+    int arrived = -1;
+    for (int k = 1; k <= 8000 && arrived < 0; ++k) {
+        follow(t, ref, err);
+        const double u = fmin(1.0, (1.0 + eps) * (1.0 - exp(-ARM_SHAPING_POLE_PER_S * k * DT)));
         for (int j = 0; j < 3; ++j) {
-            const double want = q16_d(p0[j]) + (q16_d(wp[j]) - q16_d(p0[j])) * f;
+            const double want = q16_d(p0[j]) + (q16_d(wp[j]) - q16_d(p0[j])) * u;
             worst = fmax(worst, fabs(q16_d(ref[j]) - want));
         }
+        assert_int_equal(tracker_speed_scale(t), Q16_ONE); /* never slowed */
+        if (memcmp(ref, wp, sizeof ref) == 0) {
+            arrived = k;
+        }
     }
-    assert_true(worst <= 2 * LSB); /* exact samples of 1 - exp(-p t), to 2 lsb */
-    /* and it converges onto the waypoint exactly (no dead band) */
-    for (int k = 0; k < 30000; ++k) {
-        step(t, p0, ref, err);
+    assert_true(worst <= 2 * LSB); /* exact samples of the filter, to 2 lsb */
+    /* it lands on the waypoint exactly, at the predicted tick */
+    assert_true(fabs(arrived * DT - t_arrive) <= 1.5 * DT);
+    for (int k = 0; k < 3 && tracker_mode(t) != TRACKER_MODE_HOLDING; ++k) {
+        follow(t, ref, err);
     }
+    assert_int_equal(tracker_mode(t), TRACKER_MODE_HOLDING);
     assert_memory_equal(ref, wp, sizeof ref);
 }
 
@@ -152,7 +183,8 @@ static int run_line(const q16_t a[3], const q16_t b[3], const double v[3], const
     }
     assert_int_equal(tracker_load(t, &p), ARMFW_OK);
     for (int k = 0; k < MAX_TICKS; ++k) {
-        step(t, a, g_trace[k], err); /* measured pose frozen: no switching */
+        follow(t, ref, err);
+        memcpy(g_trace[k], ref, sizeof ref);
         if (memcmp(g_trace[k], b, sizeof ref) == 0) {
             return k + 1;
         }
@@ -280,13 +312,13 @@ static void test_linear_profile_respects_limits_in_near_minimum_time(void **stat
     }
 }
 
-static void test_step_shaping_jumps_straight_to_the_waypoint(void **state)
+static void test_step_shaping_jumps_to_the_waypoint_when_the_tube_allows(void **state)
 {
     (void)state;
     tracker_t *t = fresh();
     q16_t p0[3], wp[3], ref[3], err[3];
     pose_deg(p0, 0, 0, 0);
-    pose_deg(wp, 45, 90, -90);
+    pose_deg(wp, 45, 60, -60); /* within 0.75 of the 90 deg tube */
     step(t, p0, ref, err);
     tracker_plan_t p = make_plan(1, TRACKER_SHAPING_STEP, wp, 1);
     assert_int_equal(tracker_load(t, &p), ARMFW_OK);
@@ -474,7 +506,7 @@ static void test_each_bad_input_has_its_code_and_leaves_the_motion_untouched(voi
     q16_t bad_wp[3];
     int seen[ARMFW_STATUS_COUNT] = {0};
     fill_many_waypoints();
-    for (int c = 0; c < 26; ++c) {
+    for (int c = 0; c < 29; ++c) {
         tracker_plan_t p = make_plan(11, TRACKER_SHAPING_LOWPASS, &wp[2][0], 2);
         int expected = 0, rc = 0;
         memcpy(bad_wp, wp[2], sizeof bad_wp);
@@ -514,6 +546,9 @@ static void test_each_bad_input_has_its_code_and_leaves_the_motion_untouched(voi
         case 23: expected = ARMFW_E_TOLERANCE; rc = tracker_set_tolerance(t, 0); break;
         case 24: expected = ARMFW_E_QUEUE_FULL; rc = tracker_append(t, 4, &g_wp[0][0], TRACKER_CAPACITY - 1);
                  break;
+        case 26: expected = ARMFW_E_TUBE; p.tube[0] = 0; rc = tracker_load(t, &p); break; /* missing */
+        case 27: expected = ARMFW_E_TUBE; p.tube[1] = -Q16_DEG(1); rc = tracker_load(t, &p); break;
+        case 28: expected = ARMFW_E_TUBE; p.tube[2] = TRACKER_TOL_MAX + 1; rc = tracker_load(t, &p); break;
         }
         assert_int_equal(rc, expected);
         assert_memory_equal(t, &g_snapshot, sizeof *t); /* nothing written */
@@ -530,7 +565,7 @@ static void test_each_bad_input_has_its_code_and_leaves_the_motion_untouched(voi
     for (int i = 0; i < ARMFW_STATUS_COUNT; ++i) {
         distinct += seen[i];
     }
-    assert_int_equal(distinct, 9); /* nine reasons, nine codes */
+    assert_int_equal(distinct, 10); /* ten reasons, ten codes */
     assert_int_equal(tracker_set_tolerance(NULL, 5), ARMFW_E_NULL);
     assert_int_equal(tracker_validate_plan(&good), ARMFW_OK);
 }
@@ -601,7 +636,7 @@ static void test_reference_rate_is_the_shaped_motion_only(void **state)
             prev[j] = t->ref[j];
         }
         for (int k = 0; k < 3000; ++k) {
-            step(t, p0, ref, err);
+            follow(t, ref, err);
             for (int j = 0; j < 3; ++j) {
                 const q32_t expect = shapings[si] == TRACKER_SHAPING_STEP ? 0 : t->ref[j] - prev[j];
                 assert_int_equal(tracker_ref_rate(t, j), expect);
@@ -612,6 +647,274 @@ static void test_reference_rate_is_the_shaped_motion_only(void **state)
         for (int j = 0; j < 3; ++j) {
             assert_int_equal(tracker_ref_rate(t, j), 0);
         }
+    }
+}
+
+/* ---- the tube ---------------------------------------------------------- */
+
+/* The law in double: 1 up to 0.5, 4 (0.75 - r) between, 0 from 0.75. */
+static double speed_law_d(double ratio) { return fmin(1.0, fmax(0.0, 4.0 * (0.75 - ratio))); }
+
+static void test_speed_law_and_error_ratio_match_their_double_reference(void **state)
+{
+    (void)state;
+    uint64_t rng = 7;
+    double worst_law = 0.0, worst_ratio = 0.0;
+    for (int i = 0; i < 200000; ++i) {
+        /* tubes from 1 lsb to the maximum, errors anywhere inside */
+        const q16_t tube = (q16_t)(1 + rng_next(&rng) % (uint64_t)TRACKER_TOL_MAX);
+        const q16_t err = (q16_t)(rng_next(&rng) % ((uint64_t)tube + 1u));
+        const q16_t r = tracker_error_ratio(err, tracker_tube_inverse(tube));
+        const double exact = (double)err / tube;
+        /* never below the exact ratio (the safe side), above by < 3 lsb */
+        assert_true(q16_d(r) >= exact - 1e-12);
+        worst_ratio = fmax(worst_ratio, q16_d(r) - exact);
+        const q16_t k = tracker_speed_law(r);
+        worst_law = fmax(worst_law, fabs(q16_d(k) - speed_law_d(q16_d(r))));
+    }
+    assert_true(worst_ratio < 3 * LSB);
+    assert_true(worst_law == 0.0); /* exact for every Q16.16 ratio */
+    /* the thresholds themselves */
+    assert_int_equal(tracker_speed_law(TRACKER_TUBE_SLOW), Q16_ONE);
+    assert_int_equal(tracker_speed_law(TRACKER_TUBE_SLOW + 1), Q16_ONE - 4);
+    assert_int_equal(tracker_speed_law(TRACKER_TUBE_STOP - 1), 4);
+    assert_int_equal(tracker_speed_law(TRACKER_TUBE_STOP), 0);
+    assert_int_equal(tracker_speed_law(Q16_ONE), 0);
+    assert_int_equal(tracker_tube_inverse(1), UINT32_MAX);
+}
+
+/* A narrow-tube plan of one segment with the given shaping. */
+static tracker_plan_t tube_plan(int32_t id, int shaping, const q16_t *wp, uint32_t n, double tube_deg)
+{
+    tracker_plan_t p = plan_with_limits(id, shaping, wp, n, 1.0, 2.0);
+    for (int j = 0; j < 3; ++j) {
+        p.tube[j] = Q16_DEG(tube_deg);
+    }
+    return p;
+}
+
+/* Largest |ref_j - meas_j| / tube_j over the joints. */
+static double lead_ratio(const q16_t ref[3], const q16_t meas[3], q16_t tube)
+{
+    double r = 0.0;
+    for (int j = 0; j < 3; ++j) {
+        r = fmax(r, fabs((double)fx_wrap_pi(ref[j] - meas[j])) / tube);
+    }
+    return r;
+}
+
+static void test_reference_stops_before_the_error_reaches_the_tube(void **state)
+{
+    (void)state;
+    const int shapings[] = {TRACKER_SHAPING_LOWPASS, TRACKER_SHAPING_LINEAR, TRACKER_SHAPING_STEP};
+    for (int si = 0; si < 3; ++si) {
+        tracker_t *t = fresh();
+        q16_t p0[3], wp[3], ref[3], err[3];
+        pose_deg(p0, 170, 10, -20);
+        pose_deg(wp, -160, 50, 20); /* alpha the short way across pi */
+        step(t, p0, ref, err);
+        tracker_plan_t p = tube_plan(1, shapings[si], wp, 1, 1.0);
+        assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+        double worst = 0.0;
+        for (int k = 0; k < 20000; ++k) { /* the arm is stuck at p0 */
+            step(t, p0, ref, err);
+            worst = fmax(worst, lead_ratio(ref, p0, p.tube[0]));
+            assert_int_equal(tracker_tube_breached(t), 0);
+        }
+        /* never beyond 0.75 of the tube (+1 lsb of rounding), and it did get
+         * close: the reference waits just short of it */
+        assert_true(worst <= 0.75 + 1.0 / p.tube[0]);
+        assert_true(worst >= 0.74);
+        assert_int_equal(tracker_speed_scale(t) < Q16_ONE / 8, 1);
+        assert_int_equal(tracker_tube_breaches(t), 0);
+        assert_int_equal(tracker_mode(t), TRACKER_MODE_TRACKING);
+    }
+}
+
+static void test_arm_outside_the_tube_holds_the_reference_counts_and_resumes(void **state)
+{
+    (void)state;
+    tracker_t *t = fresh();
+    q16_t p0[3], wp[3], ref[3], err[3];
+    pose_deg(p0, 0, 20, 0);
+    pose_deg(wp, 30, 40, -20);
+    step(t, p0, ref, err);
+    tracker_plan_t p = tube_plan(1, TRACKER_SHAPING_LOWPASS, wp, 1, 2.0);
+    assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+    for (int k = 0; k < 500; ++k) {
+        follow(t, ref, err);
+    }
+    assert_int_equal(tracker_mode(t), TRACKER_MODE_TRACKING);
+    /* a push on sigma: one lsb beyond the tube */
+    q16_t held[3], meas[3];
+    memcpy(held, ref, sizeof held);
+    memcpy(meas, ref, sizeof meas);
+    meas[1] = ref[1] - p.tube[1] - 1;
+    for (int k = 1; k <= 300; ++k) {
+        step(t, meas, ref, err);
+        assert_memory_equal(ref, held, sizeof ref); /* not a lsb of motion */
+        assert_int_equal(tracker_tube_breached(t), 1);
+        assert_int_equal(tracker_tube_breaches(t), k);
+        assert_int_equal(tracker_speed_scale(t), 0);
+        for (int j = 0; j < 3; ++j) {
+            assert_int_equal(tracker_ref_rate(t, j), 0);
+        }
+    }
+    /* exactly on the tube is inside: no longer a breach, but still no motion
+     * (the law has stopped the reference short of the tube) */
+    meas[1] = ref[1] - p.tube[1];
+    step(t, meas, ref, err);
+    assert_int_equal(tracker_tube_breached(t), 0);
+    assert_memory_equal(ref, held, sizeof ref);
+    /* back with the reference: it resumes by itself and reaches the goal */
+    for (int k = 0; k < 20000 && tracker_mode(t) != TRACKER_MODE_HOLDING; ++k) {
+        follow(t, ref, err);
+    }
+    assert_int_equal(tracker_mode(t), TRACKER_MODE_HOLDING);
+    assert_memory_equal(ref, wp, sizeof ref);
+    assert_int_equal(tracker_tube_breaches(t), 300);
+    /* holding is watched too */
+    meas[0] = wp[0] + p.tube[0] + 1;
+    meas[1] = wp[1];
+    meas[2] = wp[2];
+    step(t, meas, ref, err);
+    assert_int_equal(tracker_tube_breached(t), 1);
+    assert_int_equal(tracker_tube_breaches(t), 301);
+}
+
+static void test_a_segment_is_done_only_at_its_waypoint_and_inside_the_tube(void **state)
+{
+    (void)state;
+    tracker_t *t = fresh();
+    q16_t wp[3][3], ref[3], err[3];
+    pose_deg(wp[0], 0, 10, 10);
+    pose_deg(wp[1], 20, 10, 10); /* a right-angle corner at wp[1] */
+    pose_deg(wp[2], 20, 30, 10);
+    step(t, wp[0], ref, err);
+    /* a tolerance (2 deg) wider than the tube (0.5 deg): the tube decides */
+    tracker_plan_t p = tube_plan(1, TRACKER_SHAPING_LOWPASS, &wp[0][0], 3, 0.5);
+    p.tolerance = Q16_DEG(2.0);
+    assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+    double corner = 0.0; /* how far the reference strays from the polyline */
+    for (int k = 0; k < 60000 && tracker_mode(t) != TRACKER_MODE_HOLDING; ++k) {
+        follow(t, ref, err);
+        /* distance from the two legs of the corner: alpha < 20 on sigma = 10,
+         * or alpha = 20 */
+        const double da = fabs(q16_d(ref[0]) - 20 * DEG), ds = fabs(q16_d(ref[1]) - 10 * DEG);
+        corner = fmax(corner, fmin(da, ds));
+        if (tracker_waypoint_index(t) == 2 && tracker_ref_rate(t, 1) != 0) {
+            /* the second leg only starts once the first was run to its end */
+            assert_true(da <= LSB);
+        }
+    }
+    assert_int_equal(tracker_mode(t), TRACKER_MODE_HOLDING);
+    assert_true(corner <= LSB); /* no corner is cut */
+
+    /* within the tolerance of the waypoint but outside the tube: no switch */
+    tracker_t *t2 = fresh();
+    step(t2, wp[0], ref, err);
+    p.plan_id = 2;
+    assert_int_equal(tracker_load(t2, &p), ARMFW_OK);
+    for (int k = 0; k < 60000 && tracker_waypoint_index(t2) < 1; ++k) {
+        follow(t2, ref, err);
+    }
+    for (int k = 0; k < 60000 && !t2->path.done; ++k) {
+        follow(t2, ref, err);
+    }
+    assert_int_equal(tracker_waypoint_index(t2), 1);
+    q16_t off[3];
+    memcpy(off, wp[1], sizeof off);
+    off[2] += Q16_DEG(1.0); /* 1 deg: inside the 2 deg tolerance, outside the 0.5 deg tube */
+    for (int k = 0; k < 100; ++k) {
+        step(t2, off, ref, err);
+        assert_int_equal(tracker_waypoint_index(t2), 1);
+        assert_int_equal(tracker_tube_breached(t2), 1);
+    }
+    off[2] = wp[1][2] + Q16_DEG(0.3); /* inside both */
+    step(t2, off, ref, err);
+    assert_int_equal(tracker_waypoint_index(t2), 2);
+}
+
+/* The double reference of a time-scaled profile: the same law, the same
+ * cap, in double, fed the same measurements.  The arm here creeps along the
+ * segment at a fixed speed far below the profile's, so the tube throttles
+ * the reference for most of the run. */
+static void run_time_scaled_against_double(int shaping, double *worst_lsb, double *scaled_frac)
+{
+    tracker_t *t = fresh();
+    q16_t p0[3], wp[3], ref[3], err[3];
+    pose_deg(p0, -10, 30, 40);
+    pose_deg(wp, 20, 45, 10);
+    step(t, p0, ref, err);
+    const double tube_deg = 0.5;
+    tracker_plan_t p = tube_plan(1, shaping, wp, 1, tube_deg);
+    for (int j = 0; j < 3; ++j) {
+        p.max_velocity[j] = d_q16(2.0);
+        p.max_accel[j] = d_q16(4.0);
+    }
+    assert_int_equal(tracker_load(t, &p), ARMFW_OK);
+    double S[3], D[3], tube = q16_d(p.tube[0]), dmax = 0.0;
+    for (int j = 0; j < 3; ++j) {
+        S[j] = q16_d(p0[j]);
+        D[j] = q16_d(wp[j]) - S[j];
+        dmax = fmax(dmax, fabs(D[j]));
+    }
+    const double c = 1.0 - exp(-ARM_SHAPING_POLE_PER_S * DT);
+    const double u_end = 1.0 + fmin(1.0, q16_d(p.tolerance) / dmax);
+    double u = 0.0, tau = 0.0, n = 0.0, end = 0.0, a = 0.0;
+    const double creep = 0.05; /* rad/s along the segment's largest joint */
+    *worst_lsb = 0.0;
+    int scaled = 0, ticks = 0;
+    for (int k = 1; k < 200000 && u < 1.0; ++k) {
+        /* it creeps, but never overtakes the reference (its servo would
+         * pull it back) */
+        const double s_arm = fmin(u, creep * k * DT / dmax);
+        q16_t meas[3];
+        double e_max = 0.0, abs_err[3];
+        for (int j = 0; j < 3; ++j) {
+            meas[j] = d_q16(S[j] + s_arm * D[j]);
+            abs_err[j] = fabs(S[j] + u * D[j] - q16_d(meas[j]));
+            e_max = fmax(e_max, abs_err[j]);
+        }
+        step(t, meas, ref, err);
+        if (k == 1) { /* the trapezoid's tick counts, as the segment start sized them */
+            n = t->path.n_acc;
+            end = 2.0 * n + t->path.n_cruise;
+            a = 1.0 / (n * (n + t->path.n_cruise));
+        }
+        const double kappa = speed_law_d(e_max / tube);
+        double du;
+        if (shaping == TRACKER_SHAPING_LOWPASS) {
+            du = kappa * c * (u_end - u);
+        } else {
+            tau += kappa;
+            du = tau >= end ? kappa * (1.0 - u) : kappa * a * fmin(tau, fmin(n, end - tau));
+        }
+        for (int j = 0; j < 3; ++j) { /* the cap */
+            du = fmin(du, fmax(0.0, 0.75 * tube - abs_err[j]) / fabs(D[j]));
+        }
+        u = fmin(1.0, u + du);
+        for (int j = 0; j < 3; ++j) {
+            *worst_lsb = fmax(*worst_lsb, fabs(q16_d(ref[j]) - (S[j] + u * D[j])) / LSB);
+        }
+        scaled += tracker_speed_scale(t) < Q16_ONE;
+        ++ticks;
+    }
+    assert_true(u >= 1.0);
+    *scaled_frac = (double)scaled / ticks;
+}
+
+static void test_time_scaled_profiles_match_their_double_reference(void **state)
+{
+    (void)state;
+    const int shapings[] = {TRACKER_SHAPING_LOWPASS, TRACKER_SHAPING_LINEAR};
+    for (int si = 0; si < 2; ++si) {
+        double worst = 0.0, scaled = 0.0;
+        run_time_scaled_against_double(shapings[si], &worst, &scaled);
+        print_message("shaping %d: worst |ref - double| %.2f lsb, %.0f %% of ticks scaled\n",
+                      shapings[si], worst, 100.0 * scaled);
+        assert_true(scaled > 0.5); /* the law was really at work */
+        assert_true(worst <= 4.0);
     }
 }
 
@@ -636,7 +939,7 @@ int main(void)
         cmocka_unit_test(test_linear_profile_keeps_the_reference_on_the_line),
         cmocka_unit_test(test_linear_profile_starts_and_arrives_together),
         cmocka_unit_test(test_linear_profile_respects_limits_in_near_minimum_time),
-        cmocka_unit_test(test_step_shaping_jumps_straight_to_the_waypoint),
+        cmocka_unit_test(test_step_shaping_jumps_to_the_waypoint_when_the_tube_allows),
         cmocka_unit_test(test_alpha_goes_the_short_way_across_pi),
         cmocka_unit_test(test_new_plan_starts_from_the_current_reference_without_a_jump),
         cmocka_unit_test(test_plan_loaded_before_the_first_measurement_starts_there),
@@ -647,6 +950,11 @@ int main(void)
         cmocka_unit_test(test_fault_holds_the_pose_and_refuses_plans_until_cleared),
         cmocka_unit_test(test_reference_rate_is_the_shaped_motion_only),
         cmocka_unit_test(test_init_rejects_a_bad_tick),
+        cmocka_unit_test(test_speed_law_and_error_ratio_match_their_double_reference),
+        cmocka_unit_test(test_reference_stops_before_the_error_reaches_the_tube),
+        cmocka_unit_test(test_arm_outside_the_tube_holds_the_reference_counts_and_resumes),
+        cmocka_unit_test(test_a_segment_is_done_only_at_its_waypoint_and_inside_the_tube),
+        cmocka_unit_test(test_time_scaled_profiles_match_their_double_reference),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -57,6 +57,7 @@ std::vector<uint8_t> plan(int32_t id, int n, int8_t shaping, int bad_angle_at = 
     p.shaping = shaping;
     p.tolerance_q16 = deg_q16(2);
     for (int j = 0; j < 3; ++j) {
+        p.tube_q16[j] = deg_q16(2);
         p.max_velocity_q16[j] = deg_q16(60);
         p.max_accel_q16[j] = deg_q16(120);
     }

@@ -42,6 +42,7 @@ static void plan(fw_plan_msg_t *p, int32_t id, int32_t sigma_q16)
     p->plan_id = id;
     p->shaping = TRACKER_SHAPING_LOWPASS;
     p->tolerance_q16 = 2287; /* 2 deg */
+    p->tube_q16[0] = p->tube_q16[1] = p->tube_q16[2] = 2287;
     p->count = 1;
     p->waypoints_q16[0][1] = sigma_q16;
 }

@@ -53,6 +53,7 @@ armsil::plan_t make_plan(int32_t id, int count, double sigma_deg) {
     p.shaping = armsil::plan_t::SHAPING_LOWPASS;
     p.tolerance_q16 = sil::to_q16(2.0 * kRadPerDeg);
     for (int j = 0; j < 3; ++j) {
+        p.tube_q16[j] = sil::to_q16(2.0 * kRadPerDeg);
         p.max_velocity_q16[j] = sil::to_q16(1.0);
         p.max_accel_q16[j] = sil::to_q16(2.0);
     }

@@ -54,6 +54,7 @@ static void load_next_plan(void)
                         .count = N_WP,
                         .waypoints = &g_wp[0][0]};
     for (int j = 0; j < 3; ++j) {
+        p.tube[j] = Q16_DEG(2.0); /* the default margin: the tube slows the 20 rad/s profile */
         p.max_velocity[j] = Q16_CONST(20.0); /* fast, so plans turn over often */
         p.max_accel[j] = Q16_CONST(400.0);
     }

@@ -19,8 +19,9 @@
  * | id   | name          | payload (bytes)                                      | LEN     |
  * |------|---------------|------------------------------------------------------|---------|
  * | 0x01 | SENSOR        | utime i64, tick i64, encoder_counts[3] i32           | 28      |
- * | 0x02 | PLAN_BEGIN    | utime i64, plan_id i32, shaping i8, tolerance i32,   | 43      |
- * |      |               | max_velocity[3] i32, max_accel[3] i32, count u16     |         |
+ * | 0x02 | PLAN_BEGIN    | utime i64, plan_id i32, shaping i8, tolerance i32,   | 55      |
+ * |      |               | tube[3] i32, max_velocity[3] i32, max_accel[3] i32,  |         |
+ * |      |               | count u16                                            |         |
  * | 0x03 | PLAN_POINTS   | plan_id i32, first u16, k x (alpha, sigma, eta) i32  | 6 + 12k |
  * | 0x04 | HEARTBEAT     | utime i64 (planner heartbeat, sim time)              | 8       |
  * | 0x05 | REJECT        | code i32 (an input the host refused, armfw_status)   | 4       |
@@ -36,12 +37,13 @@
  * | 0x81 | HELLO      | protocol u16, queue capacity u16, points/frame u8,       | 13  |
  * |      |            | tick_us u32, heartbeat timeout ticks i32                 |     |
  * | 0x82 | ACTUATOR   | utime i64, tick i64, voltage[3] i32, mode i8             | 29  |
- * | 0x83 | STATUS     | status_t without the fingerprint, field order of the     | 129 |
+ * | 0x83 | STATUS     | status_t without the fingerprint, field order of the     | 137 |
  * |      |            | .lcm file: utime i64, tick i64, mode i8, plan_id i32,    |     |
  * |      |            | waypoint_index i16, waypoint_count i16, reference[3],    |     |
  * |      |            | measured[3], error[3], voltage[3], kp[3], ki[3], kd[3],  |     |
  * |      |            | fault_flags, last_error, rejected_plans,                 |     |
- * |      |            | rejected_messages, missed_ticks (all i32)                |     |
+ * |      |            | rejected_messages, missed_ticks, tube_breaches,          |     |
+ * |      |            | speed_scale (all i32)                                    |     |
  * | 0x84 | DONE       | seq u8 of the request, result i32                        | 5   |
  * | 0x85 | LINK_STATS | frames, dropped bad CRC / length / truncated / unknown   | 40  |
  * |      |            | id, seq gaps, skipped bytes, UART overruns, plans        |     |
@@ -63,7 +65,7 @@ extern "C" {
 #endif
 
 /** Protocol version carried by HELLO; bump on any layout change. */
-#define PIL_PROTOCOL_VERSION 1u
+#define PIL_PROTOCOL_VERSION 2u
 
 /** Message ids. */
 enum pil_msg_id {
@@ -83,7 +85,7 @@ enum pil_msg_id {
 
 /** Payload lengths. */
 #define PIL_LEN_SENSOR 28u
-#define PIL_LEN_PLAN_BEGIN 43u
+#define PIL_LEN_PLAN_BEGIN 55u
 #define PIL_LEN_POINTS_HEADER 6u
 #define PIL_LEN_WAYPOINT 12u
 /** Waypoints in one PLAN_POINTS frame, at most. */
@@ -93,7 +95,7 @@ enum pil_msg_id {
 #define PIL_LEN_CONFIG 9u
 #define PIL_LEN_HELLO 13u
 #define PIL_LEN_ACTUATOR 29u
-#define PIL_LEN_STATUS 129u
+#define PIL_LEN_STATUS 137u
 #define PIL_LEN_DONE 5u
 #define PIL_LEN_LINK_STATS 40u
 
@@ -123,6 +125,7 @@ typedef struct {
     int32_t plan_id;
     int8_t shaping;
     int32_t tolerance_q16;
+    int32_t tube_q16[3];
     int32_t max_velocity_q16[3];
     int32_t max_accel_q16[3];
     uint16_t count;
@@ -164,6 +167,8 @@ typedef struct {
     int32_t rejected_plans;
     int32_t rejected_messages;
     int32_t missed_ticks;
+    int32_t tube_breaches;
+    int32_t speed_scale_q16;
 } pil_status_t;
 
 /** What starts a control tick on the target. */

@@ -98,11 +98,16 @@ typedef struct {
     int32_t kp_q16[ARM_NUM_JOINTS];        /**< gains in use, Q16.16 V/rad */
     int32_t ki_q16[ARM_NUM_JOINTS];        /**< Q16.16 V/(rad s) */
     int32_t kd_q16[ARM_NUM_JOINTS];        /**< Q16.16 V s/rad */
-    int32_t fault_flags;                   /**< ARMFW_FAULT_* bits */
+    int32_t fault_flags;                   /**< ARMFW_FAULT_* bits (ARMFW_FAULT_TUBE while a
+                                                joint is outside the tube) */
     int32_t last_error;                    /**< last rejection code (negative), 0 if none */
     int32_t rejected_plans;                /**< plans and appends refused */
     int32_t rejected_messages;             /**< other inputs refused (tolerance, gain table,
                                                 servo_reject_message()) */
+    int32_t tube_breaches;                 /**< ticks a joint was outside the plan's tube
+                                                (tracker_tube_breaches()) */
+    int32_t speed_scale_q16;               /**< fraction of the profile's speed the reference
+                                                moved at, Q16.16 in [0, 1] (tracker_speed_scale()) */
     int32_t rejects_by_code[ARMFW_STATUS_COUNT]; /**< refusals per reason, index = -code */
     uint32_t ticks;                        /**< servo_step() calls since init/reset */
 } servo_status_t;

@@ -39,17 +39,20 @@ enum armfw_status {
     ARMFW_E_CONFIG = -12,         /**< configuration out of range (tick period, encoder
                                        resolution, limits) */
     ARMFW_E_FAULT = -13,          /**< refused because the servo is in fault mode */
-    ARMFW_E_MESSAGE = -14         /**< malformed message (reported by a transport adapter) */
+    ARMFW_E_MESSAGE = -14,        /**< malformed message (reported by a transport adapter) */
+    ARMFW_E_TUBE = -15            /**< a plan's tube half-width is missing (0), negative or
+                                       above TRACKER_TOL_MAX */
 };
 
 /** Number of distinct codes including ARMFW_OK: size of a per-code counter array. */
-#define ARMFW_STATUS_COUNT 15
+#define ARMFW_STATUS_COUNT 16
 
 /**
  * @name Fault flags
- * Bits of servo_status_t::fault_flags.  Any set flag puts the servo in fault
- * mode: it holds the measured pose at the moment of the fault and refuses
- * plans (::ARMFW_E_FAULT) until servo_clear_fault().
+ * Bits of servo_status_t::fault_flags.  Any set flag except
+ * ::ARMFW_FAULT_TUBE puts the servo in fault mode: it holds the measured pose
+ * at the moment of the fault and refuses plans (::ARMFW_E_FAULT) until
+ * servo_clear_fault().
  * @{
  */
 #define ARMFW_FAULT_HEARTBEAT (1u << 0) /**< the planner's heartbeat was lost */
@@ -58,6 +61,10 @@ enum armfw_status {
                                              clamped to +/-2 pi */
 #define ARMFW_FAULT_ESTOP (1u << 2)     /**< stop requested by a supervisor */
 #define ARMFW_FAULT_TIMING (1u << 3)    /**< control ticks missed or out of order */
+#define ARMFW_FAULT_TUBE (1u << 4)      /**< a joint is outside the plan's certified tube: the
+                                             reference is held where it is (tracker.h).  Live,
+                                             not latching: set at every tick the arm is outside,
+                                             clear once it is back; no fault mode */
 #define ARMFW_FAULT_USER (1u << 31)     /**< reserved for integrators */
 /** @} */
 

@@ -1,30 +1,58 @@
 /**
  * @file tracker.h
- * @brief Waypoint tracker: a static waypoint queue, tolerance switching and
- *        reference shaping (thesis ch. 5.5, 7.3, 8).
+ * @brief Waypoint tracker: a static waypoint queue, a reference that moves
+ *        along the planned polyline by a time-scaled path parameter, and the
+ *        certified tube it keeps the arm in (thesis ch. 5.5, 7.3, 8).
  *
  * A plan (mirror of lcm_types/plan_t.lcm) is a list of joint-space waypoints
- * (alpha, sigma, eta) in Q16.16 rad.  Each tick the tracker:
- *  1. compares the measured pose with the CURRENT waypoint; the error is
- *     waypoint - measured, wrapped to [-pi, pi) for alpha.  When ALL joints
- *     are within the tolerance it moves to the next waypoint (if any) or,
- *     at the last one, enters ::TRACKER_MODE_HOLDING and keeps holding it;
- *  2. advances the shaped reference towards the current waypoint.
+ * (alpha, sigma, eta) in Q16.16 rad plus the TUBE: per joint, the half-width
+ * the planner certified around its polyline (the joint margin e_ss + e_s).
+ * Every configuration within the tube of the polyline is collision-free, so
+ * the tracker's job is to keep the arm there.
  *
- * Shapings (each segment starts from the current reference, so neither a
- * new waypoint nor a new plan makes the reference jump):
- *  - ::TRACKER_SHAPING_LOWPASS: the waypoint step through the thesis filter
- *    F(s) = p / (s + p), p = ARM_SHAPING_POLE_PER_S (0.9091 1/s),
- *    discretised step-invariantly (exact at the ticks for a piecewise
- *    constant input): r[k+1] = r[k] + c (w - r[k]), c = 1 - exp(-p T).
- *  - ::TRACKER_SHAPING_LINEAR: a straight line in joint space,
- *    r = S + s (W - S), s in [0, 1], with s following a trapezoidal (or
- *    triangular) velocity profile sized so that EVERY joint respects its
- *    velocity and acceleration limit; all joints start and arrive together.
- *    The profile is exact in discrete time (integer tick counts, see
- *    tracker.c), |reference - line| <= 1 lsb per joint, and the reference
- *    equals the waypoint exactly at the arrival tick.
- *  - ::TRACKER_SHAPING_STEP: the reference is the waypoint (no shaping).
+ * The path.  Segment k runs straight in joint space from the reference at
+ * its start S (waypoint k-1, or the reference when the plan was loaded) to
+ * waypoint W = waypoint k: r = S + u (W - S), u in [0, 1] (alpha the short
+ * way).  The reference passes through every waypoint exactly: a segment is
+ * done only when u = 1 (r = W) AND every joint's measured angle is within
+ * the switch tolerance of W; then u restarts at 0 on the next segment, or at
+ * the last waypoint the tracker enters ::TRACKER_MODE_HOLDING.  The
+ * tolerance therefore decides only when a segment counts as done; it never
+ * lets the reference cut a corner.
+ *
+ * Profiles of u (each segment starts from the current reference, so neither
+ * a new waypoint nor a new plan makes the reference jump):
+ *  - ::TRACKER_SHAPING_LOWPASS: the thesis filter F(s) = p / (s + p),
+ *    p = ARM_SHAPING_POLE_PER_S, applied to u with the target 1 + eps,
+ *    eps = tolerance / max_j |W_j - S_j| (at most 1), and stopped at u = 1:
+ *    u[k+1] = u[k] + c (1 + eps - u[k]), c = 1 - exp(-p T) (step-invariant).
+ *    Each joint's reference is the thesis filter's response to a step of
+ *    (1 + eps)(W - S) until it reaches W, which is when the plain filter
+ *    would have come within the tolerance of W (the old switching point).
+ *  - ::TRACKER_SHAPING_LINEAR: a trapezoidal (or triangular) speed profile
+ *    of u sized so that EVERY joint respects its velocity and acceleration
+ *    limit; all joints start and arrive together.  Unscaled it is exact in
+ *    discrete time (integer tick counts, see tracker.c), |reference - line|
+ *    <= 1 lsb per joint, and the reference equals W exactly at arrival.
+ *  - ::TRACKER_SHAPING_STEP: no profile: u moves as fast as the tube
+ *    allows (at once to 1 when the whole segment fits in the tube).
+ *
+ * Time scaling (online trajectory time-scaling, Dahl & Nielsen 1990).  Each
+ * tick, with e_j = reference - measured (alpha wrapped) and
+ * ratio = max_j |e_j| / tube_j, the profile's step of u is multiplied by the
+ * speed scale tracker_speed_law(ratio):
+ *  - 1 (full speed) while ratio <= ::TRACKER_TUBE_SLOW (0.5),
+ *  - falling linearly to 0 at ::TRACKER_TUBE_STOP (0.75),
+ *  - 0 (the reference stops) beyond.
+ * Profiles run in scaled time: LINEAR's clock advances by the scale per
+ * tick, LOWPASS's filter constant is multiplied by it.  On top, the step is
+ * capped so that after it no joint's |r_j - measured_j| exceeds
+ * TRACKER_TUBE_STOP * tube_j: the reference never runs away from the arm,
+ * whatever the profile's speed.  If a joint is nevertheless outside the
+ * tube (|e_j| > tube_j: a disturbance, a stuck joint), the reference is held
+ * where it is, no segment is switched, tracker_tube_breached() is 1 and
+ * every such tick is counted (tracker_tube_breaches()); once the arm is back
+ * inside the reference resumes by itself, by the law above.
  *
  * Alpha is circular: every segment goes the short way (179 -> -179 deg
  * moves +2 deg), so alpha's reference may leave [-pi, pi) continuously
@@ -35,7 +63,8 @@
  * Modes: ::TRACKER_MODE_IDLE before any plan (the first measured pose is
  * held), ::TRACKER_MODE_TRACKING, ::TRACKER_MODE_HOLDING (at the last
  * waypoint, or after a fault was cleared), ::TRACKER_MODE_FAULT (holding
- * the pose given to tracker_fault(); plans refused).
+ * the pose given to tracker_fault(); plans refused).  The tube is watched
+ * (and breaches counted) whenever a plan is loaded, holding included.
  *
  * The queue is a ring of ::TRACKER_CAPACITY waypoints: a plan may stream in
  * parts (tracker_append()); at most TRACKER_CAPACITY waypoints that are not
@@ -43,6 +72,10 @@
  * that takes external data validates all of it first; on any error nothing
  * is changed (the motion goes on exactly as before) and a distinct negative
  * code from status.h is returned.
+ *
+ * Formats: angles, errors, tubes, tolerance Q16.16 rad; the reference and
+ * the segment Q32.32 rad; u Q4.60; the speed scale and the error ratio
+ * Q16.16 (1.0 = 65536).  Overflow behaviour of each product: tracker.c.
  */
 #ifndef ARMFW_TRACKER_H
 #define ARMFW_TRACKER_H
@@ -66,8 +99,15 @@ ARMFW_STATIC_ASSERT((TRACKER_CAPACITY & (TRACKER_CAPACITY - 1u)) == 0u, "capacit
 /** 1 if joint @p j is circular (its angles and errors wrap at +/-pi). */
 static inline int tracker_joint_wraps(int j) { return (int)((TRACKER_WRAP_MASK >> j) & 1u); }
 
-/** Largest switch tolerance accepted: pi/2. */
+/** Largest switch tolerance, and largest tube half-width, accepted: pi/2. */
 #define TRACKER_TOL_MAX FX_HALF_PI_Q16
+
+/** Time-scaling law thresholds, Q16.16 fractions of the tube half-width:
+ *  full speed up to SLOW, none from STOP on (tracker_speed_law()). */
+#define TRACKER_TUBE_SLOW ((q16_t)(Q16_ONE / 2))
+#define TRACKER_TUBE_STOP ((q16_t)(3 * Q16_ONE / 4))
+/* The law's slope 1 / (STOP - SLOW) = 4 is applied as a shift. */
+ARMFW_STATIC_ASSERT(TRACKER_TUBE_STOP - TRACKER_TUBE_SLOW == Q16_ONE / 4, "slope must be 4");
 
 /** Velocity limits accepted by straight-line shaping, Q16.16 rad/s: [1/1024, 64]. */
 #define TRACKER_VEL_MIN ((q16_t)64)
@@ -96,6 +136,8 @@ typedef struct {
     int32_t plan_id;                        /**< > 0, different from the current plan's */
     int32_t shaping;                        /**< enum tracker_shaping */
     q16_t tolerance;                        /**< switch tolerance, (0, TRACKER_TOL_MAX] rad */
+    q16_t tube[ARM_NUM_JOINTS];             /**< certified tube half-width per joint,
+                                                 (0, TRACKER_TOL_MAX] rad */
     q16_t max_velocity[ARM_NUM_JOINTS];     /**< rad/s, [TRACKER_VEL_MIN, TRACKER_VEL_MAX] (LINEAR only) */
     q16_t max_accel[ARM_NUM_JOINTS];        /**< rad/s^2, [TRACKER_ACC_MIN, TRACKER_ACC_MAX] (LINEAR only) */
     uint32_t count;                         /**< waypoints, [1, TRACKER_CAPACITY] */
@@ -103,17 +145,20 @@ typedef struct {
                                                  (alpha, sigma, eta) of waypoint 0, then 1, ... */
 } tracker_plan_t;
 
-/** Straight-line segment state (private). */
+/** The current segment and its profile (private). */
 typedef struct {
     q32_t start[ARM_NUM_JOINTS]; /* S, Q32.32 rad */
     q32_t delta[ARM_NUM_JOINTS]; /* W - S, Q32.32 rad */
-    q60_t s;                     /* path parameter, Q4.60, 0..1 */
-    q60_t accel;                 /* path acceleration per tick^2, Q4.60 */
-    uint32_t tick;               /* ticks since the segment start */
-    uint32_t n_acc;              /* ticks of acceleration (= of deceleration) */
-    uint32_t n_cruise;           /* ticks at constant speed */
-    uint8_t active;
-} tracker_line_t;
+    uint32_t u_per_rad[ARM_NUM_JOINTS]; /* 2^31 / |W_j - S_j| (Q16.16 lsb): u per lsb of
+                                           joint motion, Q1.31; 0: the joint does not move */
+    q60_t u;                     /* path parameter, Q4.60, [0, 1] */
+    q60_t u_end;                 /* LOWPASS: filter target 1 + eps, Q4.60, (1, 2] */
+    q60_t accel;                 /* LINEAR: path acceleration per tick^2, Q4.60 */
+    uint64_t tau;                /* LINEAR: scaled profile time, ticks in UQ48.16 */
+    uint32_t n_acc;              /* LINEAR: ticks of acceleration (= of deceleration) */
+    uint32_t n_cruise;           /* LINEAR: ticks at constant speed */
+    uint8_t done;                /* u = 1: the reference is at W */
+} tracker_path_t;
 
 /** Tracker state.  Fields are private: use the functions. */
 typedef struct {
@@ -123,17 +168,23 @@ typedef struct {
     uint8_t shaping;         /* enum tracker_shaping */
     uint8_t have_pose;       /* a measurement has been latched */
     uint8_t segment_pending; /* start a segment towards goal on the next tick */
+    uint8_t breached;        /* a joint was outside the tube at the last tick */
     int32_t plan_id;         /* 0: none */
     q16_t tolerance;
+    q16_t tube[ARM_NUM_JOINTS];       /* half-width, Q16.16 rad */
+    q16_t tube_stop[ARM_NUM_JOINTS];  /* TRACKER_TUBE_STOP * tube, Q16.16 rad */
+    uint32_t tube_inv[ARM_NUM_JOINTS]; /* ceil(2^32 / tube) (saturated), Q16.16 per rad */
     q16_t max_velocity[ARM_NUM_JOINTS];
     q16_t max_accel[ARM_NUM_JOINTS];
+    q16_t speed_scale;       /* fraction of the profile's step taken at the last tick, Q16.16 */
+    int32_t breach_ticks;    /* ticks outside the tube (saturating) */
     uint32_t head;           /* absolute index of the current waypoint */
     uint32_t total;          /* waypoints received for this plan */
     q16_t goal[ARM_NUM_JOINTS];   /* current waypoint (or hold pose), as given */
     q32_t target[ARM_NUM_JOINTS]; /* goal unwrapped next to the reference, Q32.32 */
-    q32_t ref[ARM_NUM_JOINTS];    /* shaped reference, Q32.32 rad */
-    q32_t rate[ARM_NUM_JOINTS];   /* shaped reference change in the last tick, Q32.32 rad */
-    tracker_line_t line;
+    q32_t ref[ARM_NUM_JOINTS];    /* reference, Q32.32 rad */
+    q32_t rate[ARM_NUM_JOINTS];   /* reference change in the last tick, Q32.32 rad */
+    tracker_path_t path;
     q16_t queue[TRACKER_CAPACITY][ARM_NUM_JOINTS];
 } tracker_t;
 
@@ -156,6 +207,7 @@ void tracker_reset(tracker_t *t);
  * @retval ARMFW_E_PLAN_ID       plan_id <= 0
  * @retval ARMFW_E_SHAPING       unknown shaping
  * @retval ARMFW_E_TOLERANCE     tolerance <= 0 or > TRACKER_TOL_MAX
+ * @retval ARMFW_E_TUBE          a tube half-width <= 0 (missing) or > TRACKER_TOL_MAX
  * @retval ARMFW_E_PLAN_EMPTY    count == 0
  * @retval ARMFW_E_PLAN_TOO_LONG count > TRACKER_CAPACITY
  * @retval ARMFW_E_NULL          the waypoints pointer is NULL
@@ -213,11 +265,44 @@ void tracker_clear_fault(tracker_t *t);
  * One tick.
  * @param t        tracker
  * @param meas     measured pose, Q16.16 rad (alpha in [-pi, pi))
- * @param ref_out  shaped reference, Q16.16 rad (alpha may be outside [-pi, pi))
+ * @param ref_out  reference, Q16.16 rad (alpha may be outside [-pi, pi))
  * @param err_out  current waypoint - measured, Q16.16 rad (alpha wrapped), may be NULL
  */
 void tracker_step(tracker_t *t, const q16_t meas[ARM_NUM_JOINTS], q16_t ref_out[ARM_NUM_JOINTS],
                   q16_t err_out[ARM_NUM_JOINTS]);
+
+/**
+ * The time-scaling law: the speed scale (Q16.16, [0, Q16_ONE]) for an error
+ * ratio (Q16.16, max_j |e_j| / tube_j, >= 0): Q16_ONE up to
+ * TRACKER_TUBE_SLOW, 4 (TRACKER_TUBE_STOP - ratio) between, 0 from
+ * TRACKER_TUBE_STOP on.  Exact (no rounding) for every input.
+ */
+static inline q16_t tracker_speed_law(q16_t ratio)
+{
+    if (ratio <= TRACKER_TUBE_SLOW) {
+        return Q16_ONE;
+    }
+    if (ratio >= TRACKER_TUBE_STOP) {
+        return 0;
+    }
+    return (q16_t)((TRACKER_TUBE_STOP - ratio) * 4);
+}
+
+/**
+ * The error ratio |err| / tube for one joint, given tube_inv =
+ * ceil(2^32 / tube) (tracker_tube_inverse()), Q16.16.  Requires
+ * 0 <= abs_err <= tube <= TRACKER_TOL_MAX (beyond the tube the tracker does
+ * not need the ratio: it holds).  Never below the exact ratio, and above it
+ * by less than 3 lsb: (abs_err * tube_inv) >> 16 with abs_err < 2^17 and
+ * tube_inv <= 2^32 - 1 stays below 2^49.
+ */
+static inline q16_t tracker_error_ratio(q16_t abs_err, uint32_t tube_inv)
+{
+    return (q16_t)(((uint64_t)(uint32_t)abs_err * tube_inv + 0xFFFFu) >> 16);
+}
+
+/** ceil(2^32 / tube), saturated to UINT32_MAX (tube = 1 lsb); tube in (0, TRACKER_TOL_MAX]. */
+uint32_t tracker_tube_inverse(q16_t tube);
 
 /** Current mode (enum tracker_mode). */
 static inline int tracker_mode(const tracker_t *t) { return t->mode; }
@@ -229,9 +314,22 @@ static inline uint32_t tracker_waypoint_index(const tracker_t *t) { return t->he
 static inline uint32_t tracker_waypoint_count(const tracker_t *t) { return t->total; }
 /** Switch tolerance in use, Q16.16 rad. */
 static inline q16_t tracker_tolerance(const tracker_t *t) { return t->tolerance; }
-/** How far the shaping moved joint @p j's reference in the last tracker_step(),
- *  Q32.32 rad per tick.  Steps (STEP shaping, holding a new pose after a
- *  fault, re-expressing alpha) are not motion and count as 0. */
+/** Tube half-width of joint @p j in use, Q16.16 rad (0 without a plan). */
+static inline q16_t tracker_tube(const tracker_t *t, int j) { return t->tube[j]; }
+/** 1 if a joint was outside the tube at the last tracker_step() (the
+ *  reference was held), else 0. */
+static inline int tracker_tube_breached(const tracker_t *t) { return t->breached; }
+/** Ticks at which a joint was outside the tube, since the plan was loaded
+ *  (saturates at INT32_MAX). */
+static inline int32_t tracker_tube_breaches(const tracker_t *t) { return t->breach_ticks; }
+/** The fraction of its profile's step the reference took at the last
+ *  tracker_step(), Q16.16 in [0, Q16_ONE]: Q16_ONE at full speed and
+ *  whenever no segment is in progress (holding, waiting at a waypoint, no
+ *  plan), below while the tube slowed or stopped the reference. */
+static inline q16_t tracker_speed_scale(const tracker_t *t) { return t->speed_scale; }
+/** How far the profile moved joint @p j's reference in the last
+ *  tracker_step(), Q32.32 rad per tick.  Steps (STEP shaping, holding a new
+ *  pose after a fault, re-expressing alpha) are not motion and count as 0. */
 static inline q32_t tracker_ref_rate(const tracker_t *t, int j) { return t->rate[j]; }
 
 #ifdef __cplusplus

@@ -81,7 +81,8 @@ struct PlantState {
     JointVec qd = JointVec::Zero();        ///< joint rates (rad/s)
     JointVec current = JointVec::Zero();   ///< armature current (A); 0 in torque mode
     JointVec voltage = JointVec::Zero();   ///< applied voltage after the clamp (V); 0 in torque mode
-    JointVec torque = JointVec::Zero();    ///< drive torque at the joint (N m): N km i, or the command
+    JointVec torque = JointVec::Zero();    ///< drive torque at the joint (N m): N km i, or the command,
+                                           ///< plus any set_disturbance() torque
     std::array<bool, 3> stuck{};           ///< joint held at rest by static friction
 };
 
@@ -115,6 +116,14 @@ public:
      * @throws std::invalid_argument if dt <= 0 or u is not finite.
      */
     void step(const JointVec& u, const DriveModes& modes, double dt);
+
+    /**
+     * An external torque at each joint (N m, e.g. a push on the arm), added
+     * to the drive torque from the next step on, in both drive modes, until
+     * changed; reset() clears it.
+     * @throws std::invalid_argument if a value is not finite.
+     */
+    void set_disturbance(const JointVec& tau_nm);
 
     /** State after the last step (or reset). */
     const PlantState& state() const { return state_; }
@@ -198,6 +207,7 @@ private:
     Trig trig_{};            // sin/cos at y_
     double ex_[3] = {1, 1, 1};  // exp(-|xd_i|) at y_
     Cmd cmd_{};
+    double ext_[3] = {0.0, 0.0, 0.0};  // set_disturbance(), N m
     unsigned stuck_ = 0;     // bit i: coordinate i stuck
     double dir_[3] = {0, 0, 0};  // break-away direction of a joint at zero rate
     std::uint64_t substeps_ = 0;

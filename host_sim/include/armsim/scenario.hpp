@@ -24,12 +24,14 @@ namespace armsim {
 
 /** One scheduled change during a SIL run (parsed and validated here, used by the SIL runner). */
 struct SilEvent {
-    enum class Kind { kAddObstacles, kRemoveObstacle, kSetGoal };
+    enum class Kind { kAddObstacles, kRemoveObstacle, kSetGoal, kTorquePulse };
     double t_s = 0;                 ///< simulated time of the event (s, >= 0)
     Kind kind = Kind::kAddObstacles;
     ObstacleSet add;                ///< kAddObstacles: "add_sphere" or "add_obstacle"
     int remove_index = -1;          ///< kRemoveObstacle: index into the scenario's "obstacles"
     Endpoint goal;                  ///< kSetGoal: the new goal
+    JointVec torque_nm = JointVec::Zero();  ///< kTorquePulse: external torque per joint (N m)
+    double duration_s = 0;          ///< kTorquePulse: how long it pushes (s, > 0)
 };
 
 /** The "sil" block: how the SIL runner tracks the plan (thesis ch. 5.5, 7.3). */

@@ -38,6 +38,9 @@ inline constexpr double kQ16One = 65536.0;
 
 /** Q16.16 from a double: round to nearest, saturate to the int32 range. */
 int32_t to_q16(double x);
+/** Q16.16 from a double rounded down (towards -infinity), saturated: for a
+ *  bound that must not grow in the conversion, such as the tube. */
+int32_t to_q16_floor(double x);
 /** Double from Q16.16 (exact). */
 inline double from_q16(int32_t q) { return static_cast<double>(q) / kQ16One; }
 

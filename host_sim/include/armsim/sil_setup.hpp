@@ -34,6 +34,14 @@ struct SilEvent {
     std::string description;   ///< for people, e.g. "add_sphere r=0.1 at (0.4, 0, 0.3)"
 };
 
+/** A torque on the joints from outside (the scenario's "torque_pulse"
+ *  events): the plant feels it for [t_s, t_s + duration_s). */
+struct TorquePulse {
+    double t_s = 0.0;                      ///< sim time it starts (s), >= 0
+    double duration_s = 0.0;               ///< > 0
+    JointVec torque_nm = JointVec::Zero(); ///< per joint (N m), added to the motor torque
+};
+
 /** A run's inputs. Angles in rad, lengths in m, times in s of simulated time. */
 struct SilSetup {
     std::string name;                 ///< scenario name (run directory name)
@@ -46,6 +54,10 @@ struct SilSetup {
     std::vector<SilEvent> events;     ///< sorted by t_s
 
     double tolerance_rad = 2.0 * kRadPerDeg;   ///< waypoint switch tolerance
+    /// Tube half-width per joint (rad) that every plan carries: the joint
+    /// margin the planner certified (SafetyMargin::joint_rad(), e_ss + e_s).
+    JointVec tube_rad = JointVec::Constant(2.0 * kRadPerDeg);
+    std::vector<TorquePulse> disturbances;     ///< sorted by t_s
     Shaping shaping = Shaping::kLowpass;
     JointVec max_velocity = JointVec::Constant(1.0);   ///< rad/s (linear shaping)
     JointVec max_accel = JointVec::Constant(2.0);      ///< rad/s^2 (linear shaping)
@@ -78,6 +90,9 @@ public:
     virtual std::array<int32_t, 3> encoder_counts() = 0;
     /** True joint angles now (rad), for the independent checker. */
     virtual JointVec q() const = 0;
+    /** An external torque (N m per joint) felt from the next step() on, until
+     *  changed (the disturbance events of a run). */
+    virtual void set_disturbance(const JointVec& torque_nm) = 0;
 };
 
 /** Builds the plant for a run (the default uses armsim::Plant, sil_scenario.hpp). */
