@@ -9,6 +9,33 @@
     (ARM_GEAR_RATIO * ARM_MOTOR_KB_VS_PER_RAD +                                            \
      ARM_FRICTION_KINETIC_NMS * ARM_MOTOR_RA_OHM / (ARM_GEAR_RATIO * ARM_MOTOR_KM_NM_PER_A))
 
+/* Volts that hold the static friction s at rest: s Ra / (N km). */
+#define STATIC_FRICTION_V (ARM_FRICTION_STATIC_NM * ARM_MOTOR_RA_OHM / (ARM_GEAR_RATIO * ARM_MOTOR_KM_NM_PER_A))
+
+/* round(65536 exp(-k/8)), k = 0..32: exp(-|qd|) of the friction model. */
+static const uint16_t k_exp_neg_eighths[33] = {
+    0xFFFF, 57835, 51039, 45042, 39750, 35079, 30957, 27319, 24109, 21276, 18776,
+    16570,  14623, 12905, 11388, 10050, 8869,  7827,  6907,  6096,  5380,  4747,
+    4190,   3697,  3263,  2879,  2541,  2243,  1979,  1746,  1541,  1360,  1200};
+
+q16_t servo_friction_volts(q16_t err, q16_t vel)
+{
+    /* |vel| < 4 rad/s: index = |vel| * 8 (>> 13), fraction 13 bits; the
+     * table's first entry is 1 - 2^-16 so that it fits 16 bits. */
+    const uint32_t v = (uint32_t)(vel < 0 ? -(int64_t)vel : vel);
+    int64_t w = 0;
+    if (v < (4u << 16)) {
+        const uint32_t i = v >> 13;
+        const int32_t a = k_exp_neg_eighths[i];
+        const int32_t b = k_exp_neg_eighths[i + 1u];
+        w = a + (((b - a) * (int32_t)(v & 0x1FFFu)) >> 13);
+    }
+    /* V_s (< 2^17) times the clamped error (|e| <= 2^6) < 2^23, over the
+     * band, times w (< 2^16): < 2^39 before the final shift. */
+    const int64_t e = q16_clamp(err, -SERVO_FRICTION_BAND, SERVO_FRICTION_BAND);
+    return (q16_t)(((int64_t)Q16_CONST(STATIC_FRICTION_V) * e * w) >> (16 + SERVO_FRICTION_BAND_SHIFT));
+}
+
 static int32_t sat_add1(int32_t c) { return c < INT32_MAX ? c + 1 : c; }
 
 static int16_t sat_i16(uint32_t v) { return v > (uint32_t)INT16_MAX ? INT16_MAX : (int16_t)v; }
@@ -20,6 +47,7 @@ void servo_default_cfg(servo_cfg_t *cfg)
     cfg->gain_table = &gain_table_default;
     cfg->gravity_ff = 1;
     cfg->velocity_ff = 1;
+    cfg->friction_ff = 1;
     cfg->d_filter_tau_us = 2000u;
     cfg->supply_v = Q16_CONST(ARM_SUPPLY_V);
     cfg->integrator_limit_v = Q16_CONST(20.0);
@@ -53,7 +81,7 @@ int servo_init(servo_t *s, const servo_cfg_t *cfg)
     if (rc != ARMFW_OK) {
         return rc;
     }
-    if (cfg->gravity_ff > 1u || cfg->velocity_ff > 1u) {
+    if (cfg->gravity_ff > 1u || cfg->velocity_ff > 1u || cfg->friction_ff > 1u) {
         return ARMFW_E_CONFIG;
     }
     /* pid_init() accepted the tick, so tracker_init() cannot fail. */
@@ -65,6 +93,7 @@ int servo_init(servo_t *s, const servo_cfg_t *cfg)
     }
     s->gravity_ff = cfg->gravity_ff;
     s->velocity_ff = cfg->velocity_ff;
+    s->friction_ff = cfg->friction_ff;
     s->inv_dt = fx_tick_rate_q16(cfg->tick_us);
     servo_reset(s);
     return ARMFW_OK;
@@ -142,18 +171,22 @@ void servo_step(servo_t *s, const int32_t counts[ARM_NUM_JOINTS], q16_t volts_ou
     }
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
         pid_set_gains(&s->pid[j], &s->gains[j]);
+        const q16_t e = q16_sub(s->ref[j], s->meas[j]);
+        const q16_t err = tracker_joint_wraps(j) ? fx_wrap_pi(e) : e;
+        /* rate (Q32.32 rad per tick) * 1/dt (Q16.16 Hz) is the reference
+         * speed in Q16.48; it is at most the 64 rad/s velocity limit
+         * (< 2^55). */
+        const q16_t vel =
+            q16_sat((tracker_ref_rate(&s->tracker, j) * s->inv_dt + (INT64_C(1) << 31)) >> 32);
         if (s->velocity_ff) {
-            /* rate (Q32.32 rad per tick) * 1/dt (Q16.16 Hz) is the reference
-             * speed in Q16.48; it is at most the 64 rad/s velocity limit
-             * (< 2^55).  Then (Kd + K_v) (< 2^24 in Q16.16 V s/rad) times the
-             * Q16.16 speed (< 2^22), rounded once. */
-            const q16_t vel = q16_sat(
-                (tracker_ref_rate(&s->tracker, j) * s->inv_dt + (INT64_C(1) << 31)) >> 32);
+            /* (Kd + K_v) (< 2^24 in Q16.16 V s/rad) times the Q16.16 speed
+             * (< 2^22), rounded once. */
             const int64_t k = (int64_t)pid_gains(&s->pid[j]).kd + Q16_CONST(VEL_FF_V_PER_RAD_S);
             ff[j] = q16_add(ff[j], q16_sat((k * vel + (1 << 15)) >> 16));
         }
-        const q16_t e = q16_sub(s->ref[j], s->meas[j]);
-        const q16_t err = tracker_joint_wraps(j) ? fx_wrap_pi(e) : e;
+        if (s->friction_ff) {
+            ff[j] = q16_add(ff[j], servo_friction_volts(err, vel));
+        }
         s->volts[j] = pid_step(&s->pid[j], err, s->meas[j], ff[j]);
         volts_out[j] = s->volts[j];
     }

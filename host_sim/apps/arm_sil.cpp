@@ -2,7 +2,7 @@
 //
 //   arm_sil SCENARIO.json [--out DIR] [--single-process] [--tolerance DEG] [--seed N]
 //           [--timeout S] [--plant-substep S] [--free-run SPEED] [--wall-timeout S]
-//           [--inject FAULT@S ...] [--quiet] [--firmware PROGRAM]
+//           [--inject FAULT@S ...] [--quiet] [--firmware PROGRAM] [--allow-tube-breach]
 //
 // Three-process mode (default): starts arm_plant, arm_firmware and
 // arm_planner (same directory as this program) in one process group on a
@@ -17,8 +17,11 @@
 // --wall-timeout stops a run that takes longer than that in wall time.
 // --firmware PROGRAM runs PROGRAM (with arm_firmware's arguments) in place of
 // arm_firmware, e.g. build/bin/arm_pil for a processor-in-the-loop run.
-// Outputs: docs/runs.md.  Exit status: 0 goal reached without collision,
-// 1 run failed, 2 bad input, 130 interrupted.
+// Outputs: docs/runs.md.  Exit status: 0 goal reached without collision and
+// inside the certified tube all the way (result.json tube_breaches = 0),
+// 1 run failed, 2 bad input, 3 goal reached without collision but the arm
+// left the tube (--allow-tube-breach, for experiments, makes that 0),
+// 130 interrupted.
 #include <signal.h>
 #include <sys/stat.h>
 #include <time.h>
@@ -58,7 +61,7 @@ int usage() {
     std::fprintf(stderr,
                  "usage: arm_sil SCENARIO.json [--out DIR] [--single-process] [--tolerance DEG] "
                  "[--seed N] [--timeout S] [--plant-substep S] [--free-run SPEED] [--wall-timeout S] "
-                 "[--inject FAULT@S ...] [--quiet] [--firmware PROGRAM]\n"
+                 "[--inject FAULT@S ...] [--quiet] [--firmware PROGRAM] [--allow-tube-breach]\n"
                  "  FAULT: kill-planner kill-firmware plan-range plan-fingerprint plan-truncated "
                  "plan-too-long\n");
     return 2;
@@ -104,9 +107,18 @@ void print_summary(const nlohmann::json& r, const std::string& dir, const std::s
     const bool col = r.value("collision", false);
     std::printf("  collision       %s (min clearance %.4f m at t = %.3f s, independent check)\n",
                 col ? "YES" : "no", num("min_clearance_m"), num("min_clearance_t_s"));
-    std::printf("  tracking        max error %.2f deg, max path deviation %.2f deg (tolerance %.2f deg, %s)\n",
-                num("max_tracking_error_deg"), num("max_path_deviation_deg"), num("tolerance_deg"),
-                str("shaping").c_str());
+    auto joint = [&](const char* k, int j) {
+        return r.contains(k) && r[k].is_array() && r[k].size() == 3 && r[k][j].is_number() ? r[k][j].get<double>()
+                                                                                       : NAN;
+    };
+    std::printf("  tracking        max error %.2f deg (tolerance %.2f deg, %s)\n", num("max_tracking_error_deg"),
+                num("tolerance_deg"), str("shaping").c_str());
+    std::printf("  tube            deviation %.3f / %.3f / %.3f deg of %.3f / %.3f / %.3f deg, %lld tick(s) "
+                "outside (independent check; firmware counted %d), %.2f s slowed\n",
+                joint("max_path_deviation_deg", 0), joint("max_path_deviation_deg", 1),
+                joint("max_path_deviation_deg", 2), joint("tube_deg", 0), joint("tube_deg", 1), joint("tube_deg", 2),
+                static_cast<long long>(r.value("tube_breaches", 0LL)), r.value("firmware_tube_breaches", 0),
+                num("time_scaled_s"));
     std::printf("  waypoints       %d / %d reached, %d re-plan(s)\n", r.value("waypoints_reached", 0),
                 r.value("waypoints_total", 0), r.value("replans", 0));
     std::printf("  time            map %.0f ms, plan %.0f ms; %.2f s sim in %.2f s wall = %.1fx real time",
@@ -123,11 +135,22 @@ void print_summary(const nlohmann::json& r, const std::string& dir, const std::s
                 dir.c_str());
 }
 
+// The exit status of a finished run (see the file comment).
+int exit_status(bool reached_clear, long long tube_breaches, bool allow_breach) {
+    if (!reached_clear) return 1;
+    if (tube_breaches > 0) {
+        std::fprintf(stderr, "arm_sil: the arm left the certified tube at %lld tick(s)%s\n", tube_breaches,
+                     allow_breach ? " (allowed by --allow-tube-breach)" : "");
+        return allow_breach ? 0 : 3;
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     std::string scenario, out, firmware_exe;
-    bool single = false, quiet = false;
+    bool single = false, quiet = false, allow_breach = false;
     double free_run = 0, wall_timeout = 0;
     SilOverrides ov;
     std::vector<Inject> injects;
@@ -143,6 +166,8 @@ int main(int argc, char** argv) {
             single = true;
         } else if (a == "--quiet") {
             quiet = true;
+        } else if (a == "--allow-tube-breach") {
+            allow_breach = true;
         } else if (a == "--tolerance") {
             if (!number(a, v, 1e-9, &x)) return 2;
             ov.tolerance_deg = x, ++i;
@@ -240,7 +265,7 @@ int main(int argc, char** argv) {
             opt.overrides = ov;
             const SilResult r = run_sil_batch(setup, plan, opt);
             if (!quiet) print_summary(nlohmann::json::parse(result_json(r)), out, "single-process");
-            return r.reached_goal && !r.collision ? 0 : 1;
+            return exit_status(r.reached_goal && !r.collision, r.tube_breaches, allow_breach);
         } catch (const std::exception& e) {
             std::fprintf(stderr, "arm_sil: %s\n", e.what());
             return 1;
@@ -409,5 +434,5 @@ int main(int argc, char** argv) {
                      tail(out + "/logs/arm_plant.log", 5).c_str());
     }
     if (interrupted) return 130;
-    return ok ? 0 : 1;
+    return exit_status(ok, r.value("tube_breaches", 0LL), allow_breach);
 }

@@ -154,8 +154,20 @@ SilResult evaluate_run(const SilSetup& setup, const RunRecord& rec) {
             prev = w;
         }
         if (pl.waypoints.empty()) best = joint_segment_distance_deg(p, pl.start, pl.start);
-        r.max_path_deviation_deg = std::max(r.max_path_deviation_deg, best);
+        r.max_path_deviation_euclid_deg = std::max(r.max_path_deviation_euclid_deg, best);
     }
+
+    // The tube: the plant's true angles against the certified polyline.
+    const TubeCheck tc = check_tube(setup, rec);
+    r.tube_deg = setup.tube_rad * kDegPerRad;
+    r.max_path_deviation_deg = tc.max_dev_rad * kDegPerRad;
+    r.tube_max_ratio = tc.max_ratio;
+    r.tube_breaches = tc.breach_ticks;
+    int64_t scaled = 0;
+    for (const auto& ts : rec.ticks) {
+        scaled += ts.status.mode == armsil::status_t::MODE_TRACKING && ts.status.speed_scale_q16 < 65536;
+    }
+    r.time_scaled_s = static_cast<double>(scaled) * dt;
 
     // Waypoints of the plan in force at the end of the run.
     if (!rec.plans.empty()) {
@@ -177,6 +189,13 @@ SilResult evaluate_run(const SilSetup& setup, const RunRecord& rec) {
             r.replan_time_ms += rec.plans[i].map_time_ms + rec.plans[i].plan_time_ms;
         }
         r.replans = static_cast<int>(rec.plans.size()) - 1;
+        for (size_t i = static_cast<size_t>(std::max<int64_t>(0, last.first_tick)); i < rec.ticks.size(); ++i) {
+            const auto& st = rec.ticks[i].status;
+            if (st.plan_id == last.plan_id && st.mode == armsil::status_t::MODE_HOLDING) {
+                r.time_to_goal_s = static_cast<double>(i) * dt;
+                break;
+            }
+        }
     }
 
     if (!rec.ticks.empty()) {
@@ -186,6 +205,7 @@ SilResult evaluate_run(const SilSetup& setup, const RunRecord& rec) {
         r.missed_ticks = st.missed_ticks;
         r.last_error = st.last_error;
         r.fault_flags = st.fault_flags;
+        r.firmware_tube_breaches = st.tube_breaches;
     }
 
     const MotionCheck mc = check_executed_motion(setup, rec);
@@ -227,9 +247,11 @@ std::string trajectory_csv(const SilSetup& setup, const RunRecord& rec) {
 std::string telemetry_csv(const SilSetup& setup, const RunRecord& rec) {
     std::string s =
         "t_s,mode,err_alpha_deg,err_sigma_deg,err_eta_deg,kp_alpha,kp_sigma,kp_eta,ki_alpha,"
-        "ki_sigma,ki_eta,kd_alpha,kd_sigma,kd_eta,clearance_m\n";
-    s.reserve(s.size() + rec.ticks.size() * 130);
+        "ki_sigma,ki_eta,kd_alpha,kd_sigma,kd_eta,clearance_m,dev_alpha_deg,dev_sigma_deg,"
+        "dev_eta_deg,tube_ratio,speed_scale\n";
+    s.reserve(s.size() + rec.ticks.size() * 180);
     const std::vector<double> clearance = clearance_per_tick(setup, rec);
+    const TubeCheck tube = check_tube(setup, rec);
     const int td = time_decimals(setup.tick_us);
     for (size_t i = 0; i < rec.ticks.size(); ++i) {
         const auto& st = rec.ticks[i].status;
@@ -248,6 +270,14 @@ std::string telemetry_csv(const SilSetup& setup, const RunRecord& rec) {
         }
         s += ',';
         append_fixed(s, clearance[i], 6);
+        for (int j = 0; j < 3; ++j) {
+            s += ',';
+            append_fixed(s, tube.per_tick[i].dev[j] * kDegPerRad, 4);
+        }
+        s += ',';
+        append_fixed(s, tube.per_tick[i].ratio, 4);
+        s += ',';
+        append_fixed(s, from_q16(st.speed_scale_q16), 4);
         s += '\n';
     }
     return s;
@@ -282,7 +312,19 @@ std::string result_json(const SilResult& r) {
     j["min_clearance_m"] = r.min_clearance_m;
     j["min_clearance_t_s"] = r.min_clearance_t_s;
     j["max_tracking_error_deg"] = r.max_tracking_error_deg;
-    j["max_path_deviation_deg"] = r.max_path_deviation_deg;
+    auto joints = [](const JointVec& v) { return nlohmann::ordered_json::array({v[0], v[1], v[2]}); };
+    j["max_path_deviation_deg"] = joints(r.max_path_deviation_deg);
+    j["max_path_deviation_euclid_deg"] = r.max_path_deviation_euclid_deg;
+    j["tube_deg"] = joints(r.tube_deg);
+    j["tube_max_ratio"] = r.tube_max_ratio;
+    j["tube_breaches"] = r.tube_breaches;
+    j["firmware_tube_breaches"] = r.firmware_tube_breaches;
+    j["time_scaled_s"] = r.time_scaled_s;
+    if (r.time_to_goal_s >= 0) {
+        j["time_to_goal_s"] = r.time_to_goal_s;
+    } else {
+        j["time_to_goal_s"] = nullptr;
+    }
     j["waypoints_reached"] = r.waypoints_reached;
     j["waypoints_total"] = r.waypoints_total;
     j["plan_time_ms"] = r.plan_time_ms;

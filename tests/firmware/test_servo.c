@@ -319,6 +319,9 @@ static void test_servo_counts_each_bad_input_and_leaves_the_motion_untouched(voi
     assert_int_equal(servo_load_plan(s, &p), ARMFW_E_ANGLE_RANGE);
     p = make_plan(2, TRACKER_SHAPING_LINEAR, &wp[0][0], TRACKER_CAPACITY + 1);
     assert_int_equal(servo_load_plan(s, &p), ARMFW_E_PLAN_TOO_LONG);
+    p = make_plan(2, TRACKER_SHAPING_LINEAR, &wp[0][0], 2);
+    p.tube[1] = 0; /* a plan without its tube */
+    assert_int_equal(servo_load_plan(s, &p), ARMFW_E_TUBE);
     assert_int_equal(servo_append(s, 1, bad, 1), ARMFW_E_ANGLE_RANGE);
     assert_int_equal(servo_append(s, 7, &wp[1][0], 1), ARMFW_E_PLAN_ID);
     assert_int_equal(servo_set_tolerance(s, -5), ARMFW_E_TOLERANCE);
@@ -326,7 +329,7 @@ static void test_servo_counts_each_bad_input_and_leaves_the_motion_untouched(voi
 
     servo_status_t st;
     servo_get_status(s, &st);
-    assert_int_equal(st.rejected_plans, 6);
+    assert_int_equal(st.rejected_plans, 7);
     assert_int_equal(st.rejected_messages, 2);
     assert_int_equal(st.last_error, ARMFW_E_MESSAGE);
     assert_int_equal(st.rejects_by_code[-ARMFW_E_TOLERANCE], 2);
@@ -335,6 +338,7 @@ static void test_servo_counts_each_bad_input_and_leaves_the_motion_untouched(voi
     assert_int_equal(st.rejects_by_code[-ARMFW_E_PLAN_TOO_LONG], 1);
     assert_int_equal(st.rejects_by_code[-ARMFW_E_PLAN_ID], 1);
     assert_int_equal(st.rejects_by_code[-ARMFW_E_MESSAGE], 1);
+    assert_int_equal(st.rejects_by_code[-ARMFW_E_TUBE], 1);
     assert_int_equal(st.rejects_by_code[0], 0);
     assert_int_equal(st.plan_id, 1);
 
@@ -366,7 +370,7 @@ static void test_servo_init_refuses_bad_configuration_and_leaves_the_servo(void 
     gain_table_t bad_gains = gain_table_default;
     bad_gains.points = bad_points;
 
-    for (int c = 0; c < 9; ++c) {
+    for (int c = 0; c < 10; ++c) {
         servo_cfg_t cfg;
         servo_default_cfg(&cfg);
         int expected = ARMFW_E_CONFIG;
@@ -377,6 +381,7 @@ static void test_servo_init_refuses_bad_configuration_and_leaves_the_servo(void 
         case 3: cfg.integrator_limit_v = cfg.supply_v + 1; break;
         case 4: cfg.gravity_ff = 2; break;
         case 8: cfg.velocity_ff = 7; break;
+        case 9: cfg.friction_ff = 2; break;
         case 5: cfg.d_filter_tau_us = PID_D_TAU_US_MAX + 1; break;
         case 6: cfg.gain_table = &small_table; expected = ARMFW_E_GAIN_TABLE; break;
         case 7: cfg.gain_table = &bad_gains; expected = ARMFW_E_GAIN_VALUE; break;
@@ -385,6 +390,74 @@ static void test_servo_init_refuses_bad_configuration_and_leaves_the_servo(void 
         assert_memory_equal(s, &g_snapshot, sizeof *s);
     }
     assert_int_equal(servo_init(NULL, NULL), ARMFW_E_NULL);
+}
+
+static void test_friction_compensation_matches_its_double_reference(void **state)
+{
+    (void)state;
+    const double vs = ARM_FRICTION_STATIC_NM * ARM_MOTOR_RA_OHM / (ARM_GEAR_RATIO * ARM_MOTOR_KM_NM_PER_A);
+    const double band = q16_d(SERVO_FRICTION_BAND);
+    uint64_t rng = 11;
+    double worst = 0.0;
+    for (int i = 0; i < 200000; ++i) {
+        const q16_t err = (q16_t)((int64_t)(rng_next(&rng) % 513u) - 256); /* +-4 bands */
+        const q16_t vel = (q16_t)((int64_t)(rng_next(&rng) % (6u << 16)) - (3 << 16)) * (i % 2 ? 1 : 2);
+        /* the model s exp(-|v|), cut to 0 from 4 rad/s (2 % of s) on */
+        const double w = fabs(q16_d(vel)) < 4.0 ? exp(-fabs(q16_d(vel))) : 0.0;
+        const double want = vs * w * fmax(-1.0, fmin(1.0, q16_d(err) / band));
+        const double got = q16_d(servo_friction_volts(err, vel));
+        worst = fmax(worst, fabs(got - want));
+        assert_true(fabs(got) <= vs + 1e-4);
+    }
+    /* the table's interpolation (< 0.2 %) and one lsb of rounding */
+    print_message("worst |friction - double| %.6f V (V_s %.4f V)\n", worst, vs);
+    assert_true(worst <= 0.003 * vs + 2.0 / 65536);
+    /* full compensation at rest once the error is a band out, none beyond 4 rad/s */
+    assert_true(fabs(q16_d(servo_friction_volts(SERVO_FRICTION_BAND, 0)) - vs) < 1e-4);
+    assert_true(fabs(q16_d(servo_friction_volts(-5 * SERVO_FRICTION_BAND, 0)) + vs) < 1e-4);
+    assert_int_equal(servo_friction_volts(SERVO_FRICTION_BAND, Q16_CONST(4.0)), 0);
+    assert_int_equal(servo_friction_volts(0, 0), 0);
+}
+
+static void test_servo_status_reports_the_tube(void **state)
+{
+    (void)state;
+    servo_t *s = fresh_servo(1);
+    const int32_t c0[3] = {0, 0, 0};
+    q16_t v[3], wp[3];
+    servo_step(s, c0, v);
+    pose_deg(wp, 20, 20, 20);
+    tracker_plan_t p = make_plan(1, TRACKER_SHAPING_LOWPASS, wp, 1);
+    for (int j = 0; j < 3; ++j) {
+        p.tube[j] = Q16_DEG(1.0);
+    }
+    assert_int_equal(servo_load_plan(s, &p), ARMFW_OK);
+    servo_status_t st;
+    /* the encoders stay at 0: the reference stops short of the tube */
+    for (int k = 0; k < 3000; ++k) {
+        servo_step(s, c0, v);
+    }
+    servo_get_status(s, &st);
+    assert_int_equal(st.fault_flags, 0);
+    assert_int_equal(st.tube_breaches, 0);
+    assert_true(st.speed_scale_q16 < Q16_ONE / 8);
+    for (int j = 0; j < 3; ++j) {
+        assert_true(abs(st.reference_q16[j]) <= Q16_DEG(0.75) + 1);
+    }
+    /* sigma pushed 2 deg the other way: outside; flagged live, counted */
+    const int32_t pushed[3] = {0, -(int32_t)(2.0 / 360.0 * ARM_ENCODER_COUNTS_PER_REV), 0};
+    for (int k = 0; k < 10; ++k) {
+        servo_step(s, pushed, v);
+    }
+    servo_get_status(s, &st);
+    assert_int_equal(st.fault_flags, (int32_t)ARMFW_FAULT_TUBE);
+    assert_int_equal(st.tube_breaches, 10);
+    assert_int_equal(st.speed_scale_q16, 0);
+    assert_int_equal(st.mode, TRACKER_MODE_TRACKING); /* no fault mode: it waits */
+    servo_step(s, c0, v);
+    servo_get_status(s, &st);
+    assert_int_equal(st.fault_flags, 0);
+    assert_int_equal(st.tube_breaches, 10);
 }
 
 static void test_servo_converts_encoder_counts_with_the_wire_convention(void **state)
@@ -506,6 +579,8 @@ int main(void)
         cmocka_unit_test(test_servo_fault_holds_the_current_pose),
         cmocka_unit_test(test_servo_counts_each_bad_input_and_leaves_the_motion_untouched),
         cmocka_unit_test(test_servo_init_refuses_bad_configuration_and_leaves_the_servo),
+        cmocka_unit_test(test_friction_compensation_matches_its_double_reference),
+        cmocka_unit_test(test_servo_status_reports_the_tube),
         cmocka_unit_test(test_servo_converts_encoder_counts_with_the_wire_convention),
         cmocka_unit_test(test_servo_encoder_reading_beyond_a_turn_raises_a_fault),
         cmocka_unit_test(test_servo_status_reports_plan_progress_and_gains),

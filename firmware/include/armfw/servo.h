@@ -16,6 +16,12 @@
  *     reference, the damping that derivative-on-measurement takes away, so
  *     the joints do not lag a moving reference; a reference STEP has no
  *     velocity and still causes no derivative kick;
+ *     and the static friction compensation (arm_params.h: the joint friction
+ *     s exp(-|qd|), s = 0.6 N m): V_s exp(-|r'|) clamp(e / E_sf, -1, 1)
+ *     with V_s = s Ra / (N km) = 1.667 V (the voltage that holds s at
+ *     rest), e = reference - measured and E_sf = ::SERVO_FRICTION_BAND
+ *     (2.5 encoder counts).  Without it a joint at rest stays stuck until
+ *     Kp e + the integrator exceed V_s: the stick-slip creep of docs/firmware.md;
  *  5. one PID per joint on error = reference - measured (alpha wrapped).
  *
  * Before any plan arrives the servo holds the first measured pose (mode
@@ -46,6 +52,11 @@
 extern "C" {
 #endif
 
+/** Static friction compensation: the error (Q16.16 rad) at which it reaches
+ *  its full V_s, 64 lsb = 0.056 deg = 2.5 counts of the 14-bit encoder. */
+#define SERVO_FRICTION_BAND_SHIFT 6
+#define SERVO_FRICTION_BAND ((q16_t)(1 << SERVO_FRICTION_BAND_SHIFT))
+
 /** Servo configuration (read by servo_init(); the gain table must outlive the servo). */
 typedef struct {
     uint32_t tick_us;               /**< tick period, [FX_TICK_US_MIN, FX_TICK_US_MAX] us */
@@ -53,6 +64,7 @@ typedef struct {
     const gain_table_t *gain_table; /**< gain schedule; NULL selects gain_table_default */
     uint8_t gravity_ff;             /**< 1: add the gravity feed-forward voltage; 0: none */
     uint8_t velocity_ff;            /**< 1: add the reference-velocity feed-forward; 0: none */
+    uint8_t friction_ff;            /**< 1: add the static friction compensation; 0: none */
     uint32_t d_filter_tau_us;       /**< PID derivative filter time constant, [0, PID_D_TAU_US_MAX] us */
     q16_t supply_v;                 /**< motor voltage limit, (0, 32767] V */
     q16_t integrator_limit_v;       /**< PID integrator clamp, [0, supply_v] V */
@@ -66,6 +78,7 @@ typedef struct {
     tracker_t tracker;
     uint8_t gravity_ff;
     uint8_t velocity_ff;
+    uint8_t friction_ff;
     uint8_t have_meas;
     q16_t inv_dt; /* 1/tick, Q16.16 Hz */
     q16_t meas[ARM_NUM_JOINTS];
@@ -113,7 +126,7 @@ typedef struct {
 } servo_status_t;
 
 /** Fill @p cfg with the defaults: ARM_TICK_HZ, ARM_ENCODER_COUNTS_PER_REV,
- *  gain_table_default, gravity and velocity feed-forward on, 2 ms
+ *  gain_table_default, gravity, velocity and friction feed-forward on, 2 ms
  *  derivative filter, ARM_SUPPLY_V, 20 V integrator clamp. */
 void servo_default_cfg(servo_cfg_t *cfg);
 
@@ -185,6 +198,14 @@ void servo_clear_fault(servo_t *s);
  * counted as ::ARMFW_E_MESSAGE).
  */
 void servo_reject_message(servo_t *s, int code);
+
+/**
+ * The static friction compensation voltage (Q16.16 V) for error @p err
+ * (Q16.16 rad) and reference speed @p vel (Q16.16 rad/s), see the file
+ * comment.  exp(-|vel|) is interpolated linearly in a table of 1/8 rad/s
+ * steps up to 4 rad/s (error < 0.2 % of V_s), 0 beyond.  |result| <= V_s.
+ */
+q16_t servo_friction_volts(q16_t err, q16_t vel);
 
 /** Copy the status.  Both pointers required. */
 void servo_get_status(const servo_t *s, servo_status_t *out);

@@ -74,7 +74,16 @@ struct SilResult {
     double min_clearance_m = 0.0;
     double min_clearance_t_s = 0.0;
     double max_tracking_error_deg = 0.0;
-    double max_path_deviation_deg = 0.0;
+    /// Per joint, the true pose's largest deviation from the planned polyline
+    /// in the certificate's norm (check_tube(), sil_check.hpp).
+    JointVec max_path_deviation_deg = JointVec::Zero();
+    double max_path_deviation_euclid_deg = 0.0;  ///< measured pose, Euclidean distance to the polyline
+    JointVec tube_deg = JointVec::Zero();        ///< the tube the plans carried (setup.tube_rad)
+    double tube_max_ratio = 0.0;      ///< largest deviation / tube over the run (> 1: outside)
+    int64_t tube_breaches = 0;        ///< ticks the true pose was outside the tube (independent check)
+    int32_t firmware_tube_breaches = 0;  ///< the firmware's own count (status_t.tube_breaches)
+    double time_scaled_s = 0.0;       ///< sim time the firmware ran the reference below full speed
+    double time_to_goal_s = -1.0;     ///< sim time at which the final goal was first held (-1: never)
     int waypoints_reached = 0;
     int waypoints_total = 0;
     double plan_time_ms = 0.0;
@@ -105,15 +114,16 @@ struct SilResult {
 };
 
 /**
- * Judge a run: tracking error, path deviation, waypoint counts, and the
+ * Judge a run: tracking error, path deviation, waypoint counts, the
  * independent exact check (collision_check.hpp) of the executed motion
- * against the true obstacles that existed at each tick.
+ * against the true obstacles that existed at each tick, and the independent
+ * tube check (check_tube(): true angles against the certified polyline).
  */
 SilResult evaluate_run(const SilSetup& setup, const RunRecord& rec);
 
 /** trajectory.csv (header and one row per tick; columns in docs/runs.md). */
 std::string trajectory_csv(const SilSetup& setup, const RunRecord& rec);
-/** telemetry.csv (clearance from the independent checker at each tick). */
+/** telemetry.csv (clearance and tube deviation from the independent checkers at each tick). */
 std::string telemetry_csv(const SilSetup& setup, const RunRecord& rec);
 /** waypoints.csv (plan_id column first when the run was re-planned). */
 std::string waypoints_csv(const RunRecord& rec);
