@@ -30,10 +30,18 @@ q16_t servo_friction_volts(q16_t err, q16_t vel)
         const int32_t b = k_exp_neg_eighths[i + 1u];
         w = a + (((b - a) * (int32_t)(v & 0x1FFFu)) >> 13);
     }
-    /* V_s (< 2^17) times the clamped error (|e| <= 2^6) < 2^23, over the
-     * band, times w (< 2^16): < 2^39 before the final shift. */
+    /* Direction, Q16.16 in [-1, 1]: that of the reference's motion, blended
+     * over [0, SERVO_FRICTION_MOVING] rad/s with that of the error (clamped
+     * to the band) for a reference at rest.  |vel| / MOVING <= 2^16 once
+     * clamped; each part is then < 2^17 in magnitude. */
+    const int64_t moving = v >= (uint32_t)SERVO_FRICTION_MOVING
+                               ? Q16_ONE
+                               : ((int64_t)v << 16) / SERVO_FRICTION_MOVING;
     const int64_t e = q16_clamp(err, -SERVO_FRICTION_BAND, SERVO_FRICTION_BAND);
-    return (q16_t)(((int64_t)Q16_CONST(STATIC_FRICTION_V) * e * w) >> (16 + SERVO_FRICTION_BAND_SHIFT));
+    const int64_t dir = (vel < 0 ? -moving : vel > 0 ? moving : 0) +
+                        ((e * (Q16_ONE - moving)) >> SERVO_FRICTION_BAND_SHIFT);
+    /* V_s (< 2^17) times dir (<= 2^16) < 2^33, times w (< 2^16) < 2^49. */
+    return (q16_t)(((((int64_t)Q16_CONST(STATIC_FRICTION_V) * dir) >> 16) * w) >> 16);
 }
 
 static int32_t sat_add1(int32_t c) { return c < INT32_MAX ? c + 1 : c; }
@@ -48,7 +56,11 @@ void servo_default_cfg(servo_cfg_t *cfg)
     cfg->gravity_ff = 1;
     cfg->velocity_ff = 1;
     cfg->friction_ff = 1;
-    cfg->d_filter_tau_us = 2000u;
+    /* 1 ms, not more: with 2 ms the filter's lag, the motors' 2.9 ms
+     * electrical lag and the tick together turn the derivative term into a
+     * 50-60 Hz sigma/eta limit cycle at straight-arm poses (eta near 0) with
+     * the tuned gains (docs/firmware.md, "Derivative filter"). */
+    cfg->d_filter_tau_us = 1000u;
     cfg->supply_v = Q16_CONST(ARM_SUPPLY_V);
     cfg->integrator_limit_v = Q16_CONST(20.0);
 }

@@ -69,6 +69,7 @@ static void hold_pose(tracker_t *t, const q16_t pose[ARM_NUM_JOINTS])
     }
     t->shaping = TRACKER_SHAPING_STEP;
     t->path.done = 1;
+    t->path.jump = 0;
     t->segment_pending = 0;
     t->speed_scale = Q16_ONE;
 }
@@ -78,8 +79,10 @@ static void drop_tube(tracker_t *t)
 {
     t->breached = 0;
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+        t->lag[j] = 0;
         t->tube[j] = 0;
         t->tube_stop[j] = 0;
+        t->tube_cap[j] = 0;
         t->tube_inv[j] = 0;
     }
 }
@@ -101,6 +104,10 @@ int tracker_init(tracker_t *t, uint32_t tick_us)
     }
     t->dt = fx_tick_uq32(tick_us);
     t->lowpass_c = lowpass_coefficient(t->dt);
+    /* dt / (tau + dt) in Q16.16, tau = TRACKER_LAG_TAU_US */
+    t->lag_beta = (q16_t)(((uint64_t)tick_us << 16) / (TRACKER_LAG_TAU_US + tick_us));
+    /* tick / rise time in Q16.16: >= 13 (50 us), <= 5243 (20 ms) */
+    t->scale_rise = (q16_t)(((uint64_t)tick_us << 16) / TRACKER_SCALE_RISE_US);
     tracker_reset(t);
     return ARMFW_OK;
 }
@@ -120,6 +127,7 @@ void tracker_reset(tracker_t *t)
     t->head = 0;
     t->total = 0;
     t->breach_ticks = 0;
+    t->scale = 0;
     drop_tube(t);
 }
 
@@ -187,6 +195,7 @@ int tracker_load(tracker_t *t, const tracker_plan_t *plan)
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
         t->tube[j] = plan->tube[j];
         t->tube_stop[j] = (q16_t)(((int64_t)plan->tube[j] * TRACKER_TUBE_STOP) >> 16);
+        t->tube_cap[j] = (q16_t)(((int64_t)plan->tube[j] * TRACKER_TUBE_CAP) >> 16);
         t->tube_inv[j] = tracker_tube_inverse(plan->tube[j]);
         t->max_velocity[j] = plan->max_velocity[j];
         t->max_accel[j] = plan->max_accel[j];
@@ -267,6 +276,7 @@ void tracker_fault(tracker_t *t, const q16_t pose[ARM_NUM_JOINTS])
     }
     t->shaping = TRACKER_SHAPING_STEP;
     t->path.done = 1;
+    t->path.jump = 0;
     t->segment_pending = 0;
     t->speed_scale = Q16_ONE;
     drop_tube(t);
@@ -298,8 +308,9 @@ static uint64_t ceil_div(uint64_t n, uint64_t d) { return n / d + (n % d != 0u);
  * gives n > N the speed limit is never reached and n = N = ceil(sqrt(T_a))
  * (triangle).  Only the joint needing the most time sets each bound; all
  * joints share u, so they start and arrive together on the line.  Time
- * scaling only ever slows the profile (speed scale <= 1), so the limits
- * hold for the scaled profile too. */
+ * scaling only ever slows the profile (speed scale k <= 1), so the
+ * velocity limit holds for the scaled profile too; the acceleration limit
+ * holds while k is constant (a change of k adds k' times the speed). */
 static void line_plan(tracker_t *t)
 {
     tracker_path_t *pa = &t->path;
@@ -376,14 +387,22 @@ static void segment_start(tracker_t *t)
         }
         return;
     }
+    /* eps = tolerance / max_j |D_j| = tolerance * min_j u_per_rad (Q1.31,
+     * < 2^17 * 2^31).  A segment no longer than the tolerance on every joint
+     * (eps >= 1, or shorter than one lsb everywhere) is not shaped: the arm
+     * is already within the tolerance of its end, so the reference jumps
+     * there (as far as the tube lets it), as the old tolerance switching did. */
+    const uint64_t eps31 = (uint64_t)(uint32_t)t->tolerance * u_per_rad_min;
+    pa->jump = u_per_rad_min == UINT32_MAX || eps31 >= (UINT64_C(1) << 31);
+    if (pa->jump) {
+        t->scale = Q16_ONE;
+        return;
+    }
+    /* The low-pass profile starts at its highest speed: its scale rises from
+     * 0 instead (LINEAR starts from rest by itself; STEP has no speed). */
+    t->scale = t->shaping == TRACKER_SHAPING_LOWPASS ? 0 : Q16_ONE;
     if (t->shaping == TRACKER_SHAPING_LOWPASS) {
-        /* eps = tolerance / max_j |D_j| = tolerance * min_j u_per_rad (Q1.31):
-         * < 2^17 * 2^31, then at most 1; u_end = 1 + eps <= 2 in Q4.60.  A
-         * segment shorter than one lsb on every joint has eps = 1. */
-        uint64_t eps31 = (uint64_t)(uint32_t)t->tolerance * u_per_rad_min;
-        eps31 = u_per_rad_min == UINT32_MAX || eps31 > (UINT64_C(1) << 31) ? (UINT64_C(1) << 31)
-                                                                           : eps31;
-        pa->u_end = Q60_ONE + (q60_t)(eps31 << 29);
+        pa->u_end = Q60_ONE + (q60_t)(eps31 << 29); /* 1 + eps < 2 in Q4.60 */
     } else if (t->shaping == TRACKER_SHAPING_LINEAR) {
         line_plan(t);
     }
@@ -401,6 +420,9 @@ static q60_t scale_q60(q60_t x, q16_t k)
 static q60_t profile_step(tracker_t *t, q16_t k)
 {
     tracker_path_t *pa = &t->path;
+    if (pa->jump) {
+        return scale_q60(Q60_ONE - pa->u, k);
+    }
     if (t->shaping == TRACKER_SHAPING_LOWPASS) {
         /* c k (u_end - u): k c < 2^26.2 (20 ms tick) in UQ0.32; u_end - u
          * <= 2^61 split into 32-bit halves so both products stay < 2^59. */
@@ -432,22 +454,27 @@ static q60_t profile_step(tracker_t *t, q16_t k)
 }
 
 /* Advance the reference along the current segment.  abs_err: |reference -
- * measured| per joint at the start of the tick (each <= tube). */
-static void advance(tracker_t *t, q16_t k, const q16_t abs_err[ARM_NUM_JOINTS])
+ * measured| per joint at the start of the tick (each <= tube); abs_lag: its
+ * low-passed magnitude. */
+static void advance(tracker_t *t, q16_t k, const q16_t abs_err[ARM_NUM_JOINTS],
+                    const q16_t abs_lag[ARM_NUM_JOINTS])
 {
     tracker_path_t *pa = &t->path;
     const q60_t nominal = profile_step(t, k);
     q60_t du = nominal;
-    /* Tube cap: after the step |r_j - meas_j| <= |e_j| + du |D_j| must stay
-     * <= TRACKER_TUBE_STOP tube_j, i.e. du <= room_j * u_per_rad_j.  room <
-     * 2^17 lsb times u_per_rad <= 2^31 is < 2^48; a product >= 2^31 allows
-     * the whole segment (no cap), below it << 29 is the cap in Q4.60.
-     * u_per_rad is rounded down: the cap errs on the safe side. */
+    /* Tube cap: the step may add to the lag only up to TRACKER_TUBE_STOP
+     * tube_j and to the error itself only up to the tube: du |D_j| <= room_j,
+     * i.e. du <= room_j * u_per_rad_j.  room < 2^17 lsb times u_per_rad <=
+     * 2^31 is < 2^48; a product >= 2^31 allows the whole segment (no cap),
+     * below it << 29 is the cap in Q4.60.  u_per_rad is rounded down: the
+     * cap errs on the safe side. */
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
         if (pa->u_per_rad[j] == 0u) {
             continue;
         }
-        const q16_t room = t->tube_stop[j] - abs_err[j];
+        const q16_t room_lag = t->tube_stop[j] - abs_lag[j];
+        const q16_t room_err = t->tube_cap[j] - abs_err[j];
+        const q16_t room = room_lag < room_err ? room_lag : room_err;
         const uint64_t c = room > 0 ? (uint64_t)(uint32_t)room * pa->u_per_rad[j] : 0u;
         if (c < (UINT64_C(1) << 31) && (q60_t)(c << 29) < du) {
             du = (q60_t)(c << 29);
@@ -499,18 +526,32 @@ void tracker_step(tracker_t *t, const q16_t meas[ARM_NUM_JOINTS], q16_t ref_out[
     }
 
     /* The tube: where the arm is relative to the reference (which lies on
-     * the polyline) before the reference moves this tick. */
+     * the polyline) before the reference moves this tick.  Breaches are
+     * judged on the error itself; the speed law and the cap on the lag, the
+     * error low-passed over TRACKER_LAG_TAU_US, so that a vibrating joint
+     * does not stop the reference at every swing (stopping kicks the arm:
+     * the velocity feed-forward vanishes at once). */
     q16_t abs_err[ARM_NUM_JOINTS] = {0};
+    q16_t abs_lag[ARM_NUM_JOINTS] = {0};
     q16_t ratio = 0;
     int outside = 0;
     if (t->plan_id != 0) {
         for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-            abs_err[j] = q16_abs(joint_error(j, q16_from_q32(t->ref[j]), meas[j]));
+            const q16_t e = joint_error(j, q16_from_q32(t->ref[j]), meas[j]);
+            /* The lag in Q32.32 (no dead band): the error clamped to +-16
+             * rad (far beyond any tube) minus the lag is < 2^37, times
+             * lag_beta <= 2^16 < 2^53. */
+            const q32_t ec = q32_from_q16(q16_clamp(e, -(16 << 16), 16 << 16));
+            t->lag[j] += ((ec - t->lag[j]) * t->lag_beta) >> 16;
+            abs_err[j] = q16_abs(e);
+            abs_lag[j] = q16_abs(q16_from_q32(t->lag[j]));
             if (abs_err[j] > t->tube[j]) {
                 outside = 1;
-            } else {
-                const q16_t r = tracker_error_ratio(abs_err[j], t->tube_inv[j]);
+            } else if (abs_lag[j] <= t->tube[j]) {
+                const q16_t r = tracker_error_ratio(abs_lag[j], t->tube_inv[j]);
                 ratio = r > ratio ? r : ratio;
+            } else {
+                ratio = Q16_ONE;
             }
         }
         t->breached = (uint8_t)outside;
@@ -547,12 +588,16 @@ void tracker_step(tracker_t *t, const q16_t meas[ARM_NUM_JOINTS], q16_t ref_out[
     if (t->mode == TRACKER_MODE_TRACKING && !t->path.done) {
         if (outside) {
             t->speed_scale = 0; /* held where it is */
+            t->scale = 0;
         } else {
-            advance(t, tracker_speed_law(ratio), abs_err);
+            const q16_t law = tracker_speed_law(ratio);
+            const q16_t up = t->scale + t->scale_rise;
+            t->scale = law < up ? law : up;
+            advance(t, t->scale, abs_err, abs_lag);
         }
     }
 
-    const int shaped = t->shaping != TRACKER_SHAPING_STEP;
+    const int shaped = t->shaping != TRACKER_SHAPING_STEP && !t->path.jump;
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
         t->rate[j] = shaped ? t->ref[j] - before[j] : 0;
         ref_out[j] = q16_from_q32(t->ref[j]);

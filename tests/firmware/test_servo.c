@@ -22,6 +22,7 @@ static servo_t *fresh_servo_ff(int gravity_ff, int velocity_ff)
     servo_default_cfg(&cfg);
     cfg.gravity_ff = (uint8_t)gravity_ff;
     cfg.velocity_ff = (uint8_t)velocity_ff;
+    cfg.friction_ff = 0; /* the toy arm has no static friction to compensate */
     memset(&g_s, 0x5A, sizeof g_s);
     assert_int_equal(servo_init(&g_s, &cfg), ARMFW_OK);
     return &g_s;
@@ -401,10 +402,17 @@ static void test_friction_compensation_matches_its_double_reference(void **state
     double worst = 0.0;
     for (int i = 0; i < 200000; ++i) {
         const q16_t err = (q16_t)((int64_t)(rng_next(&rng) % 513u) - 256); /* +-4 bands */
-        const q16_t vel = (q16_t)((int64_t)(rng_next(&rng) % (6u << 16)) - (3 << 16)) * (i % 2 ? 1 : 2);
-        /* the model s exp(-|v|), cut to 0 from 4 rad/s (2 % of s) on */
-        const double w = fabs(q16_d(vel)) < 4.0 ? exp(-fabs(q16_d(vel))) : 0.0;
-        const double want = vs * w * fmax(-1.0, fmin(1.0, q16_d(err) / band));
+        /* speeds over the whole table and, half the time, around the blend */
+        const q16_t vel = i % 2 ? (q16_t)((int64_t)(rng_next(&rng) % (10u << 16)) - (5 << 16))
+                                : (q16_t)((int64_t)(rng_next(&rng) % 13108u) - 6554);
+        /* the model s exp(-|v|), cut to 0 from 4 rad/s (2 % of s) on; the
+         * direction the reference's, blended into the error's below 0.05 rad/s */
+        const double v = q16_d(vel);
+        const double w = fabs(v) < 4.0 ? exp(-fabs(v)) : 0.0;
+        const double moving = fmin(1.0, fabs(v) / q16_d(SERVO_FRICTION_MOVING));
+        const double dir = (v > 0 ? moving : v < 0 ? -moving : 0.0) +
+                           (1.0 - moving) * fmax(-1.0, fmin(1.0, q16_d(err) / band));
+        const double want = vs * w * dir;
         const double got = q16_d(servo_friction_volts(err, vel));
         worst = fmax(worst, fabs(got - want));
         assert_true(fabs(got) <= vs + 1e-4);
@@ -412,11 +420,17 @@ static void test_friction_compensation_matches_its_double_reference(void **state
     /* the table's interpolation (< 0.2 %) and one lsb of rounding */
     print_message("worst |friction - double| %.6f V (V_s %.4f V)\n", worst, vs);
     assert_true(worst <= 0.003 * vs + 2.0 / 65536);
-    /* full compensation at rest once the error is a band out, none beyond 4 rad/s */
+    /* at rest: full compensation once the error is a band out; moving: the
+     * reference's direction whatever the error (no gain on it); none beyond
+     * 4 rad/s */
     assert_true(fabs(q16_d(servo_friction_volts(SERVO_FRICTION_BAND, 0)) - vs) < 1e-4);
     assert_true(fabs(q16_d(servo_friction_volts(-5 * SERVO_FRICTION_BAND, 0)) + vs) < 1e-4);
-    assert_int_equal(servo_friction_volts(SERVO_FRICTION_BAND, Q16_CONST(4.0)), 0);
     assert_int_equal(servo_friction_volts(0, 0), 0);
+    const q16_t moving = 2 * SERVO_FRICTION_MOVING;
+    assert_int_equal(servo_friction_volts(-SERVO_FRICTION_BAND, moving),
+                     servo_friction_volts(SERVO_FRICTION_BAND, moving));
+    assert_true(servo_friction_volts(-SERVO_FRICTION_BAND, -moving) < 0);
+    assert_int_equal(servo_friction_volts(SERVO_FRICTION_BAND, Q16_CONST(4.0)), 0);
 }
 
 static void test_servo_status_reports_the_tube(void **state)
@@ -441,8 +455,8 @@ static void test_servo_status_reports_the_tube(void **state)
     assert_int_equal(st.fault_flags, 0);
     assert_int_equal(st.tube_breaches, 0);
     assert_true(st.speed_scale_q16 < Q16_ONE / 8);
-    for (int j = 0; j < 3; ++j) {
-        assert_true(abs(st.reference_q16[j]) <= Q16_DEG(0.75) + 1);
+    for (int j = 0; j < 3; ++j) { /* TRACKER_TUBE_CAP: 7/8 of the tube at most */
+        assert_true(abs(st.reference_q16[j]) <= Q16_DEG(0.875) + 1);
     }
     /* sigma pushed 2 deg the other way: outside; flagged live, counted */
     const int32_t pushed[3] = {0, -(int32_t)(2.0 / 360.0 * ARM_ENCODER_COUNTS_PER_REV), 0};

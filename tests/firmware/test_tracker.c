@@ -133,30 +133,36 @@ static void test_lowpass_reference_is_the_thesis_filter_step_response(void **sta
     assert_int_equal(tracker_load(t, &p), ARMFW_OK);
     /* The filter's response to a step of (1 + eps)(W - S), eps = tolerance
      * / max_j |W_j - S_j|, stopped at W: it gets there when the plain
-     * filter would have come within the tolerance of W. */
+     * filter would have come within the tolerance of W.  In the first
+     * TRACKER_SCALE_RISE_US the speed scale rises from 0 to 1 (the filter
+     * starts at its highest speed); from then on it is the plain filter,
+     * delayed by half the rise time. */
     double dmax = 0.0;
     for (int j = 0; j < 3; ++j) {
         dmax = fmax(dmax, fabs(q16_d(wp[j]) - q16_d(p0[j])));
     }
     const double eps = q16_d(p.tolerance) / dmax;
-    const double t_arrive = log((1.0 + eps) / eps) / ARM_SHAPING_POLE_PER_S;
-    double worst = 0.0;
+    const double c = 1.0 - exp(-ARM_SHAPING_POLE_PER_S * DT);
+    const double rise = floor(65536.0 * TICK_US / TRACKER_SCALE_RISE_US) / 65536.0; /* as stored */
+    const double t_arrive = log((1.0 + eps) / eps) / ARM_SHAPING_POLE_PER_S + 0.5 * TRACKER_SCALE_RISE_US * 1e-6;
+    double worst = 0.0, u = 0.0;
     int arrived = -1;
     for (int k = 1; k <= 8000 && arrived < 0; ++k) {
         follow(t, ref, err);
-        const double u = fmin(1.0, (1.0 + eps) * (1.0 - exp(-ARM_SHAPING_POLE_PER_S * k * DT)));
+        const double kappa = fmin(1.0, k * rise);
+        u = fmin(1.0, u + kappa * c * (1.0 + eps - u));
         for (int j = 0; j < 3; ++j) {
             const double want = q16_d(p0[j]) + (q16_d(wp[j]) - q16_d(p0[j])) * u;
             worst = fmax(worst, fabs(q16_d(ref[j]) - want));
         }
-        assert_int_equal(tracker_speed_scale(t), Q16_ONE); /* never slowed */
+        assert_int_equal(tracker_speed_scale(t), d_q16(kappa)); /* the ramp only */
         if (memcmp(ref, wp, sizeof ref) == 0) {
             arrived = k;
         }
     }
-    assert_true(worst <= 2 * LSB); /* exact samples of the filter, to 2 lsb */
+    assert_true(worst <= 2 * LSB); /* samples of the filter, to 2 lsb */
     /* it lands on the waypoint exactly, at the predicted tick */
-    assert_true(fabs(arrived * DT - t_arrive) <= 1.5 * DT);
+    assert_true(fabs(arrived * DT - t_arrive) <= 2.5 * DT);
     for (int k = 0; k < 3 && tracker_mode(t) != TRACKER_MODE_HOLDING; ++k) {
         follow(t, ref, err);
     }
@@ -721,10 +727,12 @@ static void test_reference_stops_before_the_error_reaches_the_tube(void **state)
             worst = fmax(worst, lead_ratio(ref, p0, p.tube[0]));
             assert_int_equal(tracker_tube_breached(t), 0);
         }
-        /* never beyond 0.75 of the tube (+1 lsb of rounding), and it did get
-         * close: the reference waits just short of it */
-        assert_true(worst <= 0.75 + 1.0 / p.tube[0]);
-        assert_true(worst >= 0.74);
+        /* the error never beyond 7/8 of the tube (+1 lsb of rounding), and
+         * the reference waits between 0.75 (where the lag stops it) and 7/8
+         * (where the cap would) */
+        assert_true(worst <= 0.875 + 1.0 / p.tube[0]);
+        const double settled = lead_ratio(ref, p0, p.tube[0]);
+        assert_true(settled >= 0.74);
         assert_int_equal(tracker_speed_scale(t) < Q16_ONE / 8, 1);
         assert_int_equal(tracker_tube_breaches(t), 0);
         assert_int_equal(tracker_mode(t), TRACKER_MODE_TRACKING);
@@ -861,7 +869,11 @@ static void run_time_scaled_against_double(int shaping, double *worst_lsb, doubl
     }
     const double c = 1.0 - exp(-ARM_SHAPING_POLE_PER_S * DT);
     const double u_end = 1.0 + fmin(1.0, q16_d(p.tolerance) / dmax);
-    double u = 0.0, tau = 0.0, n = 0.0, end = 0.0, a = 0.0;
+    double u = 0.0, tau = 0.0, n = 0.0, end = 0.0, a = 0.0, lag[3] = {0, 0, 0};
+    /* the filter and ramp constants as the firmware stores them (Q16.16) */
+    const double beta = floor(65536.0 * TICK_US / (TRACKER_LAG_TAU_US + TICK_US)) / 65536.0;
+    const double rise = floor(65536.0 * TICK_US / TRACKER_SCALE_RISE_US) / 65536.0; /* as stored */
+    double kappa = shaping == TRACKER_SHAPING_LOWPASS ? 0.0 : 1.0;
     const double creep = 0.05; /* rad/s along the segment's largest joint */
     *worst_lsb = 0.0;
     int scaled = 0, ticks = 0;
@@ -870,11 +882,13 @@ static void run_time_scaled_against_double(int shaping, double *worst_lsb, doubl
          * pull it back) */
         const double s_arm = fmin(u, creep * k * DT / dmax);
         q16_t meas[3];
-        double e_max = 0.0, abs_err[3];
+        double lag_max = 0.0, abs_err[3];
         for (int j = 0; j < 3; ++j) {
             meas[j] = d_q16(S[j] + s_arm * D[j]);
-            abs_err[j] = fabs(S[j] + u * D[j] - q16_d(meas[j]));
-            e_max = fmax(e_max, abs_err[j]);
+            const double e = S[j] + u * D[j] - q16_d(meas[j]);
+            abs_err[j] = fabs(e);
+            lag[j] += beta * (e - lag[j]);
+            lag_max = fmax(lag_max, fabs(lag[j]));
         }
         step(t, meas, ref, err);
         if (k == 1) { /* the trapezoid's tick counts, as the segment start sized them */
@@ -882,7 +896,7 @@ static void run_time_scaled_against_double(int shaping, double *worst_lsb, doubl
             end = 2.0 * n + t->path.n_cruise;
             a = 1.0 / (n * (n + t->path.n_cruise));
         }
-        const double kappa = speed_law_d(e_max / tube);
+        kappa = fmin(speed_law_d(lag_max / tube), kappa + rise);
         double du;
         if (shaping == TRACKER_SHAPING_LOWPASS) {
             du = kappa * c * (u_end - u);
@@ -890,12 +904,14 @@ static void run_time_scaled_against_double(int shaping, double *worst_lsb, doubl
             tau += kappa;
             du = tau >= end ? kappa * (1.0 - u) : kappa * a * fmin(tau, fmin(n, end - tau));
         }
-        for (int j = 0; j < 3; ++j) { /* the cap */
-            du = fmin(du, fmax(0.0, 0.75 * tube - abs_err[j]) / fabs(D[j]));
+        for (int j = 0; j < 3; ++j) { /* the cap: lag to 3/4 of the tube, error to 7/8 */
+            const double room = fmin(0.75 * tube - fabs(lag[j]), 0.875 * tube - abs_err[j]);
+            du = fmin(du, fmax(0.0, room) / fabs(D[j]));
         }
         u = fmin(1.0, u + du);
         for (int j = 0; j < 3; ++j) {
-            *worst_lsb = fmax(*worst_lsb, fabs(q16_d(ref[j]) - (S[j] + u * D[j])) / LSB);
+            const double dd = fabs(q16_d(ref[j]) - (S[j] + u * D[j])) / LSB;
+            *worst_lsb = fmax(*worst_lsb, dd);
         }
         scaled += tracker_speed_scale(t) < Q16_ONE;
         ++ticks;
@@ -914,7 +930,9 @@ static void test_time_scaled_profiles_match_their_double_reference(void **state)
         print_message("shaping %d: worst |ref - double| %.2f lsb, %.0f %% of ticks scaled\n",
                       shapings[si], worst, 100.0 * scaled);
         assert_true(scaled > 0.5); /* the law was really at work */
-        assert_true(worst <= 4.0);
+        /* the fixed-point rounding, fed back through the law (slope 4) and
+         * the ramp: a few lsb (12 lsb = 0.01 deg) */
+        assert_true(worst <= 12.0);
     }
 }
 

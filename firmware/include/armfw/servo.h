@@ -17,11 +17,15 @@
  *     the joints do not lag a moving reference; a reference STEP has no
  *     velocity and still causes no derivative kick;
  *     and the static friction compensation (arm_params.h: the joint friction
- *     s exp(-|qd|), s = 0.6 N m): V_s exp(-|r'|) clamp(e / E_sf, -1, 1)
- *     with V_s = s Ra / (N km) = 1.667 V (the voltage that holds s at
- *     rest), e = reference - measured and E_sf = ::SERVO_FRICTION_BAND
- *     (2.5 encoder counts).  Without it a joint at rest stays stuck until
- *     Kp e + the integrator exceed V_s: the stick-slip creep of docs/firmware.md;
+ *     s exp(-|qd|), s = 0.6 N m): V_s exp(-|r'|) d, V_s = s Ra / (N km) =
+ *     1.667 V (the voltage that holds s at rest).  The direction d is the
+ *     reference's, sign(r'), while it moves (|r'| >= ::SERVO_FRICTION_MOVING)
+ *     -- pure feed-forward, no gain on the error, so it cannot destabilise
+ *     the loop -- and clamp(e / E_sf, -1, 1) for a reference at rest (e =
+ *     reference - measured, E_sf = ::SERVO_FRICTION_BAND = 2.5 counts),
+ *     blended linearly in between.  Without it a joint at rest stays stuck
+ *     until Kp e + the integrator exceed V_s: the stick-slip creep of
+ *     docs/firmware.md;
  *  5. one PID per joint on error = reference - measured (alpha wrapped).
  *
  * Before any plan arrives the servo holds the first measured pose (mode
@@ -52,10 +56,15 @@
 extern "C" {
 #endif
 
-/** Static friction compensation: the error (Q16.16 rad) at which it reaches
- *  its full V_s, 64 lsb = 0.056 deg = 2.5 counts of the 14-bit encoder. */
+/** Static friction compensation, reference at rest: the error (Q16.16 rad)
+ *  at which it reaches its full V_s, 64 lsb = 0.056 deg = 2.5 counts of the
+ *  14-bit encoder. */
 #define SERVO_FRICTION_BAND_SHIFT 6
 #define SERVO_FRICTION_BAND ((q16_t)(1 << SERVO_FRICTION_BAND_SHIFT))
+/** Reference speed (Q16.16 rad/s) from which the compensation follows the
+ *  reference's direction alone (0.05 rad/s); below it blends into the
+ *  error's direction. */
+#define SERVO_FRICTION_MOVING Q16_CONST(0.05)
 
 /** Servo configuration (read by servo_init(); the gain table must outlive the servo). */
 typedef struct {
@@ -126,7 +135,7 @@ typedef struct {
 } servo_status_t;
 
 /** Fill @p cfg with the defaults: ARM_TICK_HZ, ARM_ENCODER_COUNTS_PER_REV,
- *  gain_table_default, gravity, velocity and friction feed-forward on, 2 ms
+ *  gain_table_default, gravity, velocity and friction feed-forward on, 1 ms
  *  derivative filter, ARM_SUPPLY_V, 20 V integrator clamp. */
 void servo_default_cfg(servo_cfg_t *cfg);
 
@@ -201,7 +210,7 @@ void servo_reject_message(servo_t *s, int code);
 
 /**
  * The static friction compensation voltage (Q16.16 V) for error @p err
- * (Q16.16 rad) and reference speed @p vel (Q16.16 rad/s), see the file
+ * (Q16.16 rad) and reference velocity @p vel (Q16.16 rad/s), see the file
  * comment.  exp(-|vel|) is interpolated linearly in a table of 1/8 rad/s
  * steps up to 4 rad/s (error < 0.2 % of V_s), 0 beyond.  |result| <= V_s.
  */

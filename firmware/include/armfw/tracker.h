@@ -31,28 +31,41 @@
  *    would have come within the tolerance of W (the old switching point).
  *  - ::TRACKER_SHAPING_LINEAR: a trapezoidal (or triangular) speed profile
  *    of u sized so that EVERY joint respects its velocity and acceleration
- *    limit; all joints start and arrive together.  Unscaled it is exact in
+ *    limit; all joints start and arrive together.  Time scaling keeps the
+ *    velocity limit; the acceleration limit holds while the speed scale is
+ *    constant (a change of scale adds its rate times the speed).  Unscaled
+ *    it is exact in
  *    discrete time (integer tick counts, see tracker.c), |reference - line|
  *    <= 1 lsb per joint, and the reference equals W exactly at arrival.
  *  - ::TRACKER_SHAPING_STEP: no profile: u moves as fast as the tube
  *    allows (at once to 1 when the whole segment fits in the tube).
+ * A segment no longer than the tolerance on every joint is taken as a step
+ * whatever the shaping (the arm is within the tolerance of its end already).
  *
  * Time scaling (online trajectory time-scaling, Dahl & Nielsen 1990).  Each
- * tick, with e_j = reference - measured (alpha wrapped) and
- * ratio = max_j |e_j| / tube_j, the profile's step of u is multiplied by the
- * speed scale tracker_speed_law(ratio):
- *  - 1 (full speed) while ratio <= ::TRACKER_TUBE_SLOW (0.5),
- *  - falling linearly to 0 at ::TRACKER_TUBE_STOP (0.75),
- *  - 0 (the reference stops) beyond.
- * Profiles run in scaled time: LINEAR's clock advances by the scale per
- * tick, LOWPASS's filter constant is multiplied by it.  On top, the step is
- * capped so that after it no joint's |r_j - measured_j| exceeds
- * TRACKER_TUBE_STOP * tube_j: the reference never runs away from the arm,
- * whatever the profile's speed.  If a joint is nevertheless outside the
- * tube (|e_j| > tube_j: a disturbance, a stuck joint), the reference is held
- * where it is, no segment is switched, tracker_tube_breached() is 1 and
- * every such tick is counted (tracker_tube_breaches()); once the arm is back
- * inside the reference resumes by itself, by the law above.
+ * tick the tracker compares the arm with the reference (which lies on the
+ * polyline): e_j = reference - measured (alpha wrapped), and the lag l_j, e_j
+ * low-passed over ::TRACKER_LAG_TAU_US (20 ms, so that a vibrating joint
+ * does not stop the reference at every swing).  With ratio = max_j |l_j| /
+ * tube_j the profile's step of u is multiplied by the speed scale
+ *     k = min(tracker_speed_law(ratio), k_prev + dt / TRACKER_SCALE_RISE_US)
+ *  - tracker_speed_law() is 1 (full speed) while ratio <= ::TRACKER_TUBE_SLOW
+ *    (0.5), falls linearly to 0 at ::TRACKER_TUBE_STOP (0.75) and is 0 beyond:
+ *    the reference stops before the lag reaches the tube;
+ *  - k falls at once but rises over at most TRACKER_SCALE_RISE_US (0.25 s),
+ *    from 0 at every LOWPASS segment start (that profile starts at its
+ *    highest speed, p |W - S|) and after a breach, so the reference never
+ *    jumps from rest to full speed and kicks the arm.
+ * LINEAR's clock advances by k per tick, LOWPASS's filter constant is
+ * multiplied by k.  On top, the step is capped so that no joint's lag goes
+ * beyond TRACKER_TUBE_STOP x tube_j and no joint's error beyond
+ * ::TRACKER_TUBE_CAP (7/8) x tube_j: whatever the profile's speed, the
+ * reference never runs away from the arm.  If a joint is nevertheless
+ * outside the tube (|e_j| > tube_j: a disturbance, a stuck joint), the
+ * reference is held where it is, no segment is switched,
+ * tracker_tube_breached() is 1 and every such tick is counted
+ * (tracker_tube_breaches()); once the arm is back inside the reference
+ * resumes by itself, by the law above.
  *
  * Alpha is circular: every segment goes the short way (179 -> -179 deg
  * moves +2 deg), so alpha's reference may leave [-pi, pi) continuously
@@ -106,8 +119,23 @@ static inline int tracker_joint_wraps(int j) { return (int)((TRACKER_WRAP_MASK >
  *  full speed up to SLOW, none from STOP on (tracker_speed_law()). */
 #define TRACKER_TUBE_SLOW ((q16_t)(Q16_ONE / 2))
 #define TRACKER_TUBE_STOP ((q16_t)(3 * Q16_ONE / 4))
+/** No step of the reference puts the error itself beyond this fraction of
+ *  the tube (the law watches the low-passed lag, which trails the error;
+ *  the rest of the tube is left to the encoder and the arm's dynamics). */
+#define TRACKER_TUBE_CAP ((q16_t)(7 * Q16_ONE / 8))
 /* The law's slope 1 / (STOP - SLOW) = 4 is applied as a shift. */
 ARMFW_STATIC_ASSERT(TRACKER_TUBE_STOP - TRACKER_TUBE_SLOW == Q16_ONE / 4, "slope must be 4");
+
+/** The speed scale rises by at most 1 in this many microseconds (it falls at
+ *  once): after a stop, and from every segment start, the reference speeds
+ *  up smoothly instead of jumping to its profile's speed. */
+#define TRACKER_SCALE_RISE_US 250000u
+
+/** The lag the speed law and the cap look at is the error low-passed with
+ *  this time constant (20 ms): a joint that vibrates (a poorly damped pose)
+ *  does not stop the reference at every swing.  Breaches are judged on the
+ *  error itself. */
+#define TRACKER_LAG_TAU_US 20000u
 
 /** Velocity limits accepted by straight-line shaping, Q16.16 rad/s: [1/1024, 64]. */
 #define TRACKER_VEL_MIN ((q16_t)64)
@@ -158,6 +186,7 @@ typedef struct {
     uint32_t n_acc;              /* LINEAR: ticks of acceleration (= of deceleration) */
     uint32_t n_cruise;           /* LINEAR: ticks at constant speed */
     uint8_t done;                /* u = 1: the reference is at W */
+    uint8_t jump;                /* no longer than the tolerance: not shaped (as STEP) */
 } tracker_path_t;
 
 /** Tracker state.  Fields are private: use the functions. */
@@ -173,10 +202,15 @@ typedef struct {
     q16_t tolerance;
     q16_t tube[ARM_NUM_JOINTS];       /* half-width, Q16.16 rad */
     q16_t tube_stop[ARM_NUM_JOINTS];  /* TRACKER_TUBE_STOP * tube, Q16.16 rad */
+    q16_t tube_cap[ARM_NUM_JOINTS];   /* TRACKER_TUBE_CAP * tube, Q16.16 rad */
     uint32_t tube_inv[ARM_NUM_JOINTS]; /* ceil(2^32 / tube) (saturated), Q16.16 per rad */
     q16_t max_velocity[ARM_NUM_JOINTS];
     q16_t max_accel[ARM_NUM_JOINTS];
     q16_t speed_scale;       /* fraction of the profile's step taken at the last tick, Q16.16 */
+    q16_t scale;             /* the rate-limited speed scale k, Q16.16 */
+    q32_t lag[ARM_NUM_JOINTS]; /* reference - measured, low-passed, Q32.32 rad */
+    q16_t lag_beta;          /* its filter coefficient dt / (tau + dt), Q16.16 */
+    q16_t scale_rise;        /* its largest rise per tick, Q16.16 */
     int32_t breach_ticks;    /* ticks outside the tube (saturating) */
     uint32_t head;           /* absolute index of the current waypoint */
     uint32_t total;          /* waypoints received for this plan */
