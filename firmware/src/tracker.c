@@ -69,7 +69,6 @@ static void hold_pose(tracker_t *t, const q16_t pose[ARM_NUM_JOINTS])
     }
     t->shaping = TRACKER_SHAPING_STEP;
     t->path.done = 1;
-    t->path.jump = 0;
     t->segment_pending = 0;
     t->speed_scale = Q16_ONE;
 }
@@ -276,7 +275,6 @@ void tracker_fault(tracker_t *t, const q16_t pose[ARM_NUM_JOINTS])
     }
     t->shaping = TRACKER_SHAPING_STEP;
     t->path.done = 1;
-    t->path.jump = 0;
     t->segment_pending = 0;
     t->speed_scale = Q16_ONE;
     drop_tube(t);
@@ -387,24 +385,23 @@ static void segment_start(tracker_t *t)
         }
         return;
     }
-    /* eps = tolerance / max_j |D_j| = tolerance * min_j u_per_rad (Q1.31,
-     * < 2^17 * 2^31).  A segment no longer than the tolerance on every joint
-     * (eps >= 1, or shorter than one lsb everywhere) is not shaped: the arm
-     * is already within the tolerance of its end, so the reference jumps
-     * there (as far as the tube lets it), as the old tolerance switching did. */
-    const uint64_t eps31 = (uint64_t)(uint32_t)t->tolerance * u_per_rad_min;
-    pa->jump = u_per_rad_min == UINT32_MAX || eps31 >= (UINT64_C(1) << 31);
-    if (pa->jump) {
-        t->scale = Q16_ONE;
-        return;
-    }
-    /* The low-pass profile starts at its highest speed: its scale rises from
-     * 0 instead (LINEAR starts from rest by itself; STEP has no speed). */
-    t->scale = t->shaping == TRACKER_SHAPING_LOWPASS ? 0 : Q16_ONE;
+    t->scale = Q16_ONE;
     if (t->shaping == TRACKER_SHAPING_LOWPASS) {
-        pa->u_end = Q60_ONE + (q60_t)(eps31 << 29); /* 1 + eps < 2 in Q4.60 */
+        /* eps = tolerance / max_j |D_j| = tolerance * min_j u_per_rad (Q1.31,
+         * < 2^17 * 2^31), at most TRACKER_LOWPASS_EPS_MAX (a segment
+         * shorter than one lsb on every joint has that too): u_end = 1 + eps
+         * < 8 in Q4.60.  A segment longer than the tolerance starts at its
+         * highest speed, p (1 + eps) |D|: its scale rises from 0 instead; a
+         * shorter one is slow from the start (at most 2 p tolerance). */
+        uint64_t eps31 = (uint64_t)(uint32_t)t->tolerance * u_per_rad_min;
+        const uint64_t eps_max = (uint64_t)TRACKER_LOWPASS_EPS_MAX << 31;
+        eps31 = u_per_rad_min == UINT32_MAX || eps31 > eps_max ? eps_max : eps31;
+        pa->u_end = Q60_ONE + (q60_t)(eps31 << 29);
+        if (eps31 < (UINT64_C(1) << 31)) {
+            t->scale = 0;
+        }
     } else if (t->shaping == TRACKER_SHAPING_LINEAR) {
-        line_plan(t);
+        line_plan(t); /* starts from rest by itself */
     }
 }
 
@@ -420,12 +417,9 @@ static q60_t scale_q60(q60_t x, q16_t k)
 static q60_t profile_step(tracker_t *t, q16_t k)
 {
     tracker_path_t *pa = &t->path;
-    if (pa->jump) {
-        return scale_q60(Q60_ONE - pa->u, k);
-    }
     if (t->shaping == TRACKER_SHAPING_LOWPASS) {
         /* c k (u_end - u): k c < 2^26.2 (20 ms tick) in UQ0.32; u_end - u
-         * <= 2^61 split into 32-bit halves so both products stay < 2^59. */
+         * < 7 * 2^60 split into 32-bit halves, so both products stay < 2^59. */
         const uint64_t kc = k == Q16_ONE ? t->lowpass_c : ((uint64_t)t->lowpass_c * (uint32_t)k) >> 16;
         const uint64_t diff = (uint64_t)(pa->u_end - pa->u);
         return (q60_t)((diff >> 32) * kc + (((diff & 0xFFFFFFFFu) * kc) >> 32));
@@ -453,29 +447,39 @@ static q60_t profile_step(tracker_t *t, q16_t k)
     return scale_q60(Q60_ONE - pa->u, k); /* STEP: as far as the tube lets it */
 }
 
-/* Advance the reference along the current segment.  abs_err: |reference -
- * measured| per joint at the start of the tick (each <= tube); abs_lag: its
- * low-passed magnitude. */
-static void advance(tracker_t *t, q16_t k, const q16_t abs_err[ARM_NUM_JOINTS],
-                    const q16_t abs_lag[ARM_NUM_JOINTS])
+/* How far joint j's x (= reference - measured, Q16.16) is behind the
+ * reference along the current segment: x signed by the segment's direction
+ * (negative: the arm is ahead), |x| for a joint the segment does not move
+ * (there every error is across the path). */
+static q16_t behind(const tracker_t *t, int j, q16_t x)
+{
+    const q32_t d = t->path.delta[j];
+    return d > 0 ? x : d < 0 ? q16_neg(x) : q16_abs(x);
+}
+
+/* Advance the reference along the current segment at speed scale k.  err,
+ * lag: reference - measured per joint at the start of the tick (|err| <=
+ * tube), and its low-passed value. */
+static void advance(tracker_t *t, q16_t k, const q16_t err[ARM_NUM_JOINTS], const q16_t lag[ARM_NUM_JOINTS])
 {
     tracker_path_t *pa = &t->path;
     const q60_t nominal = profile_step(t, k);
     q60_t du = nominal;
-    /* Tube cap: the step may add to the lag only up to TRACKER_TUBE_STOP
-     * tube_j and to the error itself only up to the tube: du |D_j| <= room_j,
-     * i.e. du <= room_j * u_per_rad_j.  room < 2^17 lsb times u_per_rad <=
-     * 2^31 is < 2^48; a product >= 2^31 allows the whole segment (no cap),
-     * below it << 29 is the cap in Q4.60.  u_per_rad is rounded down: the
-     * cap errs on the safe side. */
+    /* Tube cap: the step moves joint j by du |D_j| forwards, so it may bring
+     * the lag behind the reference up to TRACKER_TUBE_STOP tube_j and the
+     * error up to TRACKER_TUBE_CAP tube_j: du <= room_j * u_per_rad_j (an
+     * arm ahead of the reference leaves more room).  room < 2^18 lsb times
+     * u_per_rad <= 2^31 is < 2^49; a product >= 2^31 allows the whole
+     * segment (no cap), below it << 29 is the cap in Q4.60.  u_per_rad is
+     * rounded down: the cap errs on the safe side. */
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
         if (pa->u_per_rad[j] == 0u) {
             continue;
         }
-        const q16_t room_lag = t->tube_stop[j] - abs_lag[j];
-        const q16_t room_err = t->tube_cap[j] - abs_err[j];
+        const q16_t room_lag = q16_sub(t->tube_stop[j], behind(t, j, lag[j]));
+        const q16_t room_err = q16_sub(t->tube_cap[j], behind(t, j, err[j]));
         const q16_t room = room_lag < room_err ? room_lag : room_err;
-        const uint64_t c = room > 0 ? (uint64_t)(uint32_t)room * pa->u_per_rad[j] : 0u;
+        const uint64_t c = room > 0 ? (uint64_t)(uint32_t)q16_clamp(room, 0, 2 * TRACKER_TOL_MAX) * pa->u_per_rad[j] : 0u;
         if (c < (UINT64_C(1) << 31) && (q60_t)(c << 29) < du) {
             du = (q60_t)(c << 29);
         }
@@ -531,28 +535,19 @@ void tracker_step(tracker_t *t, const q16_t meas[ARM_NUM_JOINTS], q16_t ref_out[
      * error low-passed over TRACKER_LAG_TAU_US, so that a vibrating joint
      * does not stop the reference at every swing (stopping kicks the arm:
      * the velocity feed-forward vanishes at once). */
-    q16_t abs_err[ARM_NUM_JOINTS] = {0};
-    q16_t abs_lag[ARM_NUM_JOINTS] = {0};
-    q16_t ratio = 0;
+    q16_t err[ARM_NUM_JOINTS] = {0};
+    q16_t lag[ARM_NUM_JOINTS] = {0};
     int outside = 0;
     if (t->plan_id != 0) {
         for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-            const q16_t e = joint_error(j, q16_from_q32(t->ref[j]), meas[j]);
+            err[j] = joint_error(j, q16_from_q32(t->ref[j]), meas[j]);
             /* The lag in Q32.32 (no dead band): the error clamped to +-16
              * rad (far beyond any tube) minus the lag is < 2^37, times
              * lag_beta <= 2^16 < 2^53. */
-            const q32_t ec = q32_from_q16(q16_clamp(e, -(16 << 16), 16 << 16));
+            const q32_t ec = q32_from_q16(q16_clamp(err[j], -(16 << 16), 16 << 16));
             t->lag[j] += ((ec - t->lag[j]) * t->lag_beta) >> 16;
-            abs_err[j] = q16_abs(e);
-            abs_lag[j] = q16_abs(q16_from_q32(t->lag[j]));
-            if (abs_err[j] > t->tube[j]) {
-                outside = 1;
-            } else if (abs_lag[j] <= t->tube[j]) {
-                const q16_t r = tracker_error_ratio(abs_lag[j], t->tube_inv[j]);
-                ratio = r > ratio ? r : ratio;
-            } else {
-                ratio = Q16_ONE;
-            }
+            lag[j] = q16_from_q32(t->lag[j]);
+            outside |= q16_abs(err[j]) > t->tube[j];
         }
         t->breached = (uint8_t)outside;
         if (outside && t->breach_ticks < INT32_MAX) {
@@ -590,14 +585,23 @@ void tracker_step(tracker_t *t, const q16_t meas[ARM_NUM_JOINTS], q16_t ref_out[
             t->speed_scale = 0; /* held where it is */
             t->scale = 0;
         } else {
+            /* The law looks at the lag behind the reference: an arm ahead of
+             * it (a feed-forward that overshoots) must not stop it, or the
+             * arm runs past a reference at rest. */
+            q16_t ratio = 0;
+            for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+                const q16_t b = behind(t, j, lag[j]);
+                const q16_t r = b <= 0 ? 0 : b > t->tube[j] ? Q16_ONE : tracker_error_ratio(b, t->tube_inv[j]);
+                ratio = r > ratio ? r : ratio;
+            }
             const q16_t law = tracker_speed_law(ratio);
             const q16_t up = t->scale + t->scale_rise;
             t->scale = law < up ? law : up;
-            advance(t, t->scale, abs_err, abs_lag);
+            advance(t, t->scale, err, lag);
         }
     }
 
-    const int shaped = t->shaping != TRACKER_SHAPING_STEP && !t->path.jump;
+    const int shaped = t->shaping != TRACKER_SHAPING_STEP;
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
         t->rate[j] = shaped ? t->ref[j] - before[j] : 0;
         ref_out[j] = q16_from_q32(t->ref[j]);

@@ -24,7 +24,8 @@
  * a new waypoint nor a new plan makes the reference jump):
  *  - ::TRACKER_SHAPING_LOWPASS: the thesis filter F(s) = p / (s + p),
  *    p = ARM_SHAPING_POLE_PER_S, applied to u with the target 1 + eps,
- *    eps = tolerance / max_j |W_j - S_j| (at most 1), and stopped at u = 1:
+ *    eps = tolerance / max_j |W_j - S_j| (at most ::TRACKER_LOWPASS_EPS_MAX),
+ *    and stopped at u = 1:
  *    u[k+1] = u[k] + c (1 + eps - u[k]), c = 1 - exp(-p T) (step-invariant).
  *    Each joint's reference is the thesis filter's response to a step of
  *    (1 + eps)(W - S) until it reaches W, which is when the plain filter
@@ -39,8 +40,6 @@
  *    <= 1 lsb per joint, and the reference equals W exactly at arrival.
  *  - ::TRACKER_SHAPING_STEP: no profile: u moves as fast as the tube
  *    allows (at once to 1 when the whole segment fits in the tube).
- * A segment no longer than the tolerance on every joint is taken as a step
- * whatever the shaping (the arm is within the tolerance of its end already).
  *
  * Time scaling (online trajectory time-scaling, Dahl & Nielsen 1990).  Each
  * tick the tracker compares the arm with the reference (which lies on the
@@ -53,9 +52,10 @@
  *    (0.5), falls linearly to 0 at ::TRACKER_TUBE_STOP (0.75) and is 0 beyond:
  *    the reference stops before the lag reaches the tube;
  *  - k falls at once but rises over at most TRACKER_SCALE_RISE_US (0.25 s),
- *    from 0 at every LOWPASS segment start (that profile starts at its
- *    highest speed, p |W - S|) and after a breach, so the reference never
- *    jumps from rest to full speed and kicks the arm.
+ *    from 0 at every LOWPASS segment start longer than the tolerance (that
+ *    profile starts at its highest speed, p (1 + eps) |W - S|) and after a
+ *    breach, so the reference never jumps from rest to full speed and kicks
+ *    the arm.
  * LINEAR's clock advances by k per tick, LOWPASS's filter constant is
  * multiplied by k.  On top, the step is capped so that no joint's lag goes
  * beyond TRACKER_TUBE_STOP x tube_j and no joint's error beyond
@@ -131,6 +131,11 @@ ARMFW_STATIC_ASSERT(TRACKER_TUBE_STOP - TRACKER_TUBE_SLOW == Q16_ONE / 4, "slope
  *  up smoothly instead of jumping to its profile's speed. */
 #define TRACKER_SCALE_RISE_US 250000u
 
+/** LOWPASS: the largest eps (6): a segment far shorter than the tolerance
+ *  (e.g. from the present pose to a plan's first waypoint) still takes
+ *  ln(7/6) / p = 0.17 s, smoothly, instead of a jump of the reference. */
+#define TRACKER_LOWPASS_EPS_MAX 6u
+
 /** The lag the speed law and the cap look at is the error low-passed with
  *  this time constant (20 ms): a joint that vibrates (a poorly damped pose)
  *  does not stop the reference at every swing.  Breaches are judged on the
@@ -180,13 +185,12 @@ typedef struct {
     uint32_t u_per_rad[ARM_NUM_JOINTS]; /* 2^31 / |W_j - S_j| (Q16.16 lsb): u per lsb of
                                            joint motion, Q1.31; 0: the joint does not move */
     q60_t u;                     /* path parameter, Q4.60, [0, 1] */
-    q60_t u_end;                 /* LOWPASS: filter target 1 + eps, Q4.60, (1, 2] */
+    q60_t u_end;                 /* LOWPASS: filter target 1 + eps, Q4.60, (1, 7] */
     q60_t accel;                 /* LINEAR: path acceleration per tick^2, Q4.60 */
     uint64_t tau;                /* LINEAR: scaled profile time, ticks in UQ48.16 */
     uint32_t n_acc;              /* LINEAR: ticks of acceleration (= of deceleration) */
     uint32_t n_cruise;           /* LINEAR: ticks at constant speed */
     uint8_t done;                /* u = 1: the reference is at W */
-    uint8_t jump;                /* no longer than the tolerance: not shaped (as STEP) */
 } tracker_path_t;
 
 /** Tracker state.  Fields are private: use the functions. */
