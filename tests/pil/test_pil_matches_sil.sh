@@ -3,7 +3,7 @@
 # (one sphere): the same scenario is run once with the SIL firmware process
 # (arm_firmware) and once with the cross-compiled image on QEMU's Cortex-M4
 # (arm_pil, through arm_sil --firmware).  The PIL run must reach the goal
-# without collision, and its trajectory.csv (and telemetry.csv) must be
+# without collision and inside the certified tube, and its trajectory.csv (and telemetry.csv) must be
 # byte-identical to the SIL run's: it is the same code doing the same
 # fixed-point arithmetic, so any difference is a bug.
 set -uo pipefail
@@ -29,10 +29,13 @@ awk -v a="$t0" -v b="$t1" -v c="$t2" 'BEGIN{printf "SIL run %.1f s, PIL run %.1f
 python3 - "$out/pil/result.json" <<'PY' || fail "PIL result.json"
 import json, sys
 r = json.load(open(sys.argv[1]))
-ok = r.get("reached_goal") is True and r.get("collision") is False and r.get("min_clearance_m", -1) > 0
+ok = (r.get("reached_goal") is True and r.get("collision") is False and r.get("min_clearance_m", -1) > 0
+      and r.get("tube_breaches") == 0 and r.get("firmware_tube_breaches") == 0)
 print(f"PIL result: status {r.get('status')}, reached_goal {r.get('reached_goal')}, "
       f"collision {r.get('collision')}, min clearance {r.get('min_clearance_m')} m, "
-      f"waypoints {r.get('waypoints_reached')}/{r.get('waypoints_total')}, sim {r.get('sim_time_s')} s")
+      f"waypoints {r.get('waypoints_reached')}/{r.get('waypoints_total')}, sim {r.get('sim_time_s')} s, "
+      f"tube {r.get('tube_deg')} deg: deviation {r.get('max_path_deviation_deg')} deg, "
+      f"{r.get('tube_breaches')} tick(s) outside")
 sys.exit(0 if ok else 1)
 PY
 

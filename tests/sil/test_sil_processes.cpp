@@ -172,6 +172,38 @@ void test_three_processes_give_the_single_process_trajectory_bytes_and_a_full_lo
     assert_true(n["ARM_ACTUATOR"] >= ticks);
 }
 
+// Every shipped scenario, three processes, at its own tolerance: inside the
+// certified tube all the way (independent check, and the firmware's count),
+// at the goal (or "no path" for the gaps built to have none), and the same
+// trajectory bytes as the single-process run.
+void test_every_shipped_scenario_three_process_stays_in_the_tube_with_the_single_process_bytes(void** state) {
+    (void)state;
+    const char* const kAll[] = {"ch8_1_one_sphere", "ch8_2_two_spheres", "ch8_3_four_spheres",
+                                "ch8_4_four_spheres_b", "ch8_5_hole", "ch8_6_narrow_passage",
+                                "ch7_gap_047", "ch7_gap_0475", "ch7_gap_048"};
+    int failures = 0;
+    for (const char* name : kAll) {
+        const std::string f = std::string("host_sim/scenarios/") + name + ".json";
+        const std::string a = tmpdir() + "/" + name + "_3p", b = tmpdir() + "/" + name + "_1p";
+        const bool no_path = std::string(name) == "ch7_gap_0475" || std::string(name) == "ch7_gap_048";
+        const int rc3 = arm_sil({f, "--out", a, "--quiet"});
+        const int rc1 = arm_sil({f, "--out", b, "--quiet", "--single-process"});
+        const nlohmann::json r = result(a);
+        const bool same = slurp(a + "/trajectory.csv") == slurp(b + "/trajectory.csv") &&
+                          slurp(a + "/telemetry.csv") == slurp(b + "/telemetry.csv");
+        const bool ok = rc3 == (no_path ? 1 : 0) && rc1 == rc3 && same &&
+                        r["status"] == (no_path ? "no_path" : "reached_goal") && r["tube_breaches"] == 0 &&
+                        r["firmware_tube_breaches"] == 0 && r["mode"] == "three-process";
+        std::printf("    %-22s exit %d/%d, %s, %lld tick(s) outside the tube, deviation %s deg of %s, %s\n",
+                    name, rc3, rc1, r["status"].get<std::string>().c_str(), r["tube_breaches"].get<long long>(),
+                    r["max_path_deviation_deg"].dump().c_str(), r["tube_deg"].dump().c_str(),
+                    same ? "same bytes" : "BYTES DIFFER");
+        failures += !ok;
+        expect_no_survivors(r);
+    }
+    assert_int_equal(failures, 0);
+}
+
 void test_bad_messages_on_the_wire_are_rejected_counted_and_the_motion_is_kept(void** state) {
     (void)state;
     const std::string a = tmpdir() + "/two_bad", b = tmpdir() + "/two_clean";
@@ -249,6 +281,7 @@ void test_interrupt_stops_every_process_and_still_writes_the_run(void** state) {
 int main() {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_three_processes_give_the_single_process_trajectory_bytes_and_a_full_log),
+        cmocka_unit_test(test_every_shipped_scenario_three_process_stays_in_the_tube_with_the_single_process_bytes),
         cmocka_unit_test(test_bad_messages_on_the_wire_are_rejected_counted_and_the_motion_is_kept),
         cmocka_unit_test(test_killed_planner_makes_the_firmware_hold_its_pose_and_report_the_fault),
         cmocka_unit_test(test_killed_firmware_ends_the_run_with_an_error_naming_the_missing_tick),
