@@ -14,7 +14,12 @@ Used by the report tests (tests/tools/test_report.sh) and for developing the
 report without a SIL run.
 
     make_synthetic_run.py OUT_DIR [--duration S] [--rate HZ] [--tolerance DEG]
-                                  [--replan] [--omit FILE]
+                                  [--replan] [--omit FILE] [--tube-breach]
+
+The tube columns stand in for the independent check: each joint's deviation
+is a tenth of its tracking error (the arm lags along the path, strays little
+across it), the tube is 2 deg;
+--tube-breach pushes sigma 3 deg off for a second in the middle of the run.
 """
 import argparse
 import json
@@ -95,6 +100,7 @@ def main():
     ap.add_argument("--replan", action="store_true", help="switch to a second plan at waypoint 4")
     ap.add_argument("--omit", action="append", default=[], help="leave this file out")
     ap.add_argument("--name", default="synthetic_one_sphere")
+    ap.add_argument("--tube-breach", action="store_true", help="sigma leaves the 2 deg tube for a second")
     ap.add_argument("--no-path", action="store_true",
                     help="a run where the planner found no path: nothing planned, nothing moved")
     args = ap.parse_args()
@@ -123,6 +129,9 @@ def main():
     rows, tel = [], []
     min_clear = float("inf")
     max_err = 0.0
+    tube = 2.0
+    max_dev = [0.0, 0.0, 0.0]
+    breaches = 0
     t = 0.0
     n_steps = int(round(args.duration * args.rate))
     reached = 1
@@ -154,9 +163,15 @@ def main():
         rows.append("%.6f,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f" % (
             t, k, ref[0], ref[1], ref[2], meas[0], meas[1], meas[2], volts[0], volts[1], volts[2]))
         sched = 1.0 + 0.3 * math.cos(math.radians(meas[1]))
-        tel.append("%.6f,%s,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.6f" % (
+        dev = [-0.1 * wrap_deg(errs[0]), -0.1 * errs[1], -0.1 * errs[2]]
+        if args.tube_breach and 5.0 <= t < 6.0:
+            dev[1] += 3.0
+        ratio = max(abs(x) for x in dev) / tube
+        breaches += ratio > 1.0
+        max_dev = [max(m, abs(x)) for m, x in zip(max_dev, dev)]
+        tel.append("%.6f,%s,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f" % (
             t, "track", wrap_deg(errs[0]), errs[1], errs[2], 30 * sched, 40 * sched, 20 * sched,
-            2.0, 3.0, 1.5, 4 * sched, 5 * sched, 2 * sched, c))
+            2.0, 3.0, 1.5, 4 * sched, 5 * sched, 2 * sched, c, dev[0], dev[1], dev[2], ratio, 1.0))
         # Switch when all three joints are inside the tolerance of the waypoint.
         wp_err = [abs(wrap_deg(target[j] - meas[j])) if j == 0 else abs(target[j] - meas[j]) for j in range(3)]
         if max(wp_err) < args.tolerance:
@@ -178,7 +193,13 @@ def main():
         "collision": min_clear < 0,
         "min_clearance_m": round(min_clear, 6),
         "max_tracking_error_deg": round(max_err, 4),
-        "max_path_deviation_deg": round(max_err * 0.8, 4),
+        "max_path_deviation_deg": [round(x, 4) for x in max_dev],
+        "max_path_deviation_euclid_deg": round(max_err * 0.8, 4),
+        "tube_deg": [tube, tube, tube],
+        "tube_breaches": breaches,
+        "firmware_tube_breaches": breaches,
+        "time_scaled_s": 0.0,
+        "time_to_goal_s": round(t, 6) if goal else None,
         "waypoints_reached": total if goal else reached,
         "waypoints_total": total,
         "plan_time_ms": 12.5,
@@ -199,7 +220,8 @@ def main():
         rows, tel, plans = [], [], [[]]
         result.update({"status": "no_path", "reached_goal": False, "collision": False, "waypoints_reached": 0,
                        "waypoints_total": 0, "sim_time_s": 0.0, "max_tracking_error_deg": 0.0,
-                       "max_path_deviation_deg": 0.0, "error": "planner: no path between start and goal"})
+                       "max_path_deviation_deg": [0.0, 0.0, 0.0], "tube_breaches": 0, "time_to_goal_s": None,
+                       "error": "planner: no path between start and goal"})
         result.pop("min_clearance_m")
 
     def write(name, text):
@@ -213,7 +235,8 @@ def main():
     write("trajectory.csv", "t_s,waypoint_index,ref_alpha_deg,ref_sigma_deg,ref_eta_deg,"
           "meas_alpha_deg,meas_sigma_deg,meas_eta_deg,volt_alpha_V,volt_sigma_V,volt_eta_V\n" + "".join(r + "\n" for r in rows))
     write("telemetry.csv", "t_s,mode,err_alpha_deg,err_sigma_deg,err_eta_deg,kp_alpha,kp_sigma,kp_eta,"
-          "ki_alpha,ki_sigma,ki_eta,kd_alpha,kd_sigma,kd_eta,clearance_m\n" + "".join(r + "\n" for r in tel))
+          "ki_alpha,ki_sigma,ki_eta,kd_alpha,kd_sigma,kd_eta,clearance_m,dev_alpha_deg,dev_sigma_deg,"
+          "dev_eta_deg,tube_ratio,speed_scale\n" + "".join(r + "\n" for r in tel))
     if len(plans) == 1:
         wtxt = "index,alpha_deg,sigma_deg,eta_deg\n" + "".join(
             "%d,%.4f,%.4f,%.4f\n" % (i, *q) for i, q in enumerate(plans[0]))

@@ -60,7 +60,7 @@ def test_report_links_only_existing_non_empty_images(tmp):
     # The renders (3 views), the animation, the C-space views and the 5 plots.
     want = {"iso.png", "top.png", "side.png", "animation.gif", "cspace_3d.png", "cspace_zoom.png",
             "cspace_projections.png",
-            "joints.png", "tracking_error.png", "voltage.png", "clearance.png", "gains.png"}
+            "joints.png", "tracking_error.png", "tube.png", "voltage.png", "clearance.png", "gains.png"}
     got = {os.path.basename(s) for s in links.srcs}
     assert want <= got, "report lacks %s" % sorted(want - got)
     for ref in set(links.srcs) | {h for h in links.hrefs if not h.startswith(("http", "#"))}:
@@ -92,6 +92,18 @@ def test_failed_run_is_marked_fail_with_its_error(tmp):
     assert 'class="badge fail">FAIL<' in html
     assert "goal not reached" in html, "result.json's error is not shown"
     assert re.search(r"reached goal</th><td class=\"v bad\">no<", html), "reached_goal row not marked bad"
+
+
+def test_goal_reached_outside_the_tube_is_marked_fail(tmp):
+    run = synthetic(tmp, "breach", "--tube-breach")
+    sh([tool("arm_report"), run, "--no-animation", "--no-cspace", "--draft"])
+    with open(os.path.join(run, "report.html")) as f:
+        html = f.read()
+    assert re.search(r"reached goal</th><td class=\"v ok\">yes<", html), "the goal was reached"
+    assert 'class="badge fail">FAIL<' in html, "a run that left the tube must not pass"
+    assert re.search(r"outside the certified tube \(independent check\)</th><td class=\"v bad\">[1-9]", html), \
+        "tube row not marked bad"
+    assert "tube.png" in html
 
 
 def test_run_without_a_path_reports_no_path_with_the_cspace_map(tmp):
@@ -176,7 +188,8 @@ def test_plots_script_runs_standalone_without_a_display(tmp):
     _, stdout, _ = sh([sys.executable, os.path.join(HERE, "..", "..", "tools", "report", "plots.py"), run, out],
                       env={"DISPLAY": None, "MPLBACKEND": None})
     names = sorted(os.listdir(out))
-    assert names == sorted(["clearance.png", "gains.png", "joints.png", "tracking_error.png", "voltage.png"]), names
+    assert names == sorted(["clearance.png", "gains.png", "joints.png", "tracking_error.png", "tube.png",
+                            "voltage.png"]), names
     for n in names:
         assert is_image(os.path.join(out, n)) and os.path.getsize(os.path.join(out, n)) > 10000
 
@@ -191,5 +204,6 @@ if __name__ == "__main__":
         test_bad_value_is_refused_with_file_line_and_column,
         test_a_new_report_replaces_the_old_one_whole,
         test_index_links_every_run_with_its_verdict,
+        test_goal_reached_outside_the_tube_is_marked_fail,
         test_plots_script_runs_standalone_without_a_display,
     ])

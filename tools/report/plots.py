@@ -6,6 +6,9 @@
 writes into OUT_DIR:
   joints.png            per joint: waypoint steps, reference, measured (thesis Fig. 8-1d)
   tracking_error.png    per joint: reference - measured with the waypoint tolerance band
+  tube.png              per joint: the true pose's deviation from the planned polyline
+                        (independent check) with the certified tube band, and the
+                        firmware's speed scale
   voltage.png           per joint: motor voltage with the supply limits
   clearance.png         arm clearance over time with the margin line
   gains.png             per joint: Kp, Ki, Kd in use (thesis Fig. 5-27)
@@ -173,6 +176,41 @@ def plot_tracking_error(run, path):
         axes[-1].set_xlabel("time (s)")
         axes[-1].set_xlim(t[0], t[-1])
         _finish(fig, path, "Tracking error per joint")
+
+
+def plot_tube(run, path):
+    t = run.tel["t_s"]
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(4, 1, figsize=(10, 8.0), sharex=True,
+                                 gridspec_kw={"height_ratios": [3, 3, 3, 1.6]})
+        for j, (ax, name) in enumerate(zip(axes, JOINTS)):
+            d = run.tel["dev_%s_deg" % name]
+            tube = run.tube_deg[j]
+            if tube is not None:
+                ax.axhspan(-tube, tube, color="#d3f9d8", alpha=0.6, zorder=0,
+                           label="certified tube +/-%.3g deg" % tube)
+                ax.axhline(tube, color="#2b8a3e", lw=0.8, ls="--")
+                ax.axhline(-tube, color="#2b8a3e", lw=0.8, ls="--")
+            td, dd = decimate(t, d)
+            ax.plot(td, dd, color=JOINT_COLOUR[name], lw=1.4, label="deviation from the planned path (true angle)")
+            outside = run.tel["tube_ratio"] > 1.0
+            if outside.any():
+                ax.plot(t[outside], d[outside], ".", color=LIMIT, ms=3, label="outside the tube")
+            k = int(np.argmax(np.abs(d)))
+            ax.plot(t[k], d[k], "o", ms=5, mfc="white", mec="black", zorder=5)
+            ax.annotate("max |dev| %.3f deg" % abs(d[k]), (t[k], d[k]), xytext=(6, 6), textcoords="offset points",
+                        fontsize=8.5)
+            _switch_lines(ax, run)
+            ax.set_ylabel("%s dev. (deg)" % JOINT_LABEL[name])
+            if j == 0:
+                _legend_above(ax, 3)
+        ts, ss = decimate(t, run.tel["speed_scale"])
+        axes[3].plot(ts, ss, color=PLANNED, lw=1.2)
+        axes[3].set_ylim(-0.05, 1.1)
+        axes[3].set_ylabel("speed scale")
+        axes[3].set_xlabel("time (s)")
+        axes[3].set_xlim(t[0], t[-1])
+        _finish(fig, path, "Deviation from the planned path per joint, against the certified tube")
 
 
 def plot_voltage(run, path):
@@ -407,6 +445,7 @@ def label_cspace_render(png_in, camera_json, meta, png_out):
 ALL_PLOTS = (
     ("joints.png", plot_joints),
     ("tracking_error.png", plot_tracking_error),
+    ("tube.png", plot_tube),
     ("voltage.png", plot_voltage),
     ("clearance.png", plot_clearance),
     ("gains.png", plot_gains),

@@ -150,8 +150,13 @@ SUMMARY_FIELDS = (
     ("collision", "collision (independent exact check)", "", lambda v, r: v is False),
     ("min_clearance_m", "minimum clearance", "mm", lambda v, r: v is not None and v > 0),
     ("waypoints_reached", "waypoints reached", "", lambda v, r: v == r.get("waypoints_total")),
+    ("tube_breaches", "ticks outside the certified tube (independent check)", "",
+     lambda v, r: v == 0),
+    ("max_path_deviation_deg", "max deviation from the planned path, per joint", "deg", None),
+    ("tube_deg", "certified tube, per joint", "deg", None),
     ("max_tracking_error_deg", "max tracking error", "deg", None),
-    ("max_path_deviation_deg", "max deviation from the planned path", "deg", None),
+    ("time_to_goal_s", "time to goal", "s", None),
+    ("time_scaled_s", "time slowed by the tube", "s", None),
     ("tolerance_deg", "waypoint tolerance", "deg", None),
     ("shaping", "reference shaping", "", None),
     ("map_time_ms", "C-space map build time", "ms", None),
@@ -170,6 +175,8 @@ def esc(x):
 def fmt(v, unit=""):
     if isinstance(v, bool):
         return "yes" if v else "no"
+    if isinstance(v, list) and v and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
+        return " / ".join(("%.4g" % x) for x in v) + (" " + unit if unit else "")
     if isinstance(v, float):
         if unit == "mm":
             return "%.1f mm" % (v * 1000.0)
@@ -290,6 +297,10 @@ def report_html(run, images, extras):
                       "the measured angle. Dotted verticals mark waypoint switches."),
                      ("tracking_error", "Tracking error (reference minus measured) with the waypoint tolerance "
                       "band."),
+                     ("tube", "The certificate: per joint, the true angle's deviation from the nearest point of "
+                      "the planned polyline (in the tube's norm, the independent check of result.json) inside "
+                      "the certified tube band e_ss + e_s; red dots: outside. Below: the firmware's speed scale "
+                      "(1 = the profile's full speed)."),
                      ("voltage", "Motor voltage with the supply limits."),
                      ("clearance", "Clearance between the arm's capsules and the obstacles over time."),
                      ("gains", "PID gains in use, from the gain schedule.")):

@@ -24,6 +24,7 @@ TELEMETRY_COLUMNS = (
     "t_s", "mode", "err_alpha_deg", "err_sigma_deg", "err_eta_deg",
     "kp_alpha", "kp_sigma", "kp_eta", "ki_alpha", "ki_sigma", "ki_eta",
     "kd_alpha", "kd_sigma", "kd_eta", "clearance_m",
+    "dev_alpha_deg", "dev_sigma_deg", "dev_eta_deg", "tube_ratio", "speed_scale",
 )
 JOINTS = ("alpha", "sigma", "eta")
 TEXT_COLUMNS = ("mode",)
@@ -110,7 +111,8 @@ class Run:
 
     Attributes: path, name, result (dict), scenario (dict), scenario_text,
     traj and tel ({column: array}), plans (list of (n, 3) arrays, degrees),
-    supply_v, tolerance_deg, margin_m (or None).
+    supply_v, tolerance_deg, tube_deg (per joint, None where unknown),
+    margin_m (or None).
     """
 
     def __init__(self, path):
@@ -142,6 +144,9 @@ class Run:
         arm = self.scenario.get("arm") if isinstance(self.scenario.get("arm"), dict) else {}
         self.supply_v = float(arm.get("supply_v", params["ARM_SUPPLY_V"]))
         self.tolerance_deg = self._number(self.result.get("tolerance_deg"))
+        tube = self.result.get("tube_deg")
+        self.tube_deg = ([self._number(v) for v in tube] if isinstance(tube, list) and len(tube) == 3
+                         else [None, None, None])
         self.margin_m = self._margin()
 
     def file(self, name):
@@ -227,9 +232,11 @@ class Run:
         return "fail"
 
     def passed(self):
-        """Pass at a glance: goal reached, every waypoint reached, no collision, clearance > 0."""
+        """Pass at a glance: goal reached, every waypoint reached, no collision, clearance > 0, and
+        the arm inside the certified tube all the way (tube_breaches 0, independent check)."""
         r = self.result
         ok = r.get("status") == "reached_goal" and r.get("reached_goal") is True and r.get("collision") is False
+        ok = ok and r.get("tube_breaches") == 0
         mc = self._number(r.get("min_clearance_m"))
         ok = ok and mc is not None and mc > 0
         wr, wt = r.get("waypoints_reached"), r.get("waypoints_total")
