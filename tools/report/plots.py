@@ -150,6 +150,21 @@ def plot_joints(run, path):
         _finish(fig, path, "Joint angles: waypoint steps, shaped reference and measured angle")
 
 
+def _band(ax, half, label):
+    """A +/-half band (the tolerance or the tube) with dashed edges."""
+    ax.axhspan(-half, half, color="#d3f9d8", alpha=0.6, zorder=0, label=label)
+    ax.axhline(half, color="#2b8a3e", lw=0.8, ls="--")
+    ax.axhline(-half, color="#2b8a3e", lw=0.8, ls="--")
+
+
+def _mark_max(ax, t, y, what, digits):
+    """Circle and label the largest |y|."""
+    k = int(np.argmax(np.abs(y)))
+    ax.plot(t[k], y[k], "o", ms=5, mfc="white", mec="black", zorder=5)
+    ax.annotate("max |%s| %.*f deg" % (what, digits, abs(y[k])), (t[k], y[k]), xytext=(6, 6),
+                textcoords="offset points", fontsize=8.5)
+
+
 def plot_tracking_error(run, path):
     t = run.traj["t_s"]
     tol = run.tolerance_deg
@@ -162,13 +177,8 @@ def plot_tracking_error(run, path):
             td, ed = decimate(t, e)
             ax.plot(td, ed, color=JOINT_COLOUR[name], lw=1.4, label="reference - measured")
             if tol is not None:
-                ax.axhspan(-tol, tol, color="#d3f9d8", alpha=0.6, zorder=0, label="waypoint tolerance +/-%g deg" % tol)
-                ax.axhline(tol, color="#2b8a3e", lw=0.8, ls="--")
-                ax.axhline(-tol, color="#2b8a3e", lw=0.8, ls="--")
-            k = int(np.argmax(np.abs(e)))
-            ax.plot(t[k], e[k], "o", ms=5, mfc="white", mec="black", zorder=5)
-            ax.annotate("max |e| %.2f deg" % abs(e[k]), (t[k], e[k]), xytext=(6, 6), textcoords="offset points",
-                        fontsize=8.5)
+                _band(ax, tol, "waypoint tolerance +/-%g deg" % tol)
+            _mark_max(ax, t, e, "e", 2)
             _switch_lines(ax, run)
             ax.set_ylabel("%s error (deg)" % JOINT_LABEL[name])
             if j == 0:
@@ -187,19 +197,13 @@ def plot_tube(run, path):
             d = run.tel["dev_%s_deg" % name]
             tube = run.tube_deg[j]
             if tube is not None:
-                ax.axhspan(-tube, tube, color="#d3f9d8", alpha=0.6, zorder=0,
-                           label="certified tube +/-%.3g deg" % tube)
-                ax.axhline(tube, color="#2b8a3e", lw=0.8, ls="--")
-                ax.axhline(-tube, color="#2b8a3e", lw=0.8, ls="--")
+                _band(ax, tube, "certified tube +/-%.3g deg" % tube)
             td, dd = decimate(t, d)
             ax.plot(td, dd, color=JOINT_COLOUR[name], lw=1.4, label="deviation from the planned path (true angle)")
             outside = run.tel["tube_ratio"] > 1.0
             if outside.any():
                 ax.plot(t[outside], d[outside], ".", color=LIMIT, ms=3, label="outside the tube")
-            k = int(np.argmax(np.abs(d)))
-            ax.plot(t[k], d[k], "o", ms=5, mfc="white", mec="black", zorder=5)
-            ax.annotate("max |dev| %.3f deg" % abs(d[k]), (t[k], d[k]), xytext=(6, 6), textcoords="offset points",
-                        fontsize=8.5)
+            _mark_max(ax, t, d, "dev", 3)
             _switch_lines(ax, run)
             ax.set_ylabel("%s dev. (deg)" % JOINT_LABEL[name])
             if j == 0:
