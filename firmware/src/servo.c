@@ -20,26 +20,28 @@ static const uint16_t k_exp_neg_eighths[33] = {
 
 q16_t servo_friction_volts(q16_t err, q16_t vel)
 {
-    /* |vel| < 4 rad/s: index = |vel| * 8 (>> 13), fraction 13 bits; the
-     * table's first entry is 1 - 2^-16 so that it fits 16 bits. */
     const uint32_t v = (uint32_t)(vel < 0 ? -(int64_t)vel : vel);
-    int64_t w = 0;
-    if (v < (4u << 16)) {
-        const uint32_t i = v >> 13;
-        const int32_t a = k_exp_neg_eighths[i];
-        const int32_t b = k_exp_neg_eighths[i + 1u];
-        w = a + (((b - a) * (int32_t)(v & 0x1FFFu)) >> 13);
+    if (v >= (4u << 16)) {
+        return 0; /* exp(-4) = 2 %: no compensation beyond 4 rad/s */
     }
+    /* index = |vel| * 8 (>> 13), fraction 13 bits; the table's first entry
+     * is 1 - 2^-16 so that it fits 16 bits. */
+    const uint32_t i = v >> 13;
+    const int32_t a = k_exp_neg_eighths[i];
+    const int32_t b = k_exp_neg_eighths[i + 1u];
+    const int64_t w = a + (((b - a) * (int32_t)(v & 0x1FFFu)) >> 13);
     /* Direction, Q16.16 in [-1, 1]: that of the reference's motion, blended
-     * over [0, SERVO_FRICTION_MOVING] rad/s with that of the error (clamped
-     * to the band) for a reference at rest.  |vel| / MOVING <= 2^16 once
-     * clamped; each part is then < 2^17 in magnitude. */
-    const int64_t moving = v >= (uint32_t)SERVO_FRICTION_MOVING
-                               ? Q16_ONE
-                               : ((int64_t)v << 16) / SERVO_FRICTION_MOVING;
-    const int64_t e = q16_clamp(err, -SERVO_FRICTION_BAND, SERVO_FRICTION_BAND);
-    const int64_t dir = (vel < 0 ? -moving : vel > 0 ? moving : 0) +
-                        ((e * (Q16_ONE - moving)) >> SERVO_FRICTION_BAND_SHIFT);
+     * over [0, 1 / SERVO_FRICTION_MOVING_INV] rad/s with that of the error
+     * (clamped to the band) for a reference at rest.  |vel| * MOVING_INV
+     * < 2^16 in the blend; each part is < 2^17. */
+    int64_t dir;
+    if (v >= Q16_ONE / SERVO_FRICTION_MOVING_INV) {
+        dir = vel < 0 ? -Q16_ONE : Q16_ONE;
+    } else {
+        const int64_t moving = (int64_t)v * SERVO_FRICTION_MOVING_INV;
+        const int64_t e = q16_clamp(err, -SERVO_FRICTION_BAND, SERVO_FRICTION_BAND);
+        dir = (vel < 0 ? -moving : moving) + ((e * (Q16_ONE - moving)) >> SERVO_FRICTION_BAND_SHIFT);
+    }
     /* V_s (< 2^17) times dir (<= 2^16) < 2^33, times w (< 2^16) < 2^49. */
     return (q16_t)(((((int64_t)Q16_CONST(STATIC_FRICTION_V) * dir) >> 16) * w) >> 16);
 }

@@ -26,11 +26,18 @@ static const q16_t k_joint_min[ARM_NUM_JOINTS] = {
 static const q16_t k_joint_max[ARM_NUM_JOINTS] = {
     Q16_DEG(ARM_ALPHA_MAX_DEG), Q16_DEG(ARM_SIGMA_MAX_DEG), Q16_DEG(ARM_ETA_MAX_DEG)};
 
+/* goal - meas, alpha wrapped.  Both are bounded (waypoints and references
+ * within +-4 pi, measurements within +-2 pi: see above), so the difference
+ * (< 2^21 lsb) needs no saturation. */
 static q16_t joint_error(int j, q16_t goal, q16_t meas)
 {
-    const q16_t d = q16_sub(goal, meas);
+    const q16_t d = goal - meas;
     return tracker_joint_wraps(j) ? fx_wrap_pi(d) : d;
 }
+
+/* Q32.32 -> Q16.16 rounded, for the bounded states above (|x| < 2^38 in
+ * Q32.32: no saturation needed). */
+static q16_t round_q16(q32_t x) { return (q16_t)((x + (INT64_C(1) << 15)) >> 16); }
 
 static int waypoints_in_range(const q16_t *wp, uint32_t count)
 {
@@ -359,7 +366,7 @@ static void segment_start(tracker_t *t)
              * FX_TWO_PI_Q16 (invisible: alpha errors are wrapped), then aim
              * the short way.  Both operands are then within pi, so the
              * difference fits and the target is within 2 pi. */
-            const q16_t r16 = q16_from_q32(t->ref[j]);
+            const q16_t r16 = round_q16(t->ref[j]);
             const q16_t rc = fx_wrap_pi(r16);
             t->ref[j] += q32_from_q16(rc) - q32_from_q16(r16);
             t->target[j] = q32_from_q16(rc) + q32_from_q16(fx_wrap_pi(w[j] - rc));
@@ -369,10 +376,11 @@ static void segment_start(tracker_t *t)
         pa->start[j] = t->ref[j];
         pa->delta[j] = t->target[j] - t->ref[j];
         moves |= pa->delta[j] != 0;
-        /* |D| in Q16.16 lsb is < 2^20 (|D| < 4 pi); a joint moving less than
-         * one lsb over the whole segment needs no cap (u_per_rad 0). */
-        const uint64_t d16 = (uint64_t)(pa->delta[j] < 0 ? -pa->delta[j] : pa->delta[j]) >> 16;
-        pa->u_per_rad[j] = d16 != 0u ? (uint32_t)((UINT64_C(1) << 31) / d16) : 0u;
+        /* |D| in Q16.16 lsb is < 2^20 (|D| < 4 pi): a 32-bit division; a
+         * joint moving less than one lsb over the whole segment needs no cap
+         * (u_per_rad 0). */
+        const uint32_t d16 = (uint32_t)((uint64_t)(pa->delta[j] < 0 ? -pa->delta[j] : pa->delta[j]) >> 16);
+        pa->u_per_rad[j] = d16 != 0u ? 0x80000000u / d16 : 0u;
         if (pa->u_per_rad[j] != 0u && pa->u_per_rad[j] < u_per_rad_min) {
             u_per_rad_min = pa->u_per_rad[j];
         }
@@ -447,42 +455,53 @@ static q60_t profile_step(tracker_t *t, q16_t k)
     return scale_q60(Q60_ONE - pa->u, k); /* STEP: as far as the tube lets it */
 }
 
-/* How far joint j's x (= reference - measured, Q16.16) is behind the
- * reference along the current segment: x signed by the segment's direction
- * (negative: the arm is ahead), |x| for a joint the segment does not move
- * (there every error is across the path). */
-static q16_t behind(const tracker_t *t, int j, q16_t x)
-{
-    const q32_t d = t->path.delta[j];
-    return d > 0 ? x : d < 0 ? q16_neg(x) : q16_abs(x);
-}
-
-/* Advance the reference along the current segment at speed scale k.  err,
- * lag: reference - measured per joint at the start of the tick (|err| <=
- * tube), and its low-passed value. */
-static void advance(tracker_t *t, q16_t k, const q16_t err[ARM_NUM_JOINTS], const q16_t lag[ARM_NUM_JOINTS])
+/* Advance the reference along the current segment: the speed law on the
+ * lag behind the reference, the profile's step at that scale, the tube cap.
+ * err, lag: reference - measured per joint at the start of the tick (|err|
+ * <= tube: the arm is inside), and its low-passed value (|lag| < 6 pi).
+ * Sets the reference, its rate and the speed scale actually taken. */
+static void advance(tracker_t *t, const q16_t err[ARM_NUM_JOINTS], const q16_t lag[ARM_NUM_JOINTS])
 {
     tracker_path_t *pa = &t->path;
+    q16_t ratio = 0;
+    uint64_t cap = UINT64_MAX; /* largest step allowed, 2^-31 of the segment */
+    for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+        const q32_t d = pa->delta[j];
+        /* How far the arm is behind the reference along the segment: signed
+         * by the segment's direction (negative: ahead, which must not stop
+         * the reference, or the arm runs past it), |lag| for a joint the
+         * segment does not move (there every error is across the path).
+         * The bounds above keep the negations exact. */
+        const q16_t bl = d > 0 ? lag[j] : d < 0 ? -lag[j] : lag[j] < 0 ? -lag[j] : lag[j];
+        if (bl > 0) {
+            const q16_t r = bl > t->tube[j] ? Q16_ONE : tracker_error_ratio(bl, t->tube_inv[j]);
+            ratio = r > ratio ? r : ratio;
+        }
+        /* Tube cap: the step moves joint j forwards by du |D_j|, which may
+         * bring the lag up to TRACKER_TUBE_STOP tube_j and the error up to
+         * TRACKER_TUBE_CAP tube_j: du <= room_j * u_per_rad_j.  room < 2^22
+         * lsb times u_per_rad <= 2^31 < 2^53; u_per_rad is rounded down, so
+         * the cap errs on the safe side.  A joint moving less than one lsb
+         * (u_per_rad 0) needs none. */
+        if (pa->u_per_rad[j] != 0u) {
+            const q16_t be = d > 0 ? err[j] : -err[j];
+            const q16_t room_lag = t->tube_stop[j] - bl;
+            const q16_t room_err = t->tube_cap[j] - be;
+            const q16_t room = room_lag < room_err ? room_lag : room_err;
+            const uint64_t c = room > 0 ? (uint64_t)(uint32_t)room * pa->u_per_rad[j] : 0u;
+            cap = c < cap ? c : cap;
+        }
+    }
+    const q16_t law = tracker_speed_law(ratio);
+    const q16_t up = t->scale + t->scale_rise;
+    const q16_t k = law < up ? law : up;
+    t->scale = k;
+
     const q60_t nominal = profile_step(t, k);
     q60_t du = nominal;
-    /* Tube cap: the step moves joint j by du |D_j| forwards, so it may bring
-     * the lag behind the reference up to TRACKER_TUBE_STOP tube_j and the
-     * error up to TRACKER_TUBE_CAP tube_j: du <= room_j * u_per_rad_j (an
-     * arm ahead of the reference leaves more room).  room < 2^18 lsb times
-     * u_per_rad <= 2^31 is < 2^49; a product >= 2^31 allows the whole
-     * segment (no cap), below it << 29 is the cap in Q4.60.  u_per_rad is
-     * rounded down: the cap errs on the safe side. */
-    for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-        if (pa->u_per_rad[j] == 0u) {
-            continue;
-        }
-        const q16_t room_lag = q16_sub(t->tube_stop[j], behind(t, j, lag[j]));
-        const q16_t room_err = q16_sub(t->tube_cap[j], behind(t, j, err[j]));
-        const q16_t room = room_lag < room_err ? room_lag : room_err;
-        const uint64_t c = room > 0 ? (uint64_t)(uint32_t)q16_clamp(room, 0, 2 * TRACKER_TOL_MAX) * pa->u_per_rad[j] : 0u;
-        if (c < (UINT64_C(1) << 31) && (q60_t)(c << 29) < du) {
-            du = (q60_t)(c << 29);
-        }
+    /* A cap >= 2^31 allows the whole segment; below, << 29 is Q4.60. */
+    if (cap < (UINT64_C(1) << 31) && (q60_t)(cap << 29) < du) {
+        du = (q60_t)(cap << 29);
     }
     t->speed_scale = k;
     if (du < nominal) {
@@ -492,11 +511,14 @@ static void advance(tracker_t *t, q16_t k, const q16_t err[ARM_NUM_JOINTS], cons
         const uint64_t den = (uint64_t)nominal >> 16;
         t->speed_scale = den != 0u ? (q16_t)((uint64_t)du / den) : 0;
     }
+    /* STEP's jumps are not motion (no velocity feed-forward for them). */
+    const int shaped = t->shaping != TRACKER_SHAPING_STEP;
     pa->u += du;
     if (pa->u >= Q60_ONE) {
         pa->u = Q60_ONE;
         pa->done = 1;
         for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
+            t->rate[j] = shaped ? t->target[j] - t->ref[j] : 0;
             t->ref[j] = t->target[j];
         }
         return;
@@ -504,7 +526,9 @@ static void advance(tracker_t *t, q16_t k, const q16_t err[ARM_NUM_JOINTS], cons
     /* u in Q4.27 (u < 1) times delta (< 2^35.7 in Q32.32) stays < 2^63. */
     const int64_t u27 = pa->u >> 33;
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-        t->ref[j] = pa->start[j] + ((u27 * pa->delta[j]) >> 27);
+        const q32_t r = pa->start[j] + ((u27 * pa->delta[j]) >> 27);
+        t->rate[j] = shaped ? r - t->ref[j] : 0;
+        t->ref[j] = r;
     }
 }
 
@@ -540,14 +564,12 @@ void tracker_step(tracker_t *t, const q16_t meas[ARM_NUM_JOINTS], q16_t ref_out[
     int outside = 0;
     if (t->plan_id != 0) {
         for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-            err[j] = joint_error(j, q16_from_q32(t->ref[j]), meas[j]);
-            /* The lag in Q32.32 (no dead band): the error clamped to +-16
-             * rad (far beyond any tube) minus the lag is < 2^37, times
-             * lag_beta <= 2^16 < 2^53. */
-            const q32_t ec = q32_from_q16(q16_clamp(err[j], -(16 << 16), 16 << 16));
-            t->lag[j] += ((ec - t->lag[j]) * t->lag_beta) >> 16;
-            lag[j] = q16_from_q32(t->lag[j]);
-            outside |= q16_abs(err[j]) > t->tube[j];
+            err[j] = joint_error(j, round_q16(t->ref[j]), meas[j]);
+            /* The lag in Q32.32 (no dead band): |error - lag| < 2^21 lsb
+             * (6 pi) in Q32.32 is < 2^37, times lag_beta <= 2^16 < 2^53. */
+            t->lag[j] += ((q32_from_q16(err[j]) - t->lag[j]) * t->lag_beta) >> 16;
+            lag[j] = round_q16(t->lag[j]);
+            outside |= (err[j] < 0 ? -err[j] : err[j]) > t->tube[j];
         }
         t->breached = (uint8_t)outside;
         if (outside && t->breach_ticks < INT32_MAX) {
@@ -559,7 +581,8 @@ void tracker_step(tracker_t *t, const q16_t meas[ARM_NUM_JOINTS], q16_t ref_out[
     if (t->mode == TRACKER_MODE_TRACKING && !outside && t->path.done) {
         int all_inside = 1;
         for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-            if (q16_abs(joint_error(j, t->goal[j], meas[j])) > t->tolerance) {
+            const q16_t e = joint_error(j, t->goal[j], meas[j]); /* bounded: no saturation */
+            if ((e < 0 ? -e : e) > t->tolerance) {
                 all_inside = 0;
             }
         }
@@ -573,11 +596,10 @@ void tracker_step(tracker_t *t, const q16_t meas[ARM_NUM_JOINTS], q16_t ref_out[
         }
     }
 
-    /* After any segment start: re-expressing alpha is not motion (nor are
-     * STEP's jumps, below). */
-    q32_t before[ARM_NUM_JOINTS];
+    /* The rate is the motion advance() makes: a segment start re-expressing
+     * alpha, or holding, is none. */
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-        before[j] = t->ref[j];
+        t->rate[j] = 0;
     }
     t->speed_scale = Q16_ONE;
     if (t->mode == TRACKER_MODE_TRACKING && !t->path.done) {
@@ -585,26 +607,12 @@ void tracker_step(tracker_t *t, const q16_t meas[ARM_NUM_JOINTS], q16_t ref_out[
             t->speed_scale = 0; /* held where it is */
             t->scale = 0;
         } else {
-            /* The law looks at the lag behind the reference: an arm ahead of
-             * it (a feed-forward that overshoots) must not stop it, or the
-             * arm runs past a reference at rest. */
-            q16_t ratio = 0;
-            for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-                const q16_t b = behind(t, j, lag[j]);
-                const q16_t r = b <= 0 ? 0 : b > t->tube[j] ? Q16_ONE : tracker_error_ratio(b, t->tube_inv[j]);
-                ratio = r > ratio ? r : ratio;
-            }
-            const q16_t law = tracker_speed_law(ratio);
-            const q16_t up = t->scale + t->scale_rise;
-            t->scale = law < up ? law : up;
-            advance(t, t->scale, err, lag);
+            advance(t, err, lag);
         }
     }
 
-    const int shaped = t->shaping != TRACKER_SHAPING_STEP;
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
-        t->rate[j] = shaped ? t->ref[j] - before[j] : 0;
-        ref_out[j] = q16_from_q32(t->ref[j]);
+        ref_out[j] = round_q16(t->ref[j]);
         if (err_out != 0) {
             err_out[j] = joint_error(j, t->goal[j], meas[j]);
         }

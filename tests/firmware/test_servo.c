@@ -404,12 +404,12 @@ static void test_friction_compensation_matches_its_double_reference(void **state
         const q16_t err = (q16_t)((int64_t)(rng_next(&rng) % 513u) - 256); /* +-4 bands */
         /* speeds over the whole table and, half the time, around the blend */
         const q16_t vel = i % 2 ? (q16_t)((int64_t)(rng_next(&rng) % (10u << 16)) - (5 << 16))
-                                : (q16_t)((int64_t)(rng_next(&rng) % 13108u) - 6554);
+                                : (q16_t)((int64_t)(rng_next(&rng) % 13108u) - 6554); /* +-0.1 rad/s */
         /* the model s exp(-|v|), cut to 0 from 4 rad/s (2 % of s) on; the
          * direction the reference's, blended into the error's below 0.05 rad/s */
         const double v = q16_d(vel);
         const double w = fabs(v) < 4.0 ? exp(-fabs(v)) : 0.0;
-        const double moving = fmin(1.0, fabs(v) / q16_d(SERVO_FRICTION_MOVING));
+        const double moving = fmin(1.0, fabs(v) * SERVO_FRICTION_MOVING_INV);
         const double dir = (v > 0 ? moving : v < 0 ? -moving : 0.0) +
                            (1.0 - moving) * fmax(-1.0, fmin(1.0, q16_d(err) / band));
         const double want = vs * w * dir;
@@ -426,7 +426,7 @@ static void test_friction_compensation_matches_its_double_reference(void **state
     assert_true(fabs(q16_d(servo_friction_volts(SERVO_FRICTION_BAND, 0)) - vs) < 1e-4);
     assert_true(fabs(q16_d(servo_friction_volts(-5 * SERVO_FRICTION_BAND, 0)) + vs) < 1e-4);
     assert_int_equal(servo_friction_volts(0, 0), 0);
-    const q16_t moving = 2 * SERVO_FRICTION_MOVING;
+    const q16_t moving = 2 * Q16_ONE / SERVO_FRICTION_MOVING_INV;
     assert_int_equal(servo_friction_volts(-SERVO_FRICTION_BAND, moving),
                      servo_friction_volts(SERVO_FRICTION_BAND, moving));
     assert_true(servo_friction_volts(-SERVO_FRICTION_BAND, -moving) < 0);

@@ -5,9 +5,12 @@
  *                             bench_servo_step.sh, which counts the
  *                             instructions inside servo_step only)
  *   bench_servo_step N worst  the same with a new straight-line segment on
- *                             every tick (the encoders read the current
- *                             waypoint): the worst case, each tick pays the
- *                             switch and the segment planning
+ *                             every tick: the waypoints are 0.01 deg apart,
+ *                             so short that each segment's profile ends in
+ *                             one tick, and the encoders read the current
+ *                             waypoint: the worst case, each tick pays the
+ *                             tube check, the switch, the segment planning
+ *                             (divisions) and the step
  *
  * The "plant" is an ideal follower: each tick the encoders read the
  * reference of the previous tick, so the tracker keeps switching waypoints
@@ -24,10 +27,23 @@
 
 static servo_t g_servo;
 static q16_t g_wp[N_WP][3];
+static int32_t g_plan_id;
+static int g_worst; /* every tick starts a new straight-line segment */
 
-/* Deterministic waypoints inside the joint ranges (xorshift32, fixed seed). */
+/* Deterministic waypoints inside the joint ranges (xorshift32, fixed seed);
+ * for the worst case a walk of 0.01 deg steps (one-tick segments). */
 static void make_waypoints(void)
 {
+    if (g_worst) {
+        for (unsigned i = 0; i < N_WP; ++i) {
+            for (int j = 0; j < 3; ++j) {
+                /* there and back, so a plan ends where the next one starts */
+                const unsigned walk = i < N_WP / 2 ? i : N_WP - 1u - i;
+                g_wp[i][j] = (q16_t)((i % 2u) + (j == 1 ? walk : 0u)) * Q16_DEG(0.01);
+            }
+        }
+        return;
+    }
     uint32_t x = 2463534242u;
     for (unsigned i = 0; i < N_WP; ++i) {
         for (int j = 0; j < 3; ++j) {
@@ -41,8 +57,6 @@ static void make_waypoints(void)
     }
 }
 
-static int32_t g_plan_id;
-static int g_worst; /* every tick starts a new straight-line segment */
 
 static void load_next_plan(void)
 {

@@ -19,7 +19,8 @@
  *     and the static friction compensation (arm_params.h: the joint friction
  *     s exp(-|qd|), s = 0.6 N m): V_s exp(-|r'|) d, V_s = s Ra / (N km) =
  *     1.667 V (the voltage that holds s at rest).  The direction d is the
- *     reference's, sign(r'), while it moves (|r'| >= ::SERVO_FRICTION_MOVING)
+ *     reference's, sign(r'), while it moves (|r'| >= 0.05 rad/s,
+ *     ::SERVO_FRICTION_MOVING_INV)
  *     -- pure feed-forward, no gain on the error, so it cannot destabilise
  *     the loop -- and clamp(e / E_sf, -1, 1) for a reference at rest (e =
  *     reference - measured, E_sf = ::SERVO_FRICTION_BAND = 2.5 counts),
@@ -61,10 +62,10 @@ extern "C" {
  *  14-bit encoder. */
 #define SERVO_FRICTION_BAND_SHIFT 6
 #define SERVO_FRICTION_BAND ((q16_t)(1 << SERVO_FRICTION_BAND_SHIFT))
-/** Reference speed (Q16.16 rad/s) from which the compensation follows the
- *  reference's direction alone (0.05 rad/s); below it blends into the
- *  error's direction. */
-#define SERVO_FRICTION_MOVING Q16_CONST(0.05)
+/** The reference speed from which the compensation follows the reference's
+ *  direction alone is 1 / SERVO_FRICTION_MOVING_INV = 0.05 rad/s; below it
+ *  blends into the error's direction. */
+#define SERVO_FRICTION_MOVING_INV 20
 
 /** Servo configuration (read by servo_init(); the gain table must outlive the servo). */
 typedef struct {
