@@ -36,7 +36,7 @@
  * Encoder convention (sensor_t): count = floor(q / (2 pi) * N + 1/2), signed;
  * alpha wrapped to [-N/2, N/2), sigma and eta not wrapped.
  *
- * No heap, no globals: the caller owns the servo_t (3.7 KB on x86-64, of
+ * No heap, no globals: the caller owns the servo_t (3.8 KB on x86-64, of
  * which 3 KB is the waypoint queue).  Every function that takes external
  * data validates it, returns a distinct code from status.h on failure,
  * leaves the motion untouched and counts the rejection in the status.
