@@ -158,6 +158,7 @@ static int load(fw_node_t *n, const fw_plan_msg_t *p, fw_status_msg_t *ack)
     tp.shaping = p->shaping;
     tp.tolerance = p->tolerance_q16;
     for (j = 0; j < ARM_NUM_JOINTS; ++j) {
+        tp.tube[j] = p->tube_q16[j];
         tp.max_velocity[j] = p->max_velocity_q16[j];
         tp.max_accel[j] = p->max_accel_q16[j];
     }

@@ -172,6 +172,7 @@ static int32_t on_plan_begin(pil_link_t *l, const frame_t *f)
     l->plan.shaping = m.shaping;
     l->plan.tolerance_q16 = m.tolerance_q16;
     for (int j = 0; j < ARM_NUM_JOINTS; j++) {
+        l->plan.tube_q16[j] = m.tube_q16[j];
         l->plan.max_velocity_q16[j] = m.max_velocity_q16[j];
         l->plan.max_accel_q16[j] = m.max_accel_q16[j];
     }

@@ -143,6 +143,7 @@ size_t pil_pack_plan_begin(uint8_t *p, const pil_plan_begin_t *m)
     q = put32(q, (uint32_t)m->plan_id);
     q = put8(q, (uint8_t)m->shaping);
     q = put32(q, (uint32_t)m->tolerance_q16);
+    q = put32s(q, m->tube_q16, 3);
     q = put32s(q, m->max_velocity_q16, 3);
     q = put32s(q, m->max_accel_q16, 3);
     q = put16(q, m->count);
@@ -157,6 +158,7 @@ int pil_unpack_plan_begin(const uint8_t *p, size_t len, pil_plan_begin_t *m)
     m->plan_id = s32(get32(&p));
     m->shaping = s8(get8(&p));
     m->tolerance_q16 = s32(get32(&p));
+    get32s(&p, m->tube_q16, 3);
     get32s(&p, m->max_velocity_q16, 3);
     get32s(&p, m->max_accel_q16, 3);
     m->count = get16(&p);
@@ -400,7 +402,7 @@ size_t pil_pack_tick(uint8_t *p, const pil_tick_t *h, const pil_status_t *s,
                      const pil_status_t *prev, const pil_status_t *prev2)
 {
     uint64_t v[PIL_STATUS_FIELDS], a[PIL_STATUS_FIELDS], b[PIL_STATUS_FIELDS];
-    uint32_t mask = 0;
+    uint64_t mask = 0;
     status_to_bits(s, v);
     status_to_bits(prev, a);
     status_to_bits(prev2, b);
@@ -410,7 +412,7 @@ size_t pil_pack_tick(uint8_t *p, const pil_tick_t *h, const pil_status_t *s,
         const uint64_t d = wrap_to(v[i] - predict(a[i], b[i], bits), bits);
         if (d == 0u)
             continue;
-        mask |= (uint32_t)1 << i;
+        mask |= (uint64_t)1 << i;
         /* zigzag: 0, -1, 1, -2, ... -> 0, 1, 2, 3, ...; then 7 bits a byte */
         uint64_t z = (d << 1) ^ ((d >> 63) != 0u ? UINT64_MAX : 0u);
         do {
@@ -426,7 +428,7 @@ size_t pil_pack_tick(uint8_t *p, const pil_tick_t *h, const pil_status_t *s,
     r = put8(r, (uint8_t)h->result);
     r = put8(r, h->flags);
     r = put8(r, h->base_seq);
-    (void)put32(r, mask);
+    (void)put64(r, mask);
     return (size_t)(q - p);
 }
 
@@ -441,13 +443,13 @@ int pil_unpack_tick(const uint8_t *p, size_t len, pil_tick_t *h, pil_status_t *s
     h->result = s8(get8(&p));
     h->flags = get8(&p);
     h->base_seq = get8(&p);
-    const uint32_t mask = get32(&p);
+    const uint64_t mask = get64(&p);
     status_to_bits(prev, a);
     status_to_bits(prev2, b);
     for (unsigned i = 0; i < PIL_STATUS_FIELDS; i++) {
         const unsigned bits = status_field_bits[i];
         uint64_t z = 0;
-        if (mask & ((uint32_t)1 << i)) {
+        if (mask & ((uint64_t)1 << i)) {
             unsigned shift = 0;
             uint8_t byte;
             do {

@@ -9,6 +9,43 @@
     (ARM_GEAR_RATIO * ARM_MOTOR_KB_VS_PER_RAD +                                            \
      ARM_FRICTION_KINETIC_NMS * ARM_MOTOR_RA_OHM / (ARM_GEAR_RATIO * ARM_MOTOR_KM_NM_PER_A))
 
+/* Volts that hold the static friction s at rest: s Ra / (N km). */
+#define STATIC_FRICTION_V (ARM_FRICTION_STATIC_NM * ARM_MOTOR_RA_OHM / (ARM_GEAR_RATIO * ARM_MOTOR_KM_NM_PER_A))
+
+/* round(65536 exp(-k/8)), k = 0..32: exp(-|qd|) of the friction model. */
+static const uint16_t k_exp_neg_eighths[33] = {
+    0xFFFF, 57835, 51039, 45042, 39750, 35079, 30957, 27319, 24109, 21276, 18776,
+    16570,  14623, 12905, 11388, 10050, 8869,  7827,  6907,  6096,  5380,  4747,
+    4190,   3697,  3263,  2879,  2541,  2243,  1979,  1746,  1541,  1360,  1200};
+
+q16_t servo_friction_volts(q16_t err, q16_t vel)
+{
+    const uint32_t v = (uint32_t)(vel < 0 ? -(int64_t)vel : vel);
+    if (v >= (4u << 16)) {
+        return 0; /* exp(-4) = 2 %: no compensation beyond 4 rad/s */
+    }
+    /* index = |vel| * 8 (>> 13), fraction 13 bits; the table's first entry
+     * is 1 - 2^-16 so that it fits 16 bits. */
+    const uint32_t i = v >> 13;
+    const int32_t a = k_exp_neg_eighths[i];
+    const int32_t b = k_exp_neg_eighths[i + 1u];
+    const int64_t w = a + (((b - a) * (int32_t)(v & 0x1FFFu)) >> 13);
+    /* Direction, Q16.16 in [-1, 1]: that of the reference's motion, blended
+     * over [0, 1 / SERVO_FRICTION_MOVING_INV] rad/s with that of the error
+     * (clamped to the band) for a reference at rest.  |vel| * MOVING_INV
+     * < 2^16 in the blend; each part is < 2^17. */
+    int64_t dir;
+    if (v >= Q16_ONE / SERVO_FRICTION_MOVING_INV) {
+        dir = vel < 0 ? -Q16_ONE : Q16_ONE;
+    } else {
+        const int64_t moving = (int64_t)v * SERVO_FRICTION_MOVING_INV;
+        const int64_t e = q16_clamp(err, -SERVO_FRICTION_BAND, SERVO_FRICTION_BAND);
+        dir = (vel < 0 ? -moving : moving) + ((e * (Q16_ONE - moving)) >> SERVO_FRICTION_BAND_SHIFT);
+    }
+    /* V_s (< 2^17) times dir (<= 2^16) < 2^33, times w (< 2^16) < 2^49. */
+    return (q16_t)(((((int64_t)Q16_CONST(STATIC_FRICTION_V) * dir) >> 16) * w) >> 16);
+}
+
 static int32_t sat_add1(int32_t c) { return c < INT32_MAX ? c + 1 : c; }
 
 static int16_t sat_i16(uint32_t v) { return v > (uint32_t)INT16_MAX ? INT16_MAX : (int16_t)v; }
@@ -20,7 +57,12 @@ void servo_default_cfg(servo_cfg_t *cfg)
     cfg->gain_table = &gain_table_default;
     cfg->gravity_ff = 1;
     cfg->velocity_ff = 1;
-    cfg->d_filter_tau_us = 2000u;
+    cfg->friction_ff = 1;
+    /* 1 ms, not more: with 2 ms the filter's lag, the motors' 2.9 ms
+     * electrical lag and the tick together turn the derivative term into a
+     * 50-60 Hz sigma/eta limit cycle at straight-arm poses (eta near 0) with
+     * the tuned gains (docs/firmware.md, "Derivative filter"). */
+    cfg->d_filter_tau_us = 1000u;
     cfg->supply_v = Q16_CONST(ARM_SUPPLY_V);
     cfg->integrator_limit_v = Q16_CONST(20.0);
 }
@@ -53,7 +95,7 @@ int servo_init(servo_t *s, const servo_cfg_t *cfg)
     if (rc != ARMFW_OK) {
         return rc;
     }
-    if (cfg->gravity_ff > 1u || cfg->velocity_ff > 1u) {
+    if (cfg->gravity_ff > 1u || cfg->velocity_ff > 1u || cfg->friction_ff > 1u) {
         return ARMFW_E_CONFIG;
     }
     /* pid_init() accepted the tick, so tracker_init() cannot fail. */
@@ -65,6 +107,7 @@ int servo_init(servo_t *s, const servo_cfg_t *cfg)
     }
     s->gravity_ff = cfg->gravity_ff;
     s->velocity_ff = cfg->velocity_ff;
+    s->friction_ff = cfg->friction_ff;
     s->inv_dt = fx_tick_rate_q16(cfg->tick_us);
     servo_reset(s);
     return ARMFW_OK;
@@ -142,18 +185,22 @@ void servo_step(servo_t *s, const int32_t counts[ARM_NUM_JOINTS], q16_t volts_ou
     }
     for (int j = 0; j < ARM_NUM_JOINTS; ++j) {
         pid_set_gains(&s->pid[j], &s->gains[j]);
+        const q16_t e = q16_sub(s->ref[j], s->meas[j]);
+        const q16_t err = tracker_joint_wraps(j) ? fx_wrap_pi(e) : e;
+        /* rate (Q32.32 rad per tick) * 1/dt (Q16.16 Hz) is the reference
+         * speed in Q16.48; it is at most the 64 rad/s velocity limit
+         * (< 2^55). */
+        const q16_t vel =
+            q16_sat((tracker_ref_rate(&s->tracker, j) * s->inv_dt + (INT64_C(1) << 31)) >> 32);
         if (s->velocity_ff) {
-            /* rate (Q32.32 rad per tick) * 1/dt (Q16.16 Hz) is the reference
-             * speed in Q16.48; it is at most the 64 rad/s velocity limit
-             * (< 2^55).  Then (Kd + K_v) (< 2^24 in Q16.16 V s/rad) times the
-             * Q16.16 speed (< 2^22), rounded once. */
-            const q16_t vel = q16_sat(
-                (tracker_ref_rate(&s->tracker, j) * s->inv_dt + (INT64_C(1) << 31)) >> 32);
+            /* (Kd + K_v) (< 2^24 in Q16.16 V s/rad) times the Q16.16 speed
+             * (< 2^22), rounded once. */
             const int64_t k = (int64_t)pid_gains(&s->pid[j]).kd + Q16_CONST(VEL_FF_V_PER_RAD_S);
             ff[j] = q16_add(ff[j], q16_sat((k * vel + (1 << 15)) >> 16));
         }
-        const q16_t e = q16_sub(s->ref[j], s->meas[j]);
-        const q16_t err = tracker_joint_wraps(j) ? fx_wrap_pi(e) : e;
+        if (s->friction_ff) {
+            ff[j] = q16_add(ff[j], servo_friction_volts(err, vel));
+        }
         s->volts[j] = pid_step(&s->pid[j], err, s->meas[j], ff[j]);
         volts_out[j] = s->volts[j];
     }
@@ -231,8 +278,10 @@ void servo_get_status(const servo_t *s, servo_status_t *out)
         out->ki_q16[j] = s->gains[j].ki;
         out->kd_q16[j] = s->gains[j].kd;
     }
-    out->fault_flags = (int32_t)(s->fault_flags & 0x7FFFFFFFu) |
-                       ((s->fault_flags & 0x80000000u) ? INT32_MIN : 0);
+    const uint32_t flags = s->fault_flags | (tracker_tube_breached(t) ? ARMFW_FAULT_TUBE : 0u);
+    out->fault_flags = (int32_t)(flags & 0x7FFFFFFFu) | ((flags & 0x80000000u) ? INT32_MIN : 0);
+    out->tube_breaches = tracker_tube_breaches(t);
+    out->speed_scale_q16 = tracker_speed_scale(t);
     out->last_error = s->last_error;
     out->rejected_plans = s->rejected_plans;
     out->rejected_messages = s->rejected_messages;

@@ -2,7 +2,7 @@
 //
 //   arm_sil SCENARIO.json [--out DIR] [--single-process] [--tolerance DEG] [--seed N]
 //           [--timeout S] [--plant-substep S] [--free-run SPEED] [--wall-timeout S]
-//           [--inject FAULT@S ...] [--quiet] [--firmware PROGRAM]
+//           [--inject FAULT@S ...] [--quiet] [--firmware PROGRAM] [--allow-tube-breach]
 //
 // Three-process mode (default): starts arm_plant, arm_firmware and
 // arm_planner (same directory as this program) in one process group on a
@@ -19,8 +19,11 @@
 // --wall-timeout stops a run that takes longer than that in wall time.
 // --firmware PROGRAM runs PROGRAM (with arm_firmware's arguments) in place of
 // arm_firmware, e.g. build/bin/arm_pil for a processor-in-the-loop run.
-// Outputs: docs/runs.md.  Exit status: 0 goal reached without collision,
-// 1 run failed, 2 bad input, 130 interrupted.
+// Outputs: docs/runs.md.  Exit status: 0 goal reached without collision and
+// inside the certified tube all the way (result.json tube_breaches = 0),
+// 1 run failed, 2 bad input, 3 goal reached without collision but the arm
+// left the tube (--allow-tube-breach, for experiments, makes that 0),
+// 130 interrupted.
 #include <signal.h>
 #include <sys/stat.h>
 #include <time.h>
@@ -95,9 +98,18 @@ void print_summary(const nlohmann::json& r, const std::string& dir, const std::s
     const bool col = r.value("collision", false);
     std::printf("  collision       %s (min clearance %.4f m at t = %.3f s, independent check)\n",
                 col ? "YES" : "no", num("min_clearance_m"), num("min_clearance_t_s"));
-    std::printf("  tracking        max error %.2f deg, max path deviation %.2f deg (tolerance %.2f deg, %s)\n",
-                num("max_tracking_error_deg"), num("max_path_deviation_deg"), num("tolerance_deg"),
-                str("shaping").c_str());
+    auto joint = [&](const char* k, int j) {
+        return r.contains(k) && r[k].is_array() && r[k].size() == 3 && r[k][j].is_number() ? r[k][j].get<double>()
+                                                                                       : NAN;
+    };
+    std::printf("  tracking        max error %.2f deg (tolerance %.2f deg, %s)\n", num("max_tracking_error_deg"),
+                num("tolerance_deg"), str("shaping").c_str());
+    std::printf("  tube            deviation %.3f / %.3f / %.3f deg of %.3f / %.3f / %.3f deg, %lld tick(s) "
+                "outside (independent check; firmware counted %d), %.2f s slowed\n",
+                joint("max_path_deviation_deg", 0), joint("max_path_deviation_deg", 1),
+                joint("max_path_deviation_deg", 2), joint("tube_deg", 0), joint("tube_deg", 1), joint("tube_deg", 2),
+                static_cast<long long>(r.value("tube_breaches", 0LL)), r.value("firmware_tube_breaches", 0),
+                num("time_scaled_s"));
     std::printf("  waypoints       %d / %d reached, %d re-plan(s)\n", r.value("waypoints_reached", 0),
                 r.value("waypoints_total", 0), r.value("replans", 0));
     std::printf("  time            map %.0f ms, plan %.0f ms; %.2f s sim in %.2f s wall = %.1fx real time",
@@ -141,18 +153,30 @@ std::string parse_inject(const std::string& v, Inject* out) {
     return "unknown fault '" + k + "' (expected one of " + known + ")";
 }
 
+// The exit status of a finished run (see the file comment).
+int exit_status(bool reached_clear, long long tube_breaches, bool allow_breach) {
+    if (!reached_clear) return 1;
+    if (tube_breaches > 0) {
+        std::fprintf(stderr, "arm_sil: the arm left the certified tube at %lld tick(s)%s\n", tube_breaches,
+                     allow_breach ? " (allowed by --allow-tube-breach)" : "");
+        return allow_breach ? 0 : 3;
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     std::string scenario, out, firmware_exe;
-    bool single = false, quiet = false;
+    bool single = false, quiet = false, allow_breach = false;
     double free_run = 0, wall_timeout = 0;
     SilOverrides ov;
     std::vector<Inject> injects;
     CLI::App app{"Run a scenario software-in-the-loop in one command.  Three-process mode (default): "
                  "arm_plant, arm_firmware and arm_planner (from this program's directory) on a private "
                  "LCM bus; --single-process runs the same nodes in this process.  Outputs: docs/runs.md.  "
-                 "Exit 0 goal reached without collision, 1 run failed, 2 bad input, 130 interrupted.",
+                 "Exit 0 goal reached without collision inside the certified tube, 1 run failed, 2 bad input, "
+                 "3 goal reached but the arm left the tube (see --allow-tube-breach), 130 interrupted.",
                  "arm_sil"};
     cli::setup(app);
     app.add_option("SCENARIO", scenario, "scenario file (JSON)")->required();
@@ -185,6 +209,9 @@ int main(int argc, char** argv) {
             injects.push_back(i);
         });
     app.add_flag("--quiet", quiet, "no summary on stdout");
+    app.add_flag("--allow-tube-breach", allow_breach,
+                 "exit 0, not 3, when the goal is reached without collision but the arm left the "
+                 "certified tube (experiments)");
     int force_port = 0;
     cli::number(app, "--lcm-port", [&](double x) { force_port = static_cast<int>(x); },
                 "tests: use this udpm port even if another run uses it (docs/security.md: two runs on "
@@ -275,7 +302,7 @@ int main(int argc, char** argv) {
             const SilResult r = run_sil_batch(setup, plan, opt);
             if (!quiet) print_summary(nlohmann::json::parse(result_json(r)), out, "single-process");
             if (g_interrupt) return 130;
-            return r.reached_goal && !r.collision ? 0 : 1;
+            return exit_status(r.reached_goal && !r.collision, r.tube_breaches, allow_breach);
         } catch (const std::exception& e) {
             std::fprintf(stderr, "arm_sil: %s\n", e.what());
             try {
@@ -492,5 +519,5 @@ int main(int argc, char** argv) {
                      tail(out + "/logs/arm_plant.log", 5).c_str());
     }
     if (interrupted) return 130;
-    return ok ? 0 : 1;
+    return exit_status(ok, r.value("tube_breaches", 0LL), allow_breach);
 }

@@ -112,7 +112,11 @@ SceneOutcome run_scene(const CampaignOptions& opt, uint64_t index, const std::st
         r["collision"] = res.collision;
         r["min_clearance_m"] = tidy(res.min_clearance_m);
         r["max_tracking_error_deg"] = tidy(res.max_tracking_error_deg);
-        r["max_path_deviation_deg"] = tidy(res.max_path_deviation_deg);
+        r["max_path_deviation_deg"] = {tidy(res.max_path_deviation_deg[0]), tidy(res.max_path_deviation_deg[1]),
+                                       tidy(res.max_path_deviation_deg[2])};
+        r["tube_max_ratio"] = tidy(res.tube_max_ratio);
+        r["tube_breaches"] = res.tube_breaches;
+        r["firmware_tube_breaches"] = res.firmware_tube_breaches;
         r["path_length_rad"] = tidy(rec.plans.empty() ? 0.0 : rec.plans.front().path_length_rad);
         r["waypoints_total"] = res.waypoints_total;
         r["replans"] = res.replans;

@@ -39,9 +39,20 @@
  *  - last_error: last rejection code (negative), 0 if none;
  *  - rejected_plans: plans and appends refused;
  *  - rejected_messages: other inputs refused (tolerance, gain table,
- *    servo_reject_message()).
+ *    servo_reject_message());
+ *  - tube_breaches: ticks a joint was outside the plan's tube
+ *    (tracker_tube_breaches());
+ *  - speed_scale_q16: fraction of the profile's speed the reference moved
+ *    at, Q16.16 in [0, 1] (tracker_speed_scale()).
+ * The servo's fields are two lists, because status_t carries missed_ticks
+ * (added by the transport) between them.
  */
 #define ARMFW_SERVO_STATUS_FIELDS(F, A) \
+    ARMFW_SERVO_STATUS_CORE_FIELDS(F, A) \
+    ARMFW_SERVO_STATUS_TUBE_FIELDS(F, A)
+
+/** The servo's fields up to rejected_messages (see above). */
+#define ARMFW_SERVO_STATUS_CORE_FIELDS(F, A) \
     F(mode, 8)                          \
     F(plan_id, 32)                      \
     F(waypoint_index, 16)               \
@@ -58,17 +69,23 @@
     F(rejected_plans, 32)               \
     F(rejected_messages, 32)
 
+/** The servo's tube fields (see above), after missed_ticks in status_t. */
+#define ARMFW_SERVO_STATUS_TUBE_FIELDS(F, A) \
+    F(tube_breaches, 32)                     \
+    F(speed_scale_q16, 32)
+
 /**
  * The whole status message (status_t without its fingerprint): the servo's
- * fields between what the transport adds, the sim time and tick of the step
+ * fields around what the transport adds, the sim time and tick of the step
  * reported (utime, us; tick) and the ticks that arrived out of order or were
  * skipped (missed_ticks).
  */
-#define ARMFW_STATUS_MSG_FIELDS(F, A) \
-    F(utime, 64)                      \
-    F(tick, 64)                       \
-    ARMFW_SERVO_STATUS_FIELDS(F, A)   \
-    F(missed_ticks, 32)
+#define ARMFW_STATUS_MSG_FIELDS(F, A)      \
+    F(utime, 64)                           \
+    F(tick, 64)                            \
+    ARMFW_SERVO_STATUS_CORE_FIELDS(F, A)   \
+    F(missed_ticks, 32)                    \
+    ARMFW_SERVO_STATUS_TUBE_FIELDS(F, A)
 
 /** @name Helpers for the lists
  * @{ */

@@ -81,6 +81,7 @@ typedef struct {
     int32_t plan_id;
     int8_t shaping;
     int32_t tolerance_q16;
+    int32_t tube_q16[ARM_NUM_JOINTS];
     int32_t max_velocity_q16[ARM_NUM_JOINTS];
     int32_t max_accel_q16[ARM_NUM_JOINTS];
     uint32_t count; /**< [1, TRACKER_CAPACITY]; longer plans never get this far */

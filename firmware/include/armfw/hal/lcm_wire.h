@@ -53,11 +53,11 @@ extern "C" {
 #define LCM_WIRE_FINGERPRINT_BYTES 8
 
 /** @name plan_t layout
- * fingerprint 8, utime 8, plan_id 4, shaping 1, tolerance 4, velocity 3x4,
- * accel 3x4, count 2, then count waypoints of 3x4 bytes, then the
+ * fingerprint 8, utime 8, plan_id 4, shaping 1, tolerance 4, tube 3x4,
+ * velocity 3x4, accel 3x4, count 2, then count waypoints of 3x4 bytes, then the
  * authentication tail (MSG_AUTH_TAIL_BYTES, armfw/msg_auth.h).
  * @{ */
-#define LCM_WIRE_PLAN_COUNT_OFFSET (LCM_WIRE_FINGERPRINT_BYTES + 8 + 4 + 1 + 4 + 12 + 12)
+#define LCM_WIRE_PLAN_COUNT_OFFSET (LCM_WIRE_FINGERPRINT_BYTES + 8 + 4 + 1 + 4 + 12 + 12 + 12)
 #define LCM_WIRE_PLAN_HEADER_BYTES (LCM_WIRE_PLAN_COUNT_OFFSET + 2)
 #define LCM_WIRE_PLAN_WAYPOINT_BYTES 12
 /** @} */
