@@ -297,6 +297,7 @@ void PilBridge::on_plan(const uint8_t* b, size_t usize) {
     h.shaping = m.shaping;
     h.tolerance_q16 = m.tolerance_q16;
     for (int j = 0; j < 3; ++j) {
+        h.tube_q16[j] = m.tube_q16[j];
         h.max_velocity_q16[j] = m.max_velocity_q16[j];
         h.max_accel_q16[j] = m.max_accel_q16[j];
     }

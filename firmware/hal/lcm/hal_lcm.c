@@ -151,6 +151,7 @@ static void on_plan(hal_lcm_t *h, const void *data, int size)
     h->plan.shaping = m.shaping;
     h->plan.tolerance_q16 = m.tolerance_q16;
     for (j = 0; j < ARM_NUM_JOINTS; ++j) {
+        h->plan.tube_q16[j] = m.tube_q16[j];
         h->plan.max_velocity_q16[j] = m.max_velocity_q16[j];
         h->plan.max_accel_q16[j] = m.max_accel_q16[j];
     }

@@ -19,8 +19,9 @@
  * | id   | name          | payload (bytes)                                      | LEN     |
  * |------|---------------|------------------------------------------------------|---------|
  * | 0x01 | SENSOR        | utime i64, tick i64, encoder_counts[3] i32           | 28      |
- * | 0x02 | PLAN_BEGIN    | utime i64, plan_id i32, shaping i8, tolerance i32,   | 43      |
- * |      |               | max_velocity[3] i32, max_accel[3] i32, count u16     |         |
+ * | 0x02 | PLAN_BEGIN    | utime i64, plan_id i32, shaping i8, tolerance i32,   | 55      |
+ * |      |               | tube[3] i32, max_velocity[3] i32, max_accel[3] i32,  |         |
+ * |      |               | count u16                                            |         |
  * | 0x03 | PLAN_POINTS   | plan_id i32, first u16, k x (alpha, sigma, eta) i32  | 6 + 12k |
  * | 0x04 | HEARTBEAT     | utime i64 (planner heartbeat, sim time)              | 8       |
  * | 0x05 | REJECT        | code i32 (an input the host refused, armfw_status)   | 4       |
@@ -37,24 +38,25 @@
  * | 0x81 | HELLO      | protocol u16, queue capacity u16, points/frame u8,       | 13  |
  * |      |            | tick_us u32, heartbeat timeout ticks i32                 |     |
  * | 0x82 | ACTUATOR   | utime i64, tick i64, voltage[3] i32, mode i8             | 29  |
- * | 0x83 | STATUS     | status_t without the fingerprint, field order of the     | 129 |
+ * | 0x83 | STATUS     | status_t without the fingerprint, field order of the     | 137 |
  * |      |            | .lcm file: utime i64, tick i64, mode i8, plan_id i32,    |     |
  * |      |            | waypoint_index i16, waypoint_count i16, reference[3],    |     |
  * |      |            | measured[3], error[3], voltage[3], kp[3], ki[3], kd[3],  |     |
  * |      |            | fault_flags, last_error, rejected_plans,                 |     |
- * |      |            | rejected_messages, missed_ticks (all i32)                |     |
+ * |      |            | rejected_messages, missed_ticks, tube_breaches,          |     |
+ * |      |            | speed_scale (all i32)                                    |     |
  * | 0x84 | DONE       | seq u8 of the request, result i32                        | 5   |
  * | 0x85 | LINK_STATS | frames, dropped bad CRC / length / truncated / unknown   | 40  |
  * |      |            | id, seq gaps, skipped bytes, UART overruns, plans        |     |
  * |      |            | abandoned, deepest stack use in bytes (all u32)          |     |
- * | 0x86 | TICK       | request seq u8, result i8, flags u8, base seq u8, field  | 8 ..|
- * |      |            | mask u32, then one varint per field in the mask          | 255 |
- * | 0x87 | STATUS_BASE| as STATUS: the base of the next TICK, not a message      | 129 |
+ * | 0x86 | TICK       | request seq u8, result i8, flags u8, base seq u8, field  | 12..|
+ * |      |            | mask u64, then one varint per field in the mask          | 255 |
+ * | 0x87 | STATUS_BASE| as STATUS: the base of the next TICK, not a message      | 137 |
  *
  * The compact link format (CONFIG link format PIL_FORMAT_COMPACT; the host
  * bridge always asks for it): a stepped tick is answered by one TICK frame
  * instead of STATUS + ACTUATOR + DONE (184 bytes on the line).  TICK holds
- * the tick's status as second differences: for each of the status's 32
+ * the tick's status as second differences: for each of the status's 34
  * scalars (arrays per joint, status_t order) the prediction is
  * 2 prev - prev2 (prev, prev2: the last two statuses sent, STATUS or TICK;
  * after a full STATUS both are it), wrapping in the field's width; a mask
@@ -90,7 +92,7 @@ extern "C" {
 #endif
 
 /** Protocol version carried by HELLO; bump on any layout change. */
-#define PIL_PROTOCOL_VERSION 2u
+#define PIL_PROTOCOL_VERSION 3u
 
 /** Message ids. */
 enum pil_msg_id {
@@ -113,7 +115,7 @@ enum pil_msg_id {
 
 /** Payload lengths. */
 #define PIL_LEN_SENSOR 28u
-#define PIL_LEN_PLAN_BEGIN 43u
+#define PIL_LEN_PLAN_BEGIN 55u
 #define PIL_LEN_POINTS_HEADER 6u
 #define PIL_LEN_WAYPOINT 12u
 /** Waypoints in one PLAN_POINTS frame, at most. */
@@ -123,13 +125,14 @@ enum pil_msg_id {
 #define PIL_LEN_CONFIG 10u
 #define PIL_LEN_HELLO 13u
 #define PIL_LEN_ACTUATOR 29u
-#define PIL_LEN_STATUS 129u
+#define PIL_LEN_STATUS 137u
 #define PIL_LEN_DONE 5u
 #define PIL_LEN_LINK_STATS 40u
 /** TICK: seq, result, flags, base seq, field mask; then the fields' varints. */
-#define PIL_LEN_TICK_HEADER 8u
+#define PIL_LEN_TICK_HEADER 12u
 /** Scalars in a status (arrays counted per joint): one bit each in a TICK mask. */
-#define PIL_STATUS_FIELDS 32u
+#define PIL_STATUS_FIELDS 34u
+PIL_STATIC_ASSERT(PIL_STATUS_FIELDS <= 64u, "a TICK mask (u64) has a bit per status scalar");
 
 PIL_STATIC_ASSERT(PIL_LEN_POINTS_HEADER + PIL_POINTS_PER_FRAME * PIL_LEN_WAYPOINT <= FRAME_MAX_PAYLOAD,
                "a PLAN_POINTS frame must fit in one frame");
@@ -159,6 +162,7 @@ typedef struct {
     int32_t plan_id;
     int8_t shaping;
     int32_t tolerance_q16;
+    int32_t tube_q16[3];
     int32_t max_velocity_q16[3];
     int32_t max_accel_q16[3];
     uint16_t count;
