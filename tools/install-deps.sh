@@ -6,6 +6,7 @@
 # otherwise it prints the exact apt-get line and fails.  It then writes the
 # compiler/linker flags it discovered with pkg-config to the file named by $1.
 set -euo pipefail
+. "$(dirname "$0")/apt-ensure.sh"
 
 out=${1:-}
 
@@ -20,25 +21,7 @@ debs=(
   openmpi-bin libopenmpi-dev
 )
 
-missing=()
-for p in "${debs[@]}"; do
-  st=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
-  [[ "$st" == "install ok installed" ]] || missing+=("$p")
-done
-
-if ((${#missing[@]})); then
-  line="apt-get install -y --no-install-recommends ${missing[*]}"
-  if [[ $(id -u) -eq 0 ]]; then
-    echo "install-deps: installing ${missing[*]}" >&2
-    export DEBIAN_FRONTEND=noninteractive
-    apt-get update -qq
-    $line
-  else
-    echo "install-deps: missing Debian packages; run as root:" >&2
-    echo "  sudo apt-get update && sudo $line" >&2
-    exit 1
-  fi
-fi
+apt_ensure install-deps "${debs[@]}"
 
 # Python tools (reports, plots, log reading) use the python3 on PATH, which
 # may be a pyenv build that cannot see Debian's python3-* packages: use pip.
