@@ -12,6 +12,7 @@
  */
 #include "board.h"
 
+#include "armfw/hal/lcm_wire.h" /* LCM_WIRE_STATUS_BYTES only (macros; nothing linked) */
 #include "armfw/msg_auth.h"
 #include "armfw/proto/pil_link.h"
 #include "armfw/servo.h"
@@ -160,8 +161,9 @@ static void run_link(void)
 
 /* The authentication a tick would cost if the target checked the LCM
  * messages itself (docs/security.md; in PIL arm_pil does it on the host):
- * verify one sensor_t (76 encoded bytes) and sign one actuator_t (77),
- * HMAC-SHA256 with the pads prepared once, 2 + 2 compressions. */
+ * verify one sensor_t (76 encoded bytes), sign one actuator_t (77) and one
+ * status_t (LCM_WIRE_STATUS_BYTES, 185), HMAC-SHA256 with the pads prepared
+ * once, 2 + 2 + 4 compressions. */
 static void run_auth(void)
 {
     static const uint8_t key[MSG_AUTH_KEY_BYTES] = {1, 2, 3, 4, 5, 6, 7, 8};
@@ -169,14 +171,18 @@ static void run_auth(void)
     msg_auth_channel_t ch = {0, 0, 0};
     uint8_t sensor[76];
     uint8_t actuator[77];
+    uint8_t status[LCM_WIRE_STATUS_BYTES];
     stat_t sv = {0, 0, 0, 0};
     stat_t sg = {0, 0, 0, 0};
+    stat_t ss = {0, 0, 0, 0};
     int bad = 0;
     hmac_sha256_init(&k, key, sizeof key);
     for (uint32_t i = 0; i < sizeof sensor; i++)
         sensor[i] = (uint8_t)(i * 7u);
     for (uint32_t i = 0; i < sizeof actuator; i++)
         actuator[i] = (uint8_t)(i * 5u);
+    for (uint32_t i = 0; i < sizeof status; i++)
+        status[i] = (uint8_t)(i * 3u);
     for (uint32_t n = 0; n < BENCH_TICKS; n++) {
         sensor[20] = (uint8_t)n;
         (void)msg_auth_sign(&k, sensor, sizeof sensor, (int64_t)n + 1);
@@ -189,9 +195,15 @@ static void run_auth(void)
         (void)msg_auth_sign(&k, actuator, sizeof actuator, (int64_t)n + 1);
         t1 = board_cycle_counter();
         stat_add(&sg, elapsed(t0, t1));
+        status[20] = (uint8_t)n;
+        t0 = board_cycle_counter();
+        (void)msg_auth_sign(&k, status, sizeof status, (int64_t)n + 1);
+        t1 = board_cycle_counter();
+        stat_add(&ss, elapsed(t0, t1));
     }
     report("auth_verify_sensor", &sv);
     report("auth_sign_actuator", &sg);
+    report("auth_sign_status", &ss);
     if (bad != 0)
         put_str("auth: a signed message was refused\n");
 }

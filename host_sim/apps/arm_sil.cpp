@@ -133,7 +133,8 @@ const char* const kFaults[] = {"kill-planner",      "kill-firmware",      "plan-
                                "forge-plan-wrong-key", "forge-plan-flipped", "forge-plan-replay",
                                "forge-obstacles-wrong-key", "forge-obstacles-flipped", "forge-obstacles-replay",
                                "forge-actuator-wrong-key", "forge-actuator-flipped", "forge-actuator-replay",
-                               "forge-sensor-wrong-key", "forge-sensor-flipped", "forge-sensor-replay"};
+                               "forge-sensor-wrong-key", "forge-sensor-flipped", "forge-sensor-replay",
+                               "forge-status-wrong-key", "forge-status-flipped", "forge-status-replay"};
 
 // FAULT@SECONDS of --inject; an empty error when it is one.
 std::string parse_inject(const std::string& v, Inject* out) {
@@ -192,7 +193,7 @@ int main(int argc, char** argv) {
                                "one of arm_inject's forged messages (plan-range, plan-fingerprint, "
                                "plan-truncated, plan-too-long, obstacles-forged, reply-empty-string, "
                                "reply-utime-max, sensor-tick-max, sensor-tick-min) or a forgery "
-                               "forge-CH-wrong-key|flipped|replay (CH plan, obstacles, actuator, sensor; "
+                               "forge-CH-wrong-key|flipped|replay (CH plan, obstacles, actuator, sensor, status; "
                                "docs/security.md), applied at sim time "
                                "SECONDS")
         ->type_name("FAULT@SECONDS")

@@ -1,7 +1,12 @@
 // The C++ node harnesses' driver: one SIL node (armsim/sil_node.hpp) fed the
 // records of one fuzz input (fuzz_input.h) through on_message(), the call
 // the LCM callback (sil_lcm.cpp) and the in-process bus both make, with no
-// bus: a virtual clock, and what the node publishes dropped.
+// bus: a virtual clock, and what the node publishes dropped.  Every payload
+// long enough for the authentication tail is signed with the node's key (the
+// options' default, all zero) and a rising number, as a trusted sender
+// would, so the fuzzer reaches the decoders and value checks behind the
+// authentication (as fuzz_hal_lcm.c does); the short payloads and
+// test_msg_auth cover the tail itself.
 #pragma once
 
 #include <cmath>
@@ -10,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "armsim/sil_auth.hpp"
 #include "armsim/sil_node.hpp"
 #include "fuzz/fuzz_input.h"
 
@@ -33,6 +39,7 @@ inline void feed_node(armsim::sil::SilNode& node, NullTransport& t, const uint8_
     unsigned ch;
     const uint8_t* payload;
     size_t len;
+    int64_t seq = 0;
     node.start(t);
     while (!node.finished() &&
            fuzz_next_record(&in, static_cast<unsigned>(channels.size() + 1), &ch, &payload, &len)) {
@@ -46,6 +53,8 @@ inline void feed_node(armsim::sil::SilNode& node, NullTransport& t, const uint8_
         }
         // An exact-size heap copy, so that a read past the message is caught.
         std::vector<uint8_t> msg(payload, payload + len);
+        if (msg.size() >= MSG_AUTH_TAIL_BYTES)
+            armsim::sil::sign_message(armsim::sil::RunKey{}, msg.data(), msg.size(), ++seq);
         node.on_message(t, channels[ch], msg.data(), msg.size());
     }
     // ARMSIL_FUZZ_VERBOSE=1: say what each input did (for writing seeds).

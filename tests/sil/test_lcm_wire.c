@@ -195,6 +195,10 @@ static void test_status_field_list_has_the_lcm_fields_widths_and_order(void **st
         memset(&lcm, 0, sizeof lcm);
         ARMFW_STATUS_COPY_FIELDS(ARMFW_STATUS_MSG_FIELDS);
     }
+    lcm.auth_seq = 0x0102030405060708;
+    for (int i = 0; i < (int)MSG_AUTH_MAC_BYTES; ++i) {
+        lcm.auth_mac[i] = (int8_t)(0x40 + i);
+    }
     {
         const fw_status_msg_t *src = &want;
         pil_status_t *dst = &pil;
@@ -218,6 +222,12 @@ static void test_status_field_list_has_the_lcm_fields_widths_and_order(void **st
     }
     ARMFW_STATUS_MSG_FIELDS(SAME_BYTES, SAME_BYTES_ARRAY)
     assert_int_equal(off, ARMFW_STATUS_MSG_WIRE_BYTES);
+    /* Right after the list, and last: the authentication tail (msg_auth.h). */
+    assert_int_equal(LCM_WIRE_FINGERPRINT_BYTES + off + MSG_AUTH_TAIL_BYTES, LCM_WIRE_STATUS_BYTES);
+    assert_true(msg_auth_seq(lcm_bytes, LCM_WIRE_STATUS_BYTES) == lcm.auth_seq);
+    for (size_t i = 0; i < MSG_AUTH_MAC_BYTES; ++i) {
+        assert_int_equal(lcm_bytes[LCM_WIRE_STATUS_BYTES - MSG_AUTH_MAC_BYTES + i], 0x40 + i);
+    }
     /* And the generated decoder gives back every value of the list. */
     assert_int_equal(armsil_status_t_decode(lcm_bytes, 0, LCM_WIRE_STATUS_BYTES, &back),
                      LCM_WIRE_STATUS_BYTES);

@@ -104,17 +104,28 @@ struct World {
     std::unique_ptr<FirmwareNode> fw;
     std::unique_ptr<PlannerNode> planner;
     InProcBus bus;
-    explicit World(double timeout_s = 0) {
-        sc = load_scenario(kScenario);
+    explicit World(double timeout_s = 0, const char* scenario = kScenario, const RunKey& key = {}) {
+        sc = load_scenario(scenario);
         SilOverrides ov;
         if (timeout_s > 0) ov.timeout_s = timeout_s;
         PreparedRun run = prepare_sil_run(sc, ov);
         setup = run.setup;
-        plant = std::make_unique<PlantNode>(setup, make_arm_plant(setup), PlantNodeOptions{});
-        fw = std::make_unique<FirmwareNode>();
+        PlantNodeOptions pn;
+        pn.key = key;
+        plant = std::make_unique<PlantNode>(setup, make_arm_plant(setup), pn);
+        FirmwareNodeOptions fo;
+        fo.key = key;
+        fw = std::make_unique<FirmwareNode>(fo);
         PlannerNodeOptions po;
         po.queue_capacity = FirmwareNode::queue_capacity();
+        po.key = key;
         planner = std::make_unique<PlannerNode>(setup, run.plan, po);
+    }
+    // The three nodes on `b` (the plant essential).
+    void attach_to(InProcBus& b) {
+        b.attach(plant.get());
+        b.attach(fw.get(), false);
+        b.attach(planner.get(), false);
     }
 };
 
@@ -381,6 +392,49 @@ void test_forged_obstacles_are_dropped_and_later_real_updates_still_apply(void**
     assert_int_equal(planner.dropped_messages(), 6);
 }
 
+// Two runs on one bus by mistake (as two arm_sil runs on one LCM port): each
+// hears every message of the other, and only its run key tells them apart.
+// Both must run exactly as they would alone.  With status_t unsigned, one
+// run's planner took the other's status: its heartbeats and replies were
+// stamped with the other run's sim time (refused by its own firmware and
+// plant: a heartbeat fault or a stalled re-plan), and its plant could record
+// the other run's status as its own.
+void test_two_runs_on_one_bus_are_kept_apart_by_their_run_keys(void** state) {
+    (void)state;
+    const char* const scenarios[2] = {kScenario, "tests/sil/data/replan_sphere.json"};
+    RunKey keys[2] = {};
+    keys[0][0] = 0xa;
+    keys[1][0] = 0xb;
+    std::string alone[2];
+    for (int r = 0; r < 2; ++r) {
+        World w(0, scenarios[r], keys[r]);
+        w.attach_to(w.bus);
+        w.bus.run();
+        assert_string_equal(w.plant->record().status.c_str(), "reached_goal");
+        alone[r] = trajectory_csv(w.setup, w.plant->record());
+    }
+    World a(0, scenarios[0], keys[0]), b(0, scenarios[1], keys[1]);
+    InProcBus shared;
+    a.attach_to(shared);
+    b.attach_to(shared);
+    shared.run();
+    for (World* w : {&a, &b}) {
+        const RunRecord& rec = w->plant->record();
+        std::printf("    %s: %s, refused by authentication: plant %llu, firmware %llu, planner %llu\n",
+                    w->setup.name.c_str(), rec.status.c_str(),
+                    static_cast<unsigned long long>(rec.rejected_auth.at("arm_plant")),
+                    static_cast<unsigned long long>(w->fw->rejected_auth()),
+                    static_cast<unsigned long long>(w->planner->rejected_auth()));
+        assert_string_equal(rec.status.c_str(), "reached_goal");
+        assert_int_equal(rec.ticks.back().status.fault_flags, 0);
+        assert_true(rec.rejected_auth.at("arm_plant") > 0);
+        assert_true(w->fw->rejected_auth() > 0);
+        assert_true(w->planner->rejected_auth() > 0);
+    }
+    assert_true(trajectory_csv(a.setup, a.plant->record()) == alone[0]);
+    assert_true(trajectory_csv(b.setup, b.plant->record()) == alone[1]);
+}
+
 }  // namespace
 
 int main() {
@@ -396,6 +450,7 @@ int main() {
         cmocka_unit_test(test_replies_to_revisions_never_published_are_dropped_so_memory_stays_bounded),
         cmocka_unit_test(test_actuator_for_another_tick_or_out_of_range_is_dropped),
         cmocka_unit_test(test_forged_obstacles_are_dropped_and_later_real_updates_still_apply),
+        cmocka_unit_test(test_two_runs_on_one_bus_are_kept_apart_by_their_run_keys),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

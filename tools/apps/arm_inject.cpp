@@ -23,9 +23,14 @@
 //   forge-CH-wrong-key  a well-formed CH message signed with another key
 //   forge-CH-flipped    one signed with the run key, then one payload byte flipped
 //   forge-CH-replay     the last authentic CH message seen, published again
-// where CH is plan, obstacles, actuator or sensor; each must be refused and
-// counted by its receivers (result.json rejected_auth, rejected_messages).
-// and exits 0.  Exits 1 if no status_t reaches S within --wait seconds (default 120).
+// where CH is plan, obstacles, actuator, sensor or status; each must be
+// refused and counted by its receivers (result.json rejected_auth,
+// rejected_messages).  The forged status claims the next tick with the goal
+// held (taken, the plant would end the run early) at a pose far from the
+// arm's (taken, the planner would re-plan from there).
+// Then it exits 0.  Exits 1 if no authentic status_t reaches S within --wait
+// seconds (default 120): only this run's status counts (another run on the
+// same port, or a forger, does not start the injection).
 #include <lcm/lcm.h>
 #include <signal.h>
 #include <sys/select.h>
@@ -68,29 +73,40 @@ struct State {
     bool reached = false;
     int64_t seen_utime = -1;
     int64_t seen_tick = 0;
+    int32_t seen_plan_id = 0;
+    int16_t seen_waypoint_count = 0;
     sil::RunKey key{};
     std::map<std::string, Captured> captured;  // by channel
 };
 
-void on_status(const lcm_recv_buf_t* rbuf, const char*, void* user) {
-    auto* st = static_cast<State*>(user);
-    armsil::status_t s;
-    if (!sil::decode(rbuf->data, rbuf->data_size, &s)) return;
-    st->seen_utime = std::max(st->seen_utime, s.utime);
-    st->seen_tick = std::max(st->seen_tick, s.tick);
-    if (s.utime >= st->at_utime) st->reached = true;
-}
-
-void on_command(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
-    auto* st = static_cast<State*>(user);
+// Keeps the newest authentic message of the channel; false if it is not authentic.
+bool capture(State* st, const char* channel, const lcm_recv_buf_t* rbuf) {
     const auto* b = static_cast<const uint8_t*>(rbuf->data);
-    if (!sil::message_tag_ok(st->key, b, rbuf->data_size)) return;
+    if (!sil::message_tag_ok(st->key, b, rbuf->data_size)) return false;
     Captured& c = st->captured[channel];
     const int64_t seq = msg_auth_seq(b, rbuf->data_size);
     if (seq > c.seq) {
         c.seq = seq;
         c.last.assign(b, b + rbuf->data_size);
     }
+    return true;
+}
+
+void on_status(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
+    auto* st = static_cast<State*>(user);
+    armsil::status_t s;
+    if (!capture(st, channel, rbuf) || !sil::decode(rbuf->data, rbuf->data_size, &s)) return;
+    st->seen_utime = std::max(st->seen_utime, s.utime);
+    if (s.tick >= st->seen_tick) {
+        st->seen_tick = s.tick;
+        st->seen_plan_id = s.plan_id;
+        st->seen_waypoint_count = s.waypoint_count;
+    }
+    if (s.utime >= st->at_utime) st->reached = true;
+}
+
+void on_command(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
+    (void)capture(static_cast<State*>(user), channel, rbuf);
 }
 
 armsil::plan_t make_plan(int32_t id, int count, double sigma_deg) {
@@ -121,6 +137,19 @@ std::vector<uint8_t> harmful_message(const std::string& ch, const State& st) {
         o.spheres.push_back({0.3, 0.0, 0.3, 0.2});
         return sil::encode(o);
     }
+    if (ch == sil::kChStatus) {
+        // The next tick, the current plan's goal held, at a pose far from the arm's.
+        armsil::status_t m{};
+        m.tick = st.seen_tick + 1;
+        m.utime = m.tick * 1000;
+        m.mode = armsil::status_t::MODE_HOLDING;
+        m.plan_id = st.seen_plan_id;
+        m.waypoint_count = st.seen_waypoint_count;
+        m.waypoint_index = st.seen_waypoint_count;
+        for (int j = 0; j < 3; ++j) m.measured_q16[j] = sil::to_q16(1.0);
+        m.speed_scale_q16 = 65536;
+        return sil::encode(m);
+    }
     if (ch == sil::kChActuator) {
         armsil::actuator_t a{};
         a.tick = st.seen_tick + 1;
@@ -141,6 +170,7 @@ const char* channel_of(const std::string& name) {
     if (name == "obstacles") return sil::kChObstacles;
     if (name == "actuator") return sil::kChActuator;
     if (name == "sensor") return sil::kChSensor;
+    if (name == "status") return sil::kChStatus;
     return nullptr;
 }
 
@@ -175,7 +205,7 @@ int main(int argc, char** argv) {
                    "plan-range (a plan_t with sigma = 200 deg), plan-fingerprint (a sensor_t on ARM_PLAN), "
                    "plan-truncated (a plan_t cut short by 5 bytes), plan-too-long (300 waypoints) or kill "
                    "(SIGKILL to --pid), or forge-CH-wrong-key, forge-CH-flipped, forge-CH-replay with CH "
-                   "plan, obstacles, actuator or sensor")
+                   "plan, obstacles, actuator, sensor or status")
         ->required();
     app.add_option("--lcm-url", url, "the run's LCM bus")->type_name("URL")->required();
     cli::number(app, "--at", &at, "sim time to act at", "S", cli::at_least(0))->required();

@@ -119,12 +119,14 @@ void PilBridge::publish_status(const pil_status_t& s) {
     armsil_status_t m;
     std::memset(&m, 0, sizeof m);
     // Field for field from the one list (hal_lcm.c checks at compile time
-    // that the generated status_t has exactly its fields, types and order).
+    // that the generated status_t has exactly its fields, types and order,
+    // then the authentication tail, which is signed here as hal_lcm.c signs it).
     const pil_status_t* src = &s;
     armsil_status_t* dst = &m;
     ARMFW_STATUS_COPY_FIELDS(ARMFW_STATUS_MSG_FIELDS);
     const int n = armsil_status_t_encode(enc_.data(), 0, static_cast<int>(enc_.size()), &m);
     if (n > 0) {
+        sil::sign_message(key_, enc_.data(), static_cast<size_t>(n), ++status_seq_);
         publish_(LCM_WIRE_CH_STATUS, enc_.data(), static_cast<size_t>(n));
         ++counters_.published;
     }

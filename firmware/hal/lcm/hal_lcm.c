@@ -13,7 +13,8 @@
 
 /* The generated status_t has the fields of ARMFW_STATUS_MSG_FIELDS, of the
  * same types, in the same order (so fw_status_msg_t, declared from the list,
- * has its layout field for field), and no other field. */
+ * has its layout field for field), then the authentication tail
+ * (armfw/msg_auth.h), and no other field. */
 #define SAME_AS_LCM(name, bits)                                                           \
     _Static_assert(_Generic(((armsil_status_t *)0)->name, int##bits##_t: 1, default: 0) &&  \
                        offsetof(armsil_status_t, name) == offsetof(fw_status_msg_t, name), \
@@ -25,8 +26,12 @@
                        offsetof(armsil_status_t, name) == offsetof(fw_status_msg_t, name),   \
                    "status_t." #name " is not the int" #bits "_t[3] of ARMFW_STATUS_MSG_FIELDS");
 ARMFW_STATUS_MSG_FIELDS(SAME_AS_LCM, SAME_AS_LCM_ARRAY)
-_Static_assert(sizeof(armsil_status_t) == sizeof(fw_status_msg_t),
-               "status_t has a field that ARMFW_STATUS_MSG_FIELDS lacks");
+_Static_assert(offsetof(armsil_status_t, auth_seq) == sizeof(fw_status_msg_t) &&
+                   offsetof(armsil_status_t, auth_mac) ==
+                       sizeof(fw_status_msg_t) + MSG_AUTH_SEQ_BYTES &&
+                   sizeof(((armsil_status_t *)0)->auth_mac) == MSG_AUTH_MAC_BYTES &&
+                   sizeof(armsil_status_t) == sizeof(fw_status_msg_t) + MSG_AUTH_TAIL_BYTES,
+               "status_t is not ARMFW_STATUS_MSG_FIELDS followed by the authentication tail");
 
 static void publish_status(hal_lcm_t *h, const fw_status_msg_t *src)
 {
@@ -36,7 +41,7 @@ static void publish_status(hal_lcm_t *h, const fw_status_msg_t *src)
     memset(&m, 0, sizeof m);
     ARMFW_STATUS_COPY_FIELDS(ARMFW_STATUS_MSG_FIELDS);
     n = armsil_status_t_encode(h->st_buf, 0, (int)sizeof h->st_buf, &m);
-    if (n > 0) {
+    if (n > 0 && msg_auth_sign(&h->key, h->st_buf, (size_t)n, ++h->status_seq) == ARMFW_OK) {
         h->publish(h->ctx, LCM_WIRE_CH_STATUS, h->st_buf, n);
         ++h->published;
     }

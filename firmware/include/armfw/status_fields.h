@@ -8,8 +8,11 @@
  * LCM status_t (lcm_types/status_t.lcm, generated).  The first three are
  * declared from the lists below, and every copy between any two of the four
  * is generated from them, so a field cannot be added to one and forgotten in
- * another.  The users check the generated LCM type against the list at
- * compile time (firmware/hal/lcm/hal_lcm.c, pil_bridge.cpp), and
+ * another.  On LCM the list is followed by the authentication tail
+ * (auth_seq, auth_mac: armfw/msg_auth.h), which is not status and is filled
+ * by the signer, never copied.  The users check the generated LCM type
+ * against the list and the tail at compile time
+ * (firmware/hal/lcm/hal_lcm.c, pil_bridge.cpp), and
  * tests/sil/test_lcm_wire.c checks the list's order and widths against the
  * LCM encoder.
  *
@@ -111,7 +114,7 @@
 /** @} */
 
 /** Bytes of the status message on a packed wire (status_t without its
- *  fingerprint; the serial link's STATUS payload). */
+ *  fingerprint and authentication tail; the serial link's STATUS payload). */
 #define ARMFW_STATUS_MSG_WIRE_BYTES \
     (0 ARMFW_STATUS_MSG_FIELDS(ARMFW_STATUS_WIRE_BYTES, ARMFW_STATUS_WIRE_BYTES_ARRAY))
 

@@ -23,8 +23,10 @@
  *    longer than its timeout (in ticks of sim time).
  * Authentication (docs/security.md): every plan_t and plan_reply_t is
  * signed with the run key, each send with a new sequence number; an
- * obstacles_t without a right tag and a newer number is refused, counted
- * (rejected_auth()) and changes nothing.
+ * obstacles_t or status_t without a right tag and a newer number is
+ * refused, counted (rejected_auth()) and changes nothing (a status of
+ * another run on the same port would otherwise stamp the heartbeats with a
+ * time this run's firmware refuses).
  */
 #pragma once
 
@@ -72,7 +74,7 @@ public:
     long heartbeats() const { return heartbeats_; }
     long repeats() const { return repeats_; }
     /** Messages refused by authentication (wrong tag or replayed). */
-    uint64_t rejected_auth() const { return obstacles_guard_.rejected(); }
+    uint64_t rejected_auth() const { return obstacles_guard_.rejected() + status_guard_.rejected(); }
 
 private:
     void plan_and_send(Transport& t, const ObstacleSet& obs, const JointVec& start, int32_t revision);
@@ -105,7 +107,7 @@ private:
     bool have_reply_ = false;
     long statuses_ = 0, heartbeats_ = 0, repeats_ = 0;
     ChannelSigner plan_signer_, reply_signer_;
-    ChannelGuard obstacles_guard_;
+    ChannelGuard obstacles_guard_, status_guard_;
 };
 
 }  // namespace armsim::sil

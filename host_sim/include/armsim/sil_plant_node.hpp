@@ -23,8 +23,8 @@
  *    (after heartbeat_wait_s of wall time the gate is dropped for the rest of
  *    the run and the firmware's own timeout takes over).
  * Authentication (docs/security.md): every sensor_t and obstacles_t it
- * sends is signed with the run key; an actuator_t, plan_t or plan_reply_t
- * without a right tag and a newer sequence number is refused and counted
+ * sends is signed with the run key; an actuator_t, status_t, plan_t or
+ * plan_reply_t without a right tag and a newer sequence number is refused and counted
  * (record().rejected_auth["arm_plant"]) and changes nothing.
  * Free-running: the plant steps on its own clock at `speed` x real time with
  * the latest voltages received, and never waits.
@@ -120,7 +120,7 @@ private:
     double first_sent_at_ = 0.0;
     std::vector<uint8_t> sensor_bytes_;
     ChannelSigner sensor_signer_, obstacles_signer_;
-    ChannelGuard actuator_guard_, plan_guard_, reply_guard_;
+    ChannelGuard actuator_guard_, status_guard_, plan_guard_, reply_guard_;
     bool have_act_ = false, have_status_ = false;
     armsil::actuator_t act_{};
     armsil::status_t status_{};

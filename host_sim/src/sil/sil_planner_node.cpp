@@ -119,6 +119,11 @@ void PlannerNode::send_reply(Transport& t) {
 void PlannerNode::on_message(Transport& t, const std::string& channel, const uint8_t* data,
                              size_t size) {
     if (channel == kChStatus) {
+        // A status from another run on the same port (or a forged one), taken,
+        // would stamp the heartbeats and replies with its sim time, which this
+        // run's firmware and plant refuse (the run faults or stalls), ack a
+        // plan this firmware never loaded, and move the re-plan pose.
+        if (!status_guard_.accept(opt_.key, data, size)) return;
         // Only utime and tick now, without a full decode (the wire layer
         // knows where they are): the planner stays cheap on the every-tick
         // status stream, and decodes the rest when it needs it.

@@ -154,6 +154,9 @@ void PlantNode::on_message(Transport& t, const std::string& channel, const uint8
         }
     } else if (channel == kChStatus) {
         armsil::status_t s;
+        // Another run's status (or a forged one) taken here would stand in
+        // for this firmware's: a wrong tick recorded, a false "goal held".
+        if (!authentic(status_guard_, data, size)) return;
         if (!decode(data, size, &s) || !status_valid(s)) {
             count_dropped();
             return;

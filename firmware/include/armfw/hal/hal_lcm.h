@@ -16,8 +16,9 @@
  * rejected_messages and in hal_lcm_t::rejected_auth) and changes nothing:
  * a forged sensor_t gets no answer (the plant's lost-reply rules apply), a
  * forged plan_t leaves the current plan running, a forged plan_reply_t is
- * no heartbeat.  Every actuator_t is signed (status_t is telemetry and is
- * not).
+ * no heartbeat.  Every actuator_t and status_t it publishes is signed
+ * (the plant's lockstep and the planner's pose and heartbeat stamps read
+ * the status).
  *
  * Input checks before anything reaches the servo (the raw ones are those of
  * armfw/hal/lcm_wire.h; each refusal is counted through fw_node_reject(),
@@ -60,6 +61,7 @@ typedef struct {
     msg_auth_channel_t rx_plan;     /* ARM_PLAN */
     msg_auth_channel_t rx_reply;    /* ARM_PLAN_REPLY */
     int64_t actuator_seq;           /* last number signed on ARM_ACTUATOR */
+    int64_t status_seq;             /* last number signed on ARM_STATUS */
     uint64_t rejected_auth;         /* messages refused by authentication */
     uint64_t received;  /* messages handed in */
     uint64_t published; /* messages sent */

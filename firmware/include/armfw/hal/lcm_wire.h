@@ -75,9 +75,11 @@ extern "C" {
 
 /** @name status_t layout
  * Fixed size: the fingerprint, then the fields of ARMFW_STATUS_MSG_FIELDS
- * (armfw/status_fields.h), utime and tick first.
+ * (armfw/status_fields.h), utime and tick first, then the authentication
+ * tail (MSG_AUTH_TAIL_BYTES, armfw/msg_auth.h).
  * @{ */
-#define LCM_WIRE_STATUS_BYTES (LCM_WIRE_FINGERPRINT_BYTES + ARMFW_STATUS_MSG_WIRE_BYTES)
+#define LCM_WIRE_STATUS_BYTES \
+    (LCM_WIRE_FINGERPRINT_BYTES + ARMFW_STATUS_MSG_WIRE_BYTES + MSG_AUTH_TAIL_BYTES)
 #define LCM_WIRE_STATUS_UTIME_OFFSET LCM_WIRE_FINGERPRINT_BYTES
 #define LCM_WIRE_STATUS_TICK_OFFSET (LCM_WIRE_FINGERPRINT_BYTES + 8)
 /** @} */

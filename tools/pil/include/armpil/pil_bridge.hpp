@@ -76,7 +76,8 @@ public:
      * message authentication (docs/security.md) on the LCM side: a sensor_t,
      * plan_t or plan_reply_t without a right tag under @p key and a newer
      * sequence number goes to the target as a REJECT of ARMFW_E_AUTH (as
-     * hal_lcm.c refuses it), and every actuator_t it publishes is signed.
+     * hal_lcm.c refuses it), and every actuator_t and status_t it publishes
+     * is signed.
      */
     PilBridge(TargetPort& port, Publish publish, const sil::RunKey& key);
     PilBridge(const PilBridge&) = delete;
@@ -145,7 +146,7 @@ private:
     std::vector<uint8_t> tx_, enc_;
     sil::RunKey key_;
     sil::ChannelGuard sensor_guard_, plan_guard_, reply_guard_;
-    int64_t actuator_seq_ = 0;
+    int64_t actuator_seq_ = 0, status_seq_ = 0;  // last numbers signed on ARM_ACTUATOR, ARM_STATUS
     bool authentic(sil::ChannelGuard& g, const uint8_t* data, size_t size);
 };
 
