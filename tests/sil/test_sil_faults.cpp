@@ -420,8 +420,9 @@ void test_two_runs_on_one_bus_are_kept_apart_by_their_run_keys(void** state) {
     shared.run();
     for (World* w : {&a, &b}) {
         const RunRecord& rec = w->plant->record();
-        std::printf("    %s: %s, refused by authentication: plant %llu, firmware %llu, planner %llu\n",
-                    w->setup.name.c_str(), rec.status.c_str(),
+        std::printf("    %s: %s%s%s, refused by authentication: plant %llu, firmware %llu, planner %llu\n",
+                    w->setup.name.c_str(), rec.status.c_str(), rec.error.empty() ? "" : ": ",
+                    rec.error.c_str(),
                     static_cast<unsigned long long>(rec.rejected_auth.at("arm_plant")),
                     static_cast<unsigned long long>(w->fw->rejected_auth()),
                     static_cast<unsigned long long>(w->planner->rejected_auth()));
