@@ -229,13 +229,12 @@ int main(int argc, char** argv) {
         cli::usage_error(app, "unknown fault '" + kind + "'");
     }
     State st;
-    if (kind != "kill") {
-        try {
-            st.key = sil::take_run_key();
-        } catch (const std::exception& e) {
-            std::fprintf(stderr, "arm_inject: %s\n", e.what());
-            return 2;
-        }
+    // Every kind needs the key: the run's own status (authentic) says when to act.
+    try {
+        st.key = sil::take_run_key();
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "arm_inject: %s\n", e.what());
+        return 2;
     }
 
     lcm_t* lcm = lcm_create(url.c_str());
