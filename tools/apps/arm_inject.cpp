@@ -26,8 +26,8 @@
 // where CH is plan, obstacles, actuator, sensor or status; each must be
 // refused and counted by its receivers (result.json rejected_auth,
 // rejected_messages).  The forged status claims the next tick with the goal
-// held (taken, the plant would end the run early) at a pose far from the
-// arm's (taken, the planner would re-plan from there).
+// held (taken, the plant would record it as the firmware's and could end the
+// run on it) at a pose far from the arm's (the planner would re-plan from there).
 // Then it exits 0.  Exits 1 if no authentic status_t reaches S within --wait
 // seconds (default 120): only this run's status counts (another run on the
 // same port, or a forger, does not start the injection).
