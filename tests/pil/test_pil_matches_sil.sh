@@ -7,9 +7,14 @@
 # byte-identical to the SIL run's: it is the same code doing the same
 # fixed-point arithmetic, so any difference is a bug.
 # The board is the MPS2 AN386 image unless ARMSIL_PIL_MACHINE and
-# ARMSIL_PIL_ELF (read by arm_pil) name another (tests/pil/test_stm32_pil.sh).
+# ARMSIL_PIL_ELF (read by arm_pil) name another (tests/pil/test_stm32_pil.sh);
+# the firmware node is arm_pil unless ARMSIL_PIL_FIRMWARE names another
+# (arm_hil, over a serial device: tests/pil/test_hil_pty.sh, which starts
+# the board itself).
 set -uo pipefail
 B=${ARMSIL_BUILD:-build}
+firmware=${ARMSIL_PIL_FIRMWARE:-$B/bin/arm_pil}
+prog=$(basename "$firmware")
 export ARMSIL_PIL_MACHINE=${ARMSIL_PIL_MACHINE:-mps2-an386}
 export ARMSIL_PIL_ELF=${ARMSIL_PIL_ELF:-$B/target/armsil_fw.elf}
 scenario=host_sim/scenarios/ch8_1_one_sphere.json
@@ -18,14 +23,14 @@ trap 'rm -rf "$out"' EXIT
 fails=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
-for f in "$B/bin/arm_sil" "$B/bin/arm_pil" "$ARMSIL_PIL_ELF"; do
+for f in "$B/bin/arm_sil" "$firmware" "$ARMSIL_PIL_ELF"; do
   [[ -e "$f" ]] || { echo "FAIL: $f missing (make all)"; exit 1; }
 done
 
 t0=$(date +%s.%N)
 "$B/bin/arm_sil" "$scenario" --out "$out/sil" --quiet || fail "SIL run failed (exit $?)"
 t1=$(date +%s.%N)
-"$B/bin/arm_sil" "$scenario" --out "$out/pil" --firmware "$B/bin/arm_pil" --quiet ||
+"$B/bin/arm_sil" "$scenario" --out "$out/pil" --firmware "$firmware" --quiet ||
   fail "PIL run failed (exit $?); see $out/pil/logs/arm_firmware.log"
 t2=$(date +%s.%N)
 awk -v a="$t0" -v b="$t1" -v c="$t2" 'BEGIN{printf "SIL run %.1f s, PIL run %.1f s (wall)\n", b - a, c - b}'
@@ -45,9 +50,11 @@ PY
 
 log="$out/pil/logs/arm_firmware.log"
 # The firmware of the PIL run really was the image on QEMU, and its link was clean.
-grep -q "qemu-system-arm -M $ARMSIL_PIL_MACHINE .* -kernel .*$(basename "$ARMSIL_PIL_ELF")" "$log" ||
-  fail "arm_pil did not start QEMU -M $ARMSIL_PIL_MACHINE with $ARMSIL_PIL_ELF"
-grep -q "arm_pil: target up" "$log" || fail "the target never said HELLO"
+if [[ "$prog" == arm_pil ]]; then
+  grep -q "qemu-system-arm -M $ARMSIL_PIL_MACHINE .* -kernel .*$(basename "$ARMSIL_PIL_ELF")" "$log" ||
+    fail "arm_pil did not start QEMU -M $ARMSIL_PIL_MACHINE with $ARMSIL_PIL_ELF"
+fi
+grep -q "$prog: target up" "$log" || fail "the target never said HELLO to $prog"
 # A clean link loses nothing; on a heavily loaded machine QEMU may stall long
 # enough for the odd request to time out, which the lockstep protocol
 # recovers from (the plant re-sends) without changing a byte of the
@@ -85,4 +92,4 @@ lines=$(wc -l < "$out/pil/trajectory.csv")
 ((lines > 1000)) || fail "PIL trajectory has only $lines lines"
 grep -E "round trip|target link" "$log" | sed 's/^/  /'
 
-((fails == 0)) && echo "PASS: PIL run of $scenario on $ARMSIL_PIL_MACHINE matches SIL" || exit 1
+((fails == 0)) && echo "PASS: PIL run of $scenario on $ARMSIL_PIL_MACHINE through $prog matches SIL" || exit 1

@@ -4,13 +4,14 @@
 //
 //   arm_pil --lcm-url URL [--heartbeat-timeout-ticks N] [--tick-us N]
 //           [--elf IMAGE] [--qemu PROGRAM] [--machine NAME] [--target qemu|host]
-//           [--reply-timeout S]
+//           [--reply-timeout S] [--tick-source lockstep|systick]
 //
 // It starts `qemu-system-arm -M mps2-an386 -kernel IMAGE` with the board's
 // UART0 on a private Unix socket, waits for the firmware's HELLO, sends it
 // the configuration, then bridges the LCM bus (ARM_SENSOR, ARM_PLAN,
 // ARM_PLAN_REPLY in; ARM_STATUS, ARM_ACTUATOR out) to serial frames in
-// lockstep (armpil/pil_bridge.hpp).  --target host runs the same link and
+// lockstep (armpil/pil_bridge.hpp), with the serve loop it shares with
+// arm_hil (armpil/serve.hpp).  --target host runs the same link and
 // firmware code compiled for this machine instead of QEMU (to tell a
 // protocol problem from a cross-compilation one).
 //
@@ -24,7 +25,6 @@
 // stderr), exit 2 on bad arguments, 1 if QEMU, the link or the bus fails.
 #include <errno.h>
 #include <fcntl.h>
-#include <lcm/lcm.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
@@ -45,6 +45,7 @@
 #include "armsim/cli.hpp"
 
 #include "armpil/pil_host_target.hpp"
+#include "armpil/serve.hpp"
 
 namespace {
 
@@ -199,22 +200,6 @@ private:
     pid_t pid_ = -1;
 };
 
-struct Ctx {
-    PilBridge* bridge = nullptr;
-    lcm_t* lcm = nullptr;
-    std::string error;
-};
-
-void on_message(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
-    auto* c = static_cast<Ctx*>(user);
-    if (!c->error.empty()) return;
-    try {
-        c->bridge->on_lcm(channel, static_cast<const uint8_t*>(rbuf->data), rbuf->data_size);
-    } catch (const std::exception& e) {
-        c->error = e.what();
-    }
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -223,7 +208,7 @@ int main(int argc, char** argv) {
         const char* v = std::getenv(k);
         return v && *v ? std::string(v) : dflt;
     };
-    std::string url, elf = env("ARMSIL_PIL_ELF", exe_dir() + "/../target/armsil_fw.elf");
+    std::string elf = env("ARMSIL_PIL_ELF", exe_dir() + "/../target/armsil_fw.elf");
     std::string target = env("ARMSIL_PIL_TARGET", "qemu");
     if (target != "qemu" && target != "host") {
         std::fprintf(stderr, "arm_pil: ARMSIL_PIL_TARGET: expected qemu or host, got '%s'\n", target.c_str());
@@ -231,35 +216,29 @@ int main(int argc, char** argv) {
     }
     std::string qemu = env("ARMSIL_QEMU", "qemu-system-arm");
     std::string machine = env("ARMSIL_PIL_MACHINE", "mps2-an386");
-    double reply_timeout = 0.2;
-    fw_node_cfg_t cfg;
-    fw_node_default_cfg(&cfg);
+    ServeOptions opt;
+    try {
+        opt = default_serve_options("arm_pil");
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "arm_pil: %s\n", e.what());
+        return 2;
+    }
     CLI::App app{"Processor-in-the-loop firmware node, in place of arm_firmware in a SIL run (arm_sil "
                  "--firmware build/bin/arm_pil): runs the cross-compiled image on QEMU (mps2-an386) and "
                  "bridges the LCM bus to its serial link in lockstep (docs/target.md).  Defaults from the "
-                 "environment: ARMSIL_PIL_ELF, ARMSIL_QEMU, ARMSIL_PIL_TARGET, ARMSIL_QEMU_EXTRA.  Runs "
-                 "until SIGINT/SIGTERM (exit 0), exit 2 on bad arguments, 1 if QEMU, the link or the bus "
-                 "fails.",
+                 "environment: ARMSIL_PIL_ELF, ARMSIL_QEMU, ARMSIL_PIL_MACHINE, ARMSIL_PIL_TARGET, "
+                 "ARMSIL_PIL_TICK_SOURCE, ARMSIL_QEMU_EXTRA.  Runs until SIGINT/SIGTERM (exit 0), exit 2 on "
+                 "bad arguments, 1 if QEMU, the link or the bus fails.",
                  "arm_pil"};
     cli::setup(app);
-    app.add_option("--lcm-url", url, "the run's LCM bus")->type_name("URL")->required();
-    cli::integer(app, "--heartbeat-timeout-ticks", [&](long long x) { cfg.heartbeat_timeout_ticks = static_cast<int32_t>(x); },
-                 "firmware heartbeat timeout", "N", 0, 100000000LL);
-    cli::integer(app, "--tick-us", [&](long long x) { cfg.servo.tick_us = static_cast<uint32_t>(x); },
-                 "servo tick", "N", 1, 1000000LL);
+    add_serve_options(app, opt);
     app.add_option("--elf", elf, "firmware image (default <dir of this program>/../target/armsil_fw.elf)")
         ->type_name("IMAGE");
     app.add_option("--qemu", qemu, "QEMU program (default qemu-system-arm)")->type_name("PROGRAM");
     app.add_option("--machine", machine, "QEMU machine (default mps2-an386)")->type_name("NAME");
     app.add_option("--target", target, "qemu, or host: the same link and firmware code compiled for this machine")
         ->type_name("qemu|host")
-        ->check(CLI::Validator(
-            [](std::string& v) -> std::string {
-                return v == "qemu" || v == "host" ? "" : "expected qemu or host, got '" + v + "'";
-            },
-            ""));
-    cli::number(app, "--reply-timeout", &reply_timeout, "wait for the target's reply (default 0.2)", "S",
-                cli::above(0, "seconds > 0"));
+        ->check(CLI::IsMember({"qemu", "host"}));
     cli::parse(app, argc, argv);
     struct stat st {};
     if (target == "qemu" && ::stat(elf.c_str(), &st) != 0) {
@@ -284,7 +263,6 @@ int main(int argc, char** argv) {
     std::unique_ptr<Qemu> vm;
     std::unique_ptr<TargetPort> port;
     int port_fd = -1;
-    lcm_t* lcm = nullptr;
     int rc = 0;
     try {
         if (target == "qemu") {
@@ -293,82 +271,13 @@ int main(int argc, char** argv) {
             port_fd = fp->fd();
             port = std::move(fp);
         } else {
-            port = std::make_unique<HostTarget>(cfg);
+            port = std::make_unique<HostTarget>(opt.cfg);
         }
-        Ctx ctx;
-        PilBridge bridge(*port, [&ctx](const char* ch, const void* d, size_t n) {
-            if (lcm_publish(ctx.lcm, ch, d, static_cast<unsigned>(n)) != 0) {
-                std::fprintf(stderr, "arm_pil: publish on %s failed\n", ch);
-            }
-        }, key);
-        bridge.set_reply_timeout(reply_timeout);
-        pil_config_t pc{cfg.servo.tick_us, cfg.heartbeat_timeout_ticks, PIL_TICK_LOCKSTEP, PIL_FORMAT_COMPACT};
-        const double t0 = monotonic_s();
-        const pil_hello_t h = bridge.connect(pc, 10.0);
-        std::fprintf(stderr,
-                     "arm_pil: target up after %.3f s: protocol %u, queue %u waypoints, %u per frame, "
-                     "tick %u us, heartbeat timeout %d ticks\n",
-                     monotonic_s() - t0, h.protocol, h.queue_capacity, h.points_per_frame, h.tick_us,
-                     h.heartbeat_timeout_ticks);
-
-        lcm = lcm_create(url.c_str());
-        if (!lcm) throw std::runtime_error("cannot open LCM bus " + url);
-        ctx.bridge = &bridge;
-        ctx.lcm = lcm;
-        for (const char* ch : {"ARM_SENSOR", "ARM_PLAN", "ARM_PLAN_REPLY"}) lcm_subscribe(lcm, ch, on_message, &ctx);
-        const int lcm_fd = lcm_get_fileno(lcm);
-        while (!g_stop && ctx.error.empty()) {
-            pollfd p[2] = {{lcm_fd, POLLIN, 0}, {port_fd, POLLIN, 0}};
-            const int r = ::poll(p, port_fd >= 0 ? 2 : 1, 100);
-            if (r < 0 && errno != EINTR) throw std::runtime_error(std::string("poll: ") + std::strerror(errno));
-            if (r <= 0) continue;
-            if (p[0].revents & POLLIN) {
-                if (lcm_handle(lcm) != 0) throw std::runtime_error("lcm_handle failed");
-            }
-            if (port_fd >= 0 && (p[1].revents & (POLLIN | POLLHUP | POLLERR))) bridge.poll(0.0);
-        }
-        if (!ctx.error.empty()) throw std::runtime_error(ctx.error);
-
-        const BridgeCounters& c = bridge.counters();
-        std::fprintf(stderr,
-                     "arm_pil: %llu LCM messages (%llu refused on the host), %llu requests, %llu timeouts, "
-                     "%llu frames in, %llu published; sensor round trip mean %.0f us, max %.0f us\n",
-                     (unsigned long long)c.lcm_messages, (unsigned long long)c.host_rejects,
-                     (unsigned long long)c.requests, (unsigned long long)c.timeouts,
-                     (unsigned long long)c.frames_in, (unsigned long long)c.published,
-                     c.sensor_requests ? 1e6 * c.sensor_time_s / double(c.sensor_requests) : 0.0,
-                     1e6 * c.sensor_max_s);
-        // Every byte of the run (plans, heartbeats, acknowledgements too)
-        // over the ticks: what a real UART must carry at the tick rate.
-        const double ticks = c.sensor_requests ? double(c.sensor_requests) : 1.0;
-        std::fprintf(stderr,
-                     "arm_pil: link bytes per tick over %llu ticks: to target %.2f, from target %.2f "
-                     "(%llu and %llu bytes); TICK frames lost with their base %llu\n",
-                     (unsigned long long)c.sensor_requests, double(c.bytes_out) / ticks,
-                     double(c.bytes_in) / ticks, (unsigned long long)c.bytes_out,
-                     (unsigned long long)c.bytes_in, (unsigned long long)c.tick_gaps);
-        // One line in the form arm_sil reads into result.json's rejected_auth.
-        std::fprintf(stderr, "arm_pil: rejected_auth %llu\n", (unsigned long long)c.auth_rejects);
-        const frame_stats_t& hs = bridge.decoder_stats();
-        std::fprintf(stderr, "arm_pil: host decoder: %u frames, dropped crc %u length %u truncated %u id %u, "
-                     "seq gaps %u\n", hs.frames, hs.dropped[0], hs.dropped[1], hs.dropped[2], hs.dropped[3],
-                     hs.seq_gaps);
-        try {
-            const pil_link_stats_t s = bridge.link_stats();
-            std::fprintf(stderr,
-                         "arm_pil: target link: %u frames, dropped crc %u length %u truncated %u id %u, "
-                         "seq gaps %u, skipped bytes %u, UART overruns %u, plans abandoned %u, "
-                         "stack used %u bytes\n",
-                         s.frames, s.dropped[0], s.dropped[1], s.dropped[2], s.dropped[3], s.seq_gaps,
-                         s.skipped_bytes, s.uart_overruns, s.plans_abandoned, s.stack_used);
-        } catch (const std::exception& e) {
-            std::fprintf(stderr, "arm_pil: %s\n", e.what());
-        }
+        rc = serve(*port, port_fd, opt, key, g_stop);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "arm_pil: %s\n", e.what());
         rc = 1;
     }
-    if (lcm) lcm_destroy(lcm);
     port.reset();
     vm.reset();
     return rc;

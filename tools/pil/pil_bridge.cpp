@@ -175,11 +175,15 @@ int32_t PilBridge::request(uint8_t id, const uint8_t* payload, size_t len) {
     const double deadline = monotonic_s() + reply_timeout_s_;
     for (;;) {
         // A DONE for an older request (one that timed out) is skipped.
-        if (have_done_ && done_.seq == seq) return done_.result;
+        if (have_done_ && done_.seq == seq) {
+            counters_.unanswered_in_a_row = 0;
+            return done_.result;
+        }
         have_done_ = false;
         const double left = deadline - monotonic_s();
         if (left <= 0) {
             ++counters_.timeouts;
+            ++counters_.unanswered_in_a_row;
             return kTimedOut;
         }
         pump(left);
@@ -214,7 +218,16 @@ pil_hello_t PilBridge::connect(const pil_config_t& cfg, double timeout_s) {
     }
     uint8_t p[PIL_LEN_CONFIG];
     const size_t len = pil_pack_config(p, &cfg);
-    const int32_t r = request(PIL_MSG_CONFIG, p, len);
+    // Sent again while unanswered, until the connect deadline: the line may
+    // not carry host bytes yet when HELLO arrives (QEMU's pty starts reading
+    // only once it has noticed the slave open).  CONFIG before the first
+    // tick only restarts the firmware with it, so a repeat changes nothing.
+    int32_t r = request(PIL_MSG_CONFIG, p, len);
+    while (r == kTimedOut && monotonic_s() < deadline) {
+        --counters_.timeouts;  // counted as a re-sent CONFIG, not as a lost reply of the run
+        ++counters_.config_resends;
+        r = request(PIL_MSG_CONFIG, p, len);
+    }
     if (r == kTimedOut) throw std::runtime_error("pil bridge: the target did not answer CONFIG");
     if (r != 0) {
         throw std::runtime_error("pil bridge: the target refused CONFIG (tick_us " +

@@ -109,8 +109,11 @@ size_t SerialPort::read(uint8_t* buf, size_t cap, double timeout_s) {
         throw std::runtime_error(path_ + ": hang-up (the device went away or the other end closed it)");
     const ssize_t k = ::read(fd_, buf, cap);
     if (k < 0 && (errno == EINTR || errno == EAGAIN)) return 0;
+    // EIO: what a pseudo-terminal's slave reads once its master is closed.
+    if (k < 0 && errno == EIO)
+        throw std::runtime_error(path_ + ": hang-up (the device went away or the other end closed it)");
     if (k < 0) throw std::runtime_error(path_ + ": read failed: " + std::strerror(errno));
-    if (k == 0) throw std::runtime_error(path_ + ": hang-up (end of file)");
+    if (k == 0) throw std::runtime_error(path_ + ": hang-up (end of file: the device went away or the other end closed it)");
     return static_cast<size_t>(k);
 }
 

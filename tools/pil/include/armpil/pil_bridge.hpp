@@ -54,6 +54,8 @@ struct BridgeCounters {
     uint64_t host_rejects = 0;     ///< of which refused on the host and sent as REJECT
     uint64_t requests = 0;         ///< request frames sent
     uint64_t timeouts = 0;         ///< requests whose DONE did not come in time
+    uint64_t unanswered_in_a_row = 0;  ///< timeouts since the last DONE
+    uint64_t config_resends = 0;   ///< CONFIG sent again at connect (not in timeouts)
     uint64_t frames_in = 0;        ///< good frames received
     uint64_t published = 0;        ///< LCM messages published
     uint64_t tick_gaps = 0;        ///< TICK frames lost because their base status was lost
@@ -84,7 +86,8 @@ public:
 
     /**
      * Wait for the target's HELLO (sent once after reset), check the
-     * protocol version, and send CONFIG.
+     * protocol version, and send CONFIG (again, while it is not answered,
+     * until @p timeout_s has passed).
      * @throws std::runtime_error naming what was wrong (no HELLO within
      *         @p timeout_s, protocol mismatch, configuration refused).
      */
