@@ -22,21 +22,49 @@ typedef struct {
     uint8_t id[MAX_OUT];
     uint8_t len[MAX_OUT];
     uint8_t payload[MAX_OUT][FRAME_MAX_PAYLOAD];
-    /* Every ACTUATOR payload ever sent, concatenated (for comparisons). */
+    /* Every actuator the bridge would publish, as ACTUATOR payloads,
+     * concatenated (for comparisons): the ACTUATOR frames, and in the
+     * compact format the actuator of each TICK, decoded as the bridge
+     * decodes it (pil_bridge.cpp) against the last two statuses. */
     uint8_t *act_log;
     size_t act_bytes, act_cap;
+    pil_status_t newest, prev2; /* newest = the TICK base's prev */
+    int have_base;
+    uint8_t base_seq;
 } board_t;
+
+static void log_actuator(board_t *b, const pil_actuator_t *a)
+{
+    if (b->act_bytes + PIL_LEN_ACTUATOR > b->act_cap) {
+        b->act_cap = 2 * (b->act_cap + PIL_LEN_ACTUATOR);
+        b->act_log = realloc(b->act_log, b->act_cap);
+    }
+    b->act_bytes += pil_pack_actuator(b->act_log + b->act_bytes, a);
+}
 
 static void out_frame(void *ctx, const frame_t *f)
 {
     board_t *b = (board_t *)ctx;
     if (f->id == PIL_MSG_ACTUATOR) {
-        if (b->act_bytes + f->len > b->act_cap) {
-            b->act_cap = 2 * (b->act_cap + f->len);
-            b->act_log = realloc(b->act_log, b->act_cap);
-        }
-        memcpy(b->act_log + b->act_bytes, f->payload, f->len);
-        b->act_bytes += f->len;
+        pil_actuator_t a;
+        assert_int_equal(pil_unpack_actuator(f->payload, f->len, &a), 0);
+        log_actuator(b, &a);
+    } else if (f->id == PIL_MSG_STATUS || f->id == PIL_MSG_STATUS_BASE) {
+        assert_int_equal(pil_unpack_status(f->payload, f->len, &b->newest), 0);
+        b->prev2 = b->newest;
+        b->have_base = 1;
+        b->base_seq = f->seq;
+    } else if (f->id == PIL_MSG_TICK) {
+        pil_tick_t h;
+        pil_status_t s;
+        assert_true(b->have_base);
+        assert_int_equal(pil_unpack_tick(f->payload, f->len, &h, &s, &b->newest, &b->prev2), 0);
+        assert_int_equal(h.base_seq, b->base_seq);
+        b->prev2 = b->newest;
+        b->newest = s;
+        b->base_seq = f->seq;
+        pil_actuator_t a = {s.utime, s.tick, {s.voltage_q16[0], s.voltage_q16[1], s.voltage_q16[2]}, s.mode};
+        log_actuator(b, &a);
     }
     if (b->n < MAX_OUT) {
         b->id[b->n] = f->id;
@@ -392,17 +420,30 @@ static size_t damaged(uint8_t *f, int kind)
 
 /* 100,000 damaged frames (bad CRC, wrong length, unknown id, truncated) and
  * bursts of random bytes, between the frames of a lockstep run, on one link;
- * the same run without them on another.  The servo's output must be the
- * same tick for tick (the damage never reaches it), every damaged frame must
- * be counted once, and the firmware must count each one as a refused
- * message.  The encoder counts come from a crude plant driven by the clean
- * link's voltages, so both links see exactly the same good input. */
-static void test_line_damage_never_changes_the_servo_output(void **st)
+ * the same run without them on another, both in link format @p format.  The
+ * servo's output must be the same tick for tick (the damage never reaches
+ * it), every damaged frame must be counted once, and the firmware must count
+ * each one as a refused message.  The encoder counts come from a crude plant
+ * driven by the clean link's voltages, so both links see exactly the same
+ * good input.  In the compact format the refusals' STATUS frames restart the
+ * noisy link's TICK differences at other ticks than the clean link's, so
+ * its TICK frames differ while the actuators they carry must not. */
+static void line_damage_run(uint8_t format)
 {
-    (void)st;
     enum { N = 100000 };
     board_t *clean = board_new(1000);
     board_t *noisy = board_new(1000);
+    {
+        uint8_t p[PIL_LEN_CONFIG];
+        const pil_config_t cfg = {1000000u / ARM_TICK_HZ, 1000, PIL_TICK_LOCKSTEP, format};
+        request(clean, PIL_MSG_CONFIG, p, pil_pack_config(p, &cfg), NULL);
+        request(noisy, PIL_MSG_CONFIG, p, pil_pack_config(p, &cfg), NULL);
+        assert_int_equal(last_done(clean).result, ARMFW_OK);
+        assert_int_equal(last_done(noisy).result, ARMFW_OK);
+        clear(clean);
+        clear(noisy);
+    }
+    size_t ticks_compact = 0;
     uint32_t expect[FRAME_DROP_COUNT] = {0};
     int32_t counts[3] = {0, deg_counts(20), deg_counts(-30)};
     int64_t vel[3] = {0, 0, 0};
@@ -448,7 +489,9 @@ static void test_line_damage_never_changes_the_servo_output(void **st)
          * 8 V), with damping; kept inside the joint ranges. */
         pil_actuator_t a;
         assert_true(clean->n <= MAX_OUT);
-        assert_int_equal(pil_unpack_actuator(clean->payload[clean->n - 2], PIL_LEN_ACTUATOR, &a), 0);
+        ticks_compact += clean->id[clean->n - 1] == PIL_MSG_TICK;
+        assert_int_equal(pil_unpack_actuator(clean->act_log + clean->act_bytes - PIL_LEN_ACTUATOR,
+                                             PIL_LEN_ACTUATOR, &a), 0);
         for (int j = 0; j < 3; j++) {
             vel[j] = vel[j] - vel[j] / 16 + a.voltage_q16[j] / 8;
             counts[j] += (int32_t)(vel[j] >> 16);
@@ -473,10 +516,18 @@ static void test_line_damage_never_changes_the_servo_output(void **st)
         drops += expect[r];
     }
     assert_true(drops >= N * 3 / 4);
+    /* The format asked for is the one used: all but a few ticks (those
+     * acknowledging a plan) answered by TICK, or none. */
+    if (format == PIL_FORMAT_COMPACT)
+        assert_true(ticks_compact >= N - 10);
+    else
+        assert_int_equal(ticks_compact, 0);
     const int32_t c0[3] = {0, 0, 0};
     sensor(clean, N, c0, NULL);
     sensor(noisy, N, c0, NULL);
-    const pil_status_t sc = last_status(clean), sn = last_status(noisy);
+    const pil_status_t sc = clean->newest, sn = noisy->newest;
+    assert_int_equal(sc.tick, N);
+    assert_int_equal(sn.tick, N);
     assert_int_equal(sc.rejected_messages, 0);
     assert_int_equal(sn.rejected_messages, (int32_t)drops);
     assert_int_equal(sn.last_error, ARMFW_E_MESSAGE);
@@ -485,6 +536,18 @@ static void test_line_damage_never_changes_the_servo_output(void **st)
     assert_true(sn.mode == TRACKER_MODE_TRACKING || sn.mode == TRACKER_MODE_HOLDING);
     board_free(clean);
     board_free(noisy);
+}
+
+static void test_line_damage_never_changes_the_servo_output(void **st)
+{
+    (void)st;
+    line_damage_run(PIL_FORMAT_FULL);
+}
+
+static void test_line_damage_never_changes_the_servo_output_over_the_compact_link(void **st)
+{
+    (void)st;
+    line_damage_run(PIL_FORMAT_COMPACT);
 }
 
 /* ---- the compact format (TICK) ---------------------------------------------- */
@@ -668,6 +731,7 @@ int main(void)
         cmocka_unit_test(test_config_is_taken_before_the_first_tick_only),
         cmocka_unit_test(test_systick_source_steps_on_the_latest_sample_at_each_tick),
         cmocka_unit_test(test_line_damage_never_changes_the_servo_output),
+        cmocka_unit_test(test_line_damage_never_changes_the_servo_output_over_the_compact_link),
         cmocka_unit_test(test_tick_frame_carries_every_status_exactly),
         cmocka_unit_test(test_compact_link_says_what_the_full_one_says_within_the_uart_budget),
     };
