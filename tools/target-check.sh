@@ -4,6 +4,8 @@
 #
 #   target-check.sh --elf IMAGE.elf [--lib CORE.a] [--prefix arm-none-eabi-]
 #                   [--code-max BYTES] [--ram-max BYTES]
+#                   [--pil-log LOG [--stack-max BYTES]]
+#                   [--bench-log OUT [--step-max N] [--tick-max N]]
 #
 # 1. Size report (Berkeley `size`): text (code + constants), data
 #    (initialised RAM, also stored in flash), bss (zeroed RAM, including the
@@ -17,13 +19,34 @@
 #    __addsf3, __fixdfsi, ...), no libm function, no heap (malloc, free,
 #    _sbrk, ...), no stdio; and its disassembly holds no VFP/FPU instruction
 #    (it is built -mfloat-abi=soft and the FPU is never enabled).
+# 4. --pil-log: the log of a PIL or HIL run of this image (the run
+#    directory's logs/arm_firmware.log, which ends with the target's
+#    LINK_STATS, "... stack used N bytes"): the deepest stack use over the run
+#    must be <= --stack-max (default 3/4 of the stack reservation, so a
+#    quarter is left for interrupt nesting and paths the run did not take).
+# 5. --bench-log: what the benchmark image (firmware/targets/bench_main.c)
+#    of the same board printed under QEMU -icount: instructions per
+#    servo_step() (the worst call of each shaping) <= --step-max (default
+#    4,200: 5 % of a 1 ms tick on a 168 MHz Cortex-M4 at 2 cycles an
+#    instruction) and per whole lockstep tick, full and compact link format
+#    (decode SENSOR, step, encode the answer) <= --tick-max (default 12,600:
+#    15 % of the tick at 2 cycles an instruction).  QEMU counts
+#    instructions, not cycles; the image calibrates the SysTick counts per
+#    instruction with 1,000 NOPs, and cycles are given for 1 and 2 cycles an
+#    instruction (Cortex-M4: 1 for most, 2 for loads, 2-4 for taken branches).
 # Exit status 0 if all pass, 1 otherwise (each failure is explained).
 set -euo pipefail
 
 elf=""; lib=""; prefix="arm-none-eabi-"; code_max=32768; ram_max=16384
+pil_log=""; stack_max=""; bench_log=""; step_max=4200; tick_max=12600
 while (($#)); do
   case $1 in
     --elf) elf=$2; shift 2 ;;
+    --pil-log) pil_log=$2; shift 2 ;;
+    --stack-max) stack_max=$2; shift 2 ;;
+    --bench-log) bench_log=$2; shift 2 ;;
+    --step-max) step_max=$2; shift 2 ;;
+    --tick-max) tick_max=$2; shift 2 ;;
     --lib) lib=$2; shift 2 ;;
     --prefix) prefix=$2; shift 2 ;;
     --code-max) code_max=$2; shift 2 ;;
@@ -82,6 +105,52 @@ for kind in float libm heap stdio; do
 done
 fpu=$("$objdump" -d --no-show-raw-insn "$elf" | awk -F'\t' 'NF>=2 && $2 ~ /^(v[a-z0-9]+|vpush|vpop|fmxr|fmrx|vmrs|vmsr)(\.[a-z0-9.]+)?$/ {print}' | head -n 5)
 [[ -z "$fpu" ]] || fail "$name contains FPU instructions:"$'\n'"$fpu"
+
+# ---- 4. stack high-water over a PIL run ----------------------------------------
+if [[ -n "$pil_log" ]]; then
+  [[ -n "$stack_max" ]] || stack_max=$((stack * 3 / 4))
+  used=$(sed -nE 's/.*target link: .*stack used ([0-9]+) bytes.*/\1/p' "$pil_log" 2>/dev/null | tail -n 1)
+  if [[ -z "$used" ]]; then
+    fail "$pil_log: no target LINK_STATS line (\"stack used N bytes\") in the run's log"
+  else
+    printf '  stack high-water over the run %d of %d bytes budget (%d%% of the %d-byte reservation)\n' \
+      "$used" "$stack_max" $((100 * used / stack)) "$stack"
+    ((used <= stack_max)) || fail "stack high-water $used bytes over the run exceeds the budget of $stack_max"
+  fi
+fi
+
+# ---- 5. instructions per servo_step() and per tick ---------------------------------
+if [[ -n "$bench_log" ]]; then
+  if ! grep -q '^done' "$bench_log" 2>/dev/null; then
+    fail "$bench_log: not the complete output of the benchmark image (no 'done' line)"
+  else
+    # kind name max-instructions for each row: (counts - overhead) / (counts per instruction)
+    rows=$(awk '
+      { for (i = 2; i <= NF; i++) { split($i, kv, "="); v[$1, kv[1]] = kv[2] } names[NR] = $1 }
+      END {
+        per = (v["nop1000", "min"] - v["overhead", "min"]) / 1000
+        if (per <= 0) { print "bad"; exit }
+        for (k = 1; k <= NR; k++) {
+          n = names[k]
+          kind = n ~ /^servo_step/ ? "step" : n ~ /^pil_tick/ ? "tick" : ""
+          if (kind != "") printf "%s %s %.0f %.0f\n", kind, n, (v[n, "mean"] - v["overhead", "min"]) / per,
+                                 (v[n, "max"] - v["overhead", "min"]) / per
+        }
+      }' "$bench_log")
+    if [[ "$rows" == bad || -z "$rows" ]]; then
+      fail "$bench_log: no calibration (overhead, nop1000) or no servo_step/pil_tick rows"
+    else
+      while read -r kind row mean max; do
+        lim=$([[ $kind == step ]] && echo "$step_max" || echo "$tick_max")
+        printf '  %-20s %6d instructions mean, %6d max of %d budget; %d-%d cycles max at 1-2 cycles/instruction\n' \
+          "$row" "$mean" "$max" "$lim" "$max" $((2 * max))
+        ((max <= lim)) || fail "$row takes up to $max instructions, over the budget of $lim"
+      done <<< "$rows"
+      grep -q '^servo_step' <<< "$(awk '{print $2}' <<< "$rows")" || fail "$bench_log: no servo_step row"
+      grep -q '^pil_tick' <<< "$(awk '{print $2}' <<< "$rows")" || fail "$bench_log: no pil_tick row"
+    fi
+  fi
+fi
 
 if ((status == 0)); then
   echo "target-check: $name fits its budget and links no floating-point, libm, heap or stdio code"

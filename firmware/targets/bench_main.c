@@ -133,17 +133,23 @@ static void run_servo(const char *name, const tracker_plan_t *plan)
 }
 
 /* One whole lockstep tick as the target runs it: decode the SENSOR frame,
- * fw_node_on_sensor() (servo_step inside), encode STATUS, ACTUATOR, DONE. */
-static void run_link(void)
+ * fw_node_on_sensor() (servo_step inside), encode the answer: STATUS,
+ * ACTUATOR, DONE in the full link format, one TICK frame in the compact one
+ * (the one the bridges ask for). */
+static void run_link(const char *name, uint8_t format)
 {
     fw_node_cfg_t cfg;
     stat_t s = {0, 0, 0, 0};
-    uint8_t payload[PIL_LEN_SENSOR];
+    uint8_t payload[PIL_LEN_SENSOR > PIL_LEN_CONFIG ? PIL_LEN_SENSOR : PIL_LEN_CONFIG];
     uint8_t frame[FRAME_MAX_SIZE];
     pil_sensor_t m = {0, 0, {0, 0, 0}};
     fw_node_default_cfg(&cfg);
     cfg.heartbeat_timeout_ticks = 0;
     (void)pil_link_init(&s_link, &cfg, null_write, 0);
+    const pil_config_t c = {cfg.servo.tick_us, 0, PIL_TICK_LOCKSTEP, format};
+    const int cn = frame_encode(frame, sizeof frame, 0xFFu, PIL_MSG_CONFIG, payload,
+                                pil_pack_config(payload, &c));
+    pil_link_rx(&s_link, frame, (size_t)cn);
     for (uint32_t k = 0; k < BENCH_TICKS; k++) {
         m.tick = (int64_t)k;
         m.utime = (int64_t)k * 1000;
@@ -155,7 +161,7 @@ static void run_link(void)
         const uint32_t t1 = board_cycle_counter();
         stat_add(&s, elapsed(t0, t1));
     }
-    report("pil_tick", &s);
+    report(name, &s);
 }
 
 /* The authentication a tick would cost if the target checked the LCM
@@ -226,7 +232,8 @@ int main(void)
     run_servo("servo_step_lowpass", &plan);
     make_plan(wp, &plan, 2, TRACKER_SHAPING_LINEAR);
     run_servo("servo_step_linear", &plan);
-    run_link();
+    run_link("pil_tick", PIL_FORMAT_FULL);
+    run_link("pil_tick_compact", PIL_FORMAT_COMPACT);
     run_auth();
 
     put_str("stack_used bytes=");

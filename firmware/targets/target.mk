@@ -31,7 +31,7 @@ TGT_LDS   := $(TGT_BOARD)/mps2_an386.ld
 # waypoint queue and the stack reservation included) <= 16 KB.
 TGT_CODE_MAX  := 32768
 TGT_RAM_MAX   := 16384
-TGT_STACK     := 2048
+TGT_STACK     := 3072
 
 ARM_MCU    := -mcpu=cortex-m4 -mthumb -mfloat-abi=soft
 ARM_CFLAGS := -std=c11 -Os -g $(ARM_MCU) -ffreestanding -ffunction-sections -fdata-sections \
@@ -66,11 +66,11 @@ $(ARM_CORE_LIB): $(ARM_CORE_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && $(ARM_AR) rcs $@ $^
 
-$(ARM_FW_ELF): $(TGT_OBJ)/firmware/targets/main.o $(ARM_APP_OBJ) $(ARM_CORE_LIB) $(TGT_LDS)
+$(ARM_FW_ELF): $(TGT_OBJ)/firmware/targets/main.o $(ARM_APP_OBJ) $(ARM_CORE_LIB) $(TGT_LDS) firmware/targets/target.mk
 	@mkdir -p $(@D)
 	$(ARM_CC) $(ARM_LDFLAGS) -Wl,-Map,$(@:.elf=.map) $(filter %.o %.a,$^) $(ARM_LDLIBS) -o $@
 
-$(ARM_BENCH_ELF): $(TGT_OBJ)/firmware/targets/bench_main.o $(ARM_APP_OBJ) $(ARM_CORE_LIB) $(TGT_LDS)
+$(ARM_BENCH_ELF): $(TGT_OBJ)/firmware/targets/bench_main.o $(ARM_APP_OBJ) $(ARM_CORE_LIB) $(TGT_LDS) firmware/targets/target.mk
 	@mkdir -p $(@D)
 	$(ARM_CC) $(ARM_LDFLAGS) -Wl,-Map,$(@:.elf=.map) $(filter %.o %.a,$^) $(ARM_LDLIBS) -o $@
 
@@ -99,9 +99,16 @@ STM32_SRC   := $(ARM_NODE_SRC) $(ARM_CM_SRC) $(STM32_BOARD)/startup.c $(STM32_BO
                $(STM32_BOARD)/clock.c
 STM32_OBJ   := $(patsubst %.c,$(TGT_OBJ)/%.o,$(STM32_SRC))
 STM32_ELF   := $(TGT_DIR)/armsil_stm32f405.elf
-STM32_IMAGES := $(STM32_ELF) $(STM32_ELF:.elf=.bin) $(STM32_ELF:.elf=.hex)
+STM32_BENCH_ELF := $(TGT_DIR)/armsil_stm32f405_bench.elf
+STM32_IMAGES := $(STM32_ELF) $(STM32_ELF:.elf=.bin) $(STM32_ELF:.elf=.hex) $(STM32_BENCH_ELF)
 
-$(STM32_ELF): $(TGT_OBJ)/firmware/targets/main.o $(STM32_OBJ) $(ARM_CORE_LIB) $(STM32_LDS)
+$(STM32_ELF): $(TGT_OBJ)/firmware/targets/main.o $(STM32_OBJ) $(ARM_CORE_LIB) $(STM32_LDS) firmware/targets/target.mk
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_LDBASE) -T $(STM32_LDS) -Wl,-Map,$(@:.elf=.map) $(filter %.o %.a,$^) $(ARM_LDLIBS) -o $@
+
+# The benchmark image (bench_main.c) on this board: instruction counts under
+# QEMU -icount, checked against the budget by tests/pil/test_stm32_budget.sh.
+$(STM32_BENCH_ELF): $(TGT_OBJ)/firmware/targets/bench_main.o $(STM32_OBJ) $(ARM_CORE_LIB) $(STM32_LDS) firmware/targets/target.mk
 	@mkdir -p $(@D)
 	$(ARM_CC) $(ARM_LDBASE) -T $(STM32_LDS) -Wl,-Map,$(@:.elf=.map) $(filter %.o %.a,$^) $(ARM_LDLIBS) -o $@
 

@@ -5,7 +5,9 @@
 # (arm_pil, through arm_sil --firmware).  The PIL run must reach the goal
 # without collision and inside the certified tube, and its trajectory.csv (and telemetry.csv) must be
 # byte-identical to the SIL run's: it is the same code doing the same
-# fixed-point arithmetic, so any difference is a bug.
+# fixed-point arithmetic, so any difference is a bug.  The link must fit a
+# 921,600-baud UART, and the image's stack high-water over the run its
+# budget (tools/target-check.sh --pil-log).
 # The board is the MPS2 AN386 image unless ARMSIL_PIL_MACHINE and
 # ARMSIL_PIL_ELF (read by arm_pil) name another (tests/pil/test_stm32_pil.sh);
 # the firmware node is arm_pil unless ARMSIL_PIL_FIRMWARE names another
@@ -78,6 +80,13 @@ if [[ -z "$rate" ]]; then fail "arm_pil did not report the link's bytes per tick
 elif awk -v a="$to_target" -v b="$from_target" -v m="$budget" 'BEGIN{exit !(a <= m && b <= m)}'; then
   echo "link: $to_target bytes/tick to the target, $from_target from it over $nticks ticks (budget $budget)"
 else fail "link needs $to_target bytes/tick to the target, $from_target from it: over the budget $budget"; fi
+
+# The image's stack high-water over the whole run, within its budget.
+if tools/target-check.sh --elf "$ARMSIL_PIL_ELF" --pil-log "$log" > "$out/check.log" 2>&1; then
+  echo "stack: $(grep 'stack high-water' "$out/check.log" | sed 's/^ *//')"
+else
+  fail "the image's stack budget over the run:"; grep -E "FAIL|stack" "$out/check.log"
+fi
 
 for f in trajectory.csv telemetry.csv; do
   if cmp -s "$out/sil/$f" "$out/pil/$f"; then
