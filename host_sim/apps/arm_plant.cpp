@@ -1,7 +1,7 @@
 // arm_plant: the plant node of a three-process SIL run (normally started by arm_sil).
 //
 //   arm_plant SCENARIO.json --lcm-url URL --out DIR [--tolerance DEG] [--seed N]
-//             [--timeout S] [--free-run SPEED] [--heartbeat-period K]
+//             [--timeout S] [--free-run SPEED [--firmware-own-clock]] [--heartbeat-period K]
 //             [--reply-timeout S] [--command TEXT] [--no-log]
 //
 // The time master (docs/runs.md): publishes ARM_SENSOR, steps the simulated
@@ -47,11 +47,18 @@ int main(int argc, char** argv) {
             popt.speed = x;
         },
         "free-running at SPEED x real time instead of lockstep", "SPEED", cli::at_least(1e-3));
+    app.add_flag("--firmware-own-clock", popt.firmware_own_clock,
+                 "with --free-run: the firmware steps on its own clock (a target on its SysTick, arm_pil or "
+                 "arm_hil --tick-source systick) and numbers its ticks itself");
     cli::number(app, "--heartbeat-period", [&](double x) { popt.heartbeat_period_ticks = static_cast<int>(x); },
                 "heartbeat period (ticks)", "K", cli::at_least(0));
     cli::number(app, "--reply-timeout", [&](double x) { popt.reply_timeout_s = x; },
                 "re-send a sensor message after S without a reply", "S", cli::at_least(1e-3));
     cli::parse(app, argc, argv);
+    if (popt.firmware_own_clock && popt.lockstep) {
+        std::fprintf(stderr, "arm_plant: --firmware-own-clock needs --free-run\n");
+        return 2;
+    }
     const bool log = !no_log;
     try {
         popt.key = take_run_key();

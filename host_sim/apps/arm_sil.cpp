@@ -1,7 +1,7 @@
 // arm_sil: run a scenario software-in-the-loop in one command.
 //
 //   arm_sil SCENARIO.json [--out DIR] [--single-process] [--tolerance DEG] [--seed N]
-//           [--timeout S] [--plant-substep S] [--free-run SPEED] [--wall-timeout S]
+//           [--timeout S] [--plant-substep S] [--free-run SPEED [--firmware-own-clock]] [--wall-timeout S]
 //           [--inject FAULT@S ...] [--quiet] [--firmware PROGRAM] [--allow-tube-breach]
 //
 // Three-process mode (default): starts arm_plant, arm_firmware and
@@ -170,6 +170,7 @@ int main(int argc, char** argv) {
     std::string scenario, out, firmware_exe;
     bool single = false, quiet = false, allow_breach = false;
     double free_run = 0, wall_timeout = 0;
+    bool own_clock = false;
     SilOverrides ov;
     std::vector<Inject> injects;
     CLI::App app{"Run a scenario software-in-the-loop in one command.  Three-process mode (default): "
@@ -185,6 +186,9 @@ int main(int argc, char** argv) {
     add_override_options(app, &ov, true);
     cli::number(app, "--free-run", &free_run, "free-running plant at SPEED x real time instead of lockstep", "SPEED",
                 cli::at_least(1e-3));
+    app.add_flag("--firmware-own-clock", own_clock,
+                 "with --free-run: the firmware steps on its own clock and numbers its ticks itself (a target on "
+                 "its SysTick: ARMSIL_PIL_TICK_SOURCE=systick with --firmware arm_pil or arm_hil)");
     cli::number(app, "--wall-timeout", &wall_timeout,
                 "stop a run that takes longer than S of wall time (default 120 + 2 x the timeout)", "S",
                 cli::at_least(1e-3));
@@ -221,6 +225,10 @@ int main(int argc, char** argv) {
                    "build/bin/arm_pil for a processor-in-the-loop run")
         ->type_name("PROGRAM");
     cli::parse(app, argc, argv);
+    if (own_clock && free_run <= 0) {
+        std::fprintf(stderr, "arm_sil: --firmware-own-clock needs --free-run\n");
+        return 2;
+    }
     if (single && (!injects.empty() || free_run > 0 || !firmware_exe.empty())) {
         std::fprintf(stderr, "arm_sil: --inject, --free-run and --firmware need the three-process mode\n");
         return 2;
@@ -368,6 +376,7 @@ int main(int argc, char** argv) {
         if (ov.timeout_s) pa.insert(pa.end(), {"--timeout", exact(*ov.timeout_s)});
         if (ov.plant_substep_s) pa.insert(pa.end(), {"--plant-substep", exact(*ov.plant_substep_s)});
         if (free_run > 0) pa.insert(pa.end(), {"--free-run", exact(free_run)});
+        if (own_clock) pa.push_back("--firmware-own-clock");
         plant = pg.spawn("arm_plant", pa, out + "/logs/arm_plant.log", &key);
         firmware = pg.spawn("arm_firmware", {firmware_exe, "--lcm-url", url},
                             out + "/logs/arm_firmware.log", &key);
@@ -482,6 +491,21 @@ int main(int argc, char** argv) {
         const size_t at = log.rfind(tag);
         if (at != std::string::npos) {
             r["rejected_auth"][node] = std::strtoull(log.c_str() + at + tag.size(), nullptr, 10);
+        }
+    }
+    // A firmware on its own clock (arm_pil / arm_hil --tick-source systick):
+    // its tick count and the samples its line could not take in time.
+    {
+        const std::string log = read_text(out + "/logs/arm_firmware.log");
+        const std::string tag = ": target's own ticks ";
+        const size_t at = log.rfind(tag);
+        unsigned long long own = 0, late = 0, samples = 0;
+        if (at != std::string::npos && r.contains("free_run") && r["free_run"].is_object() &&
+            std::sscanf(log.c_str() + at + tag.size(), "%llu; samples_late %llu of %llu", &own, &late,
+                        &samples) == 3) {
+            r["free_run"]["target_ticks"] = own;
+            r["free_run"]["samples_late"] = late;
+            r["free_run"]["samples"] = samples;
         }
     }
     // Messages dropped per node: the plant's own count is in its result, the

@@ -9,6 +9,15 @@
 #    the tube, trajectory.csv and telemetry.csv byte-identical to SIL, the
 #    link within the 921,600-baud budget (tests/pil/test_pil_matches_sil.sh,
 #    run with arm_hil);
+#  - free-running at wall-clock 1 kHz: the plant paced to real time
+#    (arm_sil --free-run 1 --firmware-own-clock), the firmware on its own
+#    SysTick (--tick-source systick); the run ends normally and result.json
+#    holds its real-time figures (the firmware's deadline misses, missed_ticks;
+#    the plant's ticks without a new actuator and its own late ticks; the
+#    target's tick count and the samples the line could not take in time),
+#    each consistent with the others.  What they are is reported, not
+#    asserted: they measure this machine and QEMU as much as the firmware
+#    (docs/target.md, "Free-running PIL");
 #  - QEMU killed in the middle of a run: arm_hil reports the hang-up and
 #    exits 1.
 # QEMU's pty drops what the guest sends while no one has the slave open, and
@@ -97,6 +106,43 @@ ARMSIL_PIL_FIRMWARE=$hil ARMSIL_HIL_PORT=$pty ARMSIL_PIL_MACHINE=netduinoplus2 A
   fail "ch8_1 over $pty (test_pil_matches_sil.sh above)"
 kill -9 "$qpid" 2>/dev/null; wait "$qpid" 2>/dev/null; qpid=
 kill "$rpid" 2>/dev/null; wait "$rpid" 2>/dev/null; rpid=
+
+# ---- free-running at wall-clock 1 kHz -------------------------------------------------
+start_board
+release_when_opened
+ARMSIL_PIL_TICK_SOURCE=systick ARMSIL_HIL_PORT=$pty "$B/bin/arm_sil" host_sim/scenarios/ch8_1_one_sphere.json \
+  --free-run 1 --firmware-own-clock --firmware "$hil" --timeout 20 --out "$dir/free" --quiet
+echo "free-running run: arm_sil exit $?"
+kill -9 "$qpid" 2>/dev/null; wait "$qpid" 2>/dev/null; qpid=
+kill "$rpid" 2>/dev/null; wait "$rpid" 2>/dev/null; rpid=
+grep -q "arm_hil: target up .* tick source systick" "$dir/free/logs/arm_firmware.log" &&
+  pass "the target ran on its own SysTick" || fail "no SysTick target in $(cat "$dir/free/logs/arm_firmware.log")"
+python3 - "$dir/free/result.json" <<'PY' && pass "free-running figures in result.json, consistent" || fail "free-running result.json"
+import json, sys
+r = json.load(open(sys.argv[1]))
+f = r.get("free_run") or {}
+print(f"free-running ch8_1: status {r.get('status')}, reached_goal {r.get('reached_goal')}, collision "
+      f"{r.get('collision')}, {r.get('ticks')} plant ticks in {r.get('wall_time_s', 0):.1f} s wall; firmware deadline "
+      f"misses (missed_ticks) {r.get('missed_ticks')}, target ticks {f.get('target_ticks')}; plant ticks without a "
+      f"new actuator {f.get('late_actuator_ticks')}, plant late ticks {f.get('plant_late_ticks')} (max lag "
+      f"{f.get('max_plant_lag_ms', 0):.2f} ms); samples late {f.get('samples_late')} of {f.get('samples')}")
+n = f.get("ticks", 0)
+checks = [
+    (r.get("status") in ("reached_goal", "timeout", "fault"), "the run ended normally (goal, sim timeout or fault)"),
+    (n > 1000 and n <= r.get("ticks", 0), "free-running ticks counted"),
+    (0 <= f.get("late_actuator_ticks", -1) <= n, "late actuator ticks within [0, ticks]"),
+    (0 <= f.get("plant_late_ticks", -1) <= n and f.get("max_plant_lag_ms", -1) >= 0, "plant lateness counted"),
+    (isinstance(r.get("missed_ticks"), int) and r["missed_ticks"] >= 0, "firmware deadline misses counted"),
+    (f.get("target_ticks", 0) > 0, "the target's own ticks counted"),
+    (0 <= f.get("samples_late", -1) <= f.get("samples", -1), "late samples within the samples"),
+    # The plant published a sample every tick; the bridge saw (sent or counted late) most of
+    # them (LCM over UDP drops some when the host stalls).
+    (n // 2 < f.get("samples", 0) <= r.get("ticks", 0) + 250, "the plant's samples reached the bridge"),
+]
+bad = [w for ok, w in checks if not ok]
+for w in bad: print("  not so:", w)
+sys.exit(1 if bad else 0)
+PY
 
 # ---- hang-up ---------------------------------------------------------------------------
 start_board

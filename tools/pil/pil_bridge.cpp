@@ -12,6 +12,7 @@
 #include <string>
 
 #include "armfw/hal/lcm_wire.h"
+#include "armfw/proto/pil_link.h"
 #include "armfw/status.h"
 #include "armsil_actuator_t.h"
 #include "armsil_plan_reply_t.h"
@@ -96,11 +97,13 @@ void PilBridge::on_frame(const frame_t& f) {
             done_.result = h.result;
             have_done_ = true;
         }
+        if (h.flags & PIL_TICK_OWN) ++counters_.own_ticks;
         break;
     }
     case PIL_MSG_DONE:
         pil_unpack_done(f.payload, f.len, &done_);
         have_done_ = true;
+        if (done_.result == PIL_LINK_SAMPLED && samples_done_ < samples_sent_) ++samples_done_;
         break;
     case PIL_MSG_HELLO:
         pil_unpack_hello(f.payload, f.len, &hello_);
@@ -160,7 +163,7 @@ void PilBridge::poll(double timeout_s) {
     }
 }
 
-int32_t PilBridge::request(uint8_t id, const uint8_t* payload, size_t len) {
+uint8_t PilBridge::send(uint8_t id, const uint8_t* payload, size_t len) {
     if (need_resync_ && id != PIL_MSG_RESYNC) {
         need_resync_ = false;
         if (request(PIL_MSG_RESYNC, nullptr, 0) == kTimedOut) need_resync_ = true;
@@ -168,10 +171,16 @@ int32_t PilBridge::request(uint8_t id, const uint8_t* payload, size_t len) {
     const uint8_t seq = tx_seq_++;
     const int n = frame_encode(tx_.data(), tx_.size(), seq, id, payload, len);
     if (n <= 0) throw std::logic_error("pil bridge: frame_encode failed for id " + std::to_string(id));
-    have_done_ = false;
     port_.write(tx_.data(), static_cast<size_t>(n));
     counters_.bytes_out += static_cast<uint64_t>(n);
     ++counters_.requests;
+    return seq;
+}
+
+int32_t PilBridge::request(uint8_t id, const uint8_t* payload, size_t len) {
+    have_done_ = false;
+    const uint8_t seq = send(id, payload, len);
+    have_done_ = have_done_ && done_.seq == seq;  // (a RESYNC's DONE is not this one)
     const double deadline = monotonic_s() + reply_timeout_s_;
     for (;;) {
         // A DONE for an older request (one that timed out) is skipped.
@@ -281,6 +290,19 @@ void PilBridge::on_sensor(const uint8_t* data, size_t size) {
     for (int j = 0; j < 3; ++j) s.encoder_counts[j] = m.encoder_counts[j];
     uint8_t p[PIL_LEN_SENSOR];
     const size_t len = pil_pack_sensor(p, &s);
+    if (stream_sensors_) {
+        // A DONE lost on the line must not stop the stream for good.
+        if (monotonic_s() - sample_sent_at_ > reply_timeout_s_) samples_done_ = samples_sent_;
+        if (samples_sent_ - samples_done_ >= 2) {
+            ++counters_.samples_late;
+            return;
+        }
+        send(PIL_MSG_SENSOR, p, len);
+        ++samples_sent_;
+        sample_sent_at_ = monotonic_s();
+        ++counters_.sensor_requests;
+        return;
+    }
     const double t0 = monotonic_s();
     if (request(PIL_MSG_SENSOR, p, len) != kTimedOut) {
         const double dt = monotonic_s() - t0;

@@ -48,14 +48,23 @@ void print_counters(const char* prog, PilBridge& bridge) {
                  c.sensor_requests ? 1e6 * c.sensor_time_s / double(c.sensor_requests) : 0.0,
                  1e6 * c.sensor_max_s);
     // Every byte of the run (plans, heartbeats, acknowledgements too) over
-    // the ticks: what a real UART must carry at the tick rate.
-    const double ticks = c.sensor_requests ? double(c.sensor_requests) : 1.0;
+    // the ticks: what a real UART must carry at the tick rate.  The ticks
+    // are the SENSOR round trips in lockstep, the target's own on SysTick.
+    const uint64_t n = c.own_ticks > 0 ? c.own_ticks : c.sensor_requests;
+    const double ticks = n ? double(n) : 1.0;
     std::fprintf(stderr,
                  "%s: link bytes per tick over %llu ticks: to target %.2f, from target %.2f "
                  "(%llu and %llu bytes); TICK frames lost with their base %llu\n",
-                 prog, (unsigned long long)c.sensor_requests, double(c.bytes_out) / ticks,
+                 prog, (unsigned long long)n, double(c.bytes_out) / ticks,
                  double(c.bytes_in) / ticks, (unsigned long long)c.bytes_out,
                  (unsigned long long)c.bytes_in, (unsigned long long)c.tick_gaps);
+    if (c.own_ticks > 0) {
+        // Free-running: the target's own ticks, and the samples the line or
+        // the target could not take in time (late frames, to the target).
+        std::fprintf(stderr, "%s: target's own ticks %llu; samples_late %llu of %llu\n", prog,
+                     (unsigned long long)c.own_ticks, (unsigned long long)c.samples_late,
+                     (unsigned long long)(c.samples_late + c.sensor_requests));
+    }
     // One line in the form arm_sil reads into result.json's rejected_auth.
     std::fprintf(stderr, "%s: rejected_auth %llu\n", prog, (unsigned long long)c.auth_rejects);
     const frame_stats_t& hs = bridge.decoder_stats();
@@ -105,6 +114,7 @@ int serve(TargetPort& port, int port_fd, const ServeOptions& o, const sil::RunKe
             }
         }, key);
         bridge.set_reply_timeout(o.reply_timeout_s);
+        bridge.set_stream_sensors(o.tick_source == PIL_TICK_SYSTICK);
         const pil_config_t pc{o.cfg.servo.tick_us, o.cfg.heartbeat_timeout_ticks, o.tick_source,
                               PIL_FORMAT_COMPACT};
         const double t0 = monotonic_s();

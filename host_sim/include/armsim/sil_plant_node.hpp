@@ -27,7 +27,12 @@
  * without a right tag and a newer sequence number is refused and counted
  * (record().rejected_auth["arm_plant"]) and changes nothing.
  * Free-running: the plant steps on its own clock at `speed` x real time with
- * the latest voltages received, and never waits.
+ * the latest voltages received, and never waits; it counts the ticks at
+ * which no new actuator_t had come since the one before (late frames) and
+ * the ticks it stepped more than one tick period after their time (the host
+ * itself was late).  With firmware_own_clock the firmware steps on a clock
+ * of its own (a target on its SysTick) and numbers its ticks itself: its
+ * messages are then not held to the plant's tick numbers.
  *
  * The run ends when the final plan's goal is held, at the sim timeout, after
  * the firmware has been in FAULT mode for fault_hold_s, when the planner
@@ -57,6 +62,7 @@ namespace armsim::sil {
 struct PlantNodeOptions {
     bool lockstep = true;
     double speed = 1.0;                 ///< free-running pace, x real time
+    bool firmware_own_clock = false;    ///< free-running: the firmware's ticks are its own (see above)
     int heartbeat_period_ticks = 250;   ///< K of the heartbeat gate (0 disables the gate)
     double startup_resend_s = 0.05;
     int startup_max_sends = 200;        ///< tick 0 sent at most this often (10 s)
@@ -104,6 +110,7 @@ private:
     void free_run_tick(Transport& t);
     void take_plan_reply(Transport& t, const armsil::plan_reply_t& r);
     bool goal_held(const armsil::status_t& st) const;
+    bool answers_tick(int64_t tick) const;  // a message stamped @p tick answers the sensor_t sent
     bool actuator_valid(const armsil::actuator_t& a) const;  // tick, time, mode, voltage
     bool status_valid(const armsil::status_t& s) const;      // tick, time, mode, counts
 
@@ -146,6 +153,7 @@ private:
     double loop_start_ = 0.0;
     int64_t free_run_origin_tick_ = 0;
     double free_run_start_ = 0.0;
+    int64_t actuators_since_tick_ = 0;   // free-running: actuator_t received since the last tick
     double gate_since_ = 0.0;
     double plan_deadline_ = 0.0;
 };

@@ -64,6 +64,11 @@ struct RunRecord {
     double lockstep_wall_s = 0.0;     ///< wall time spent waiting for firmware replies
     int64_t lockstep_round_trips = 0; ///< sensor -> actuator+status round trips timed
     int64_t heartbeat_gate_waits = 0; ///< ticks at which the plant had to wait for the planner
+    /// Free-running only: the real-time figures (PlantNode).
+    int64_t free_run_ticks = 0;       ///< ticks stepped on the plant's own clock
+    int64_t late_actuator_ticks = 0;  ///< of which: no new actuator_t since the tick before
+    int64_t plant_late_ticks = 0;     ///< of which: stepped more than one tick period late
+    double max_plant_lag_s = 0.0;     ///< the latest a tick was stepped after its time
     double heartbeat_gate_wall_s = 0.0;  ///< wall time spent in those waits
     /// Messages refused by authentication (docs/security.md), per node name
     /// ("arm_plant", "arm_planner", "arm_firmware"): wrong tag or replayed.
@@ -119,6 +124,10 @@ struct SilResult {
     int32_t rejected_messages = 0;
     std::map<std::string, uint64_t> rejected_auth;  ///< RunRecord::rejected_auth
     int32_t missed_ticks = 0;
+    int64_t free_run_ticks = 0;       ///< RunRecord's free-running figures (0: lockstep)
+    int64_t late_actuator_ticks = 0;
+    int64_t plant_late_ticks = 0;
+    double max_plant_lag_s = 0.0;
     int32_t last_error = 0;
     int32_t fault_flags = 0;
     int64_t ticks = 0;

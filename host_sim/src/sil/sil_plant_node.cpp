@@ -112,11 +112,18 @@ bool PlantNode::authentic(ChannelGuard& g, const uint8_t* data, size_t size) {
     return false;
 }
 
+bool PlantNode::answers_tick(int64_t tick) const {
+    // A firmware on its own clock answers the sensor_t with the tick it
+    // stepped next, numbered by itself.
+    return opt_.firmware_own_clock ? tick >= tick_ : tick == tick_;
+}
+
 bool PlantNode::actuator_valid(const armsil::actuator_t& a) const {
     // The firmware answers a sensor_t with its tick and utime, a mode of
     // status_t and a voltage within the supply clamp.
     const int32_t vmax = to_q16(ARM_SUPPLY_V);
-    if (a.tick < 0 || a.tick > tick_ || a.utime != a.tick * setup_.tick_us) return false;
+    if (a.tick < 0 || (a.tick > tick_ && !opt_.firmware_own_clock) || a.utime != a.tick * setup_.tick_us)
+        return false;
     if (a.mode < armsil::status_t::MODE_IDLE || a.mode > armsil::status_t::MODE_FAULT) return false;
     for (int32_t v : a.voltage_q16)
         if (v < -vmax || v > vmax) return false;
@@ -124,7 +131,8 @@ bool PlantNode::actuator_valid(const armsil::actuator_t& a) const {
 }
 
 bool PlantNode::status_valid(const armsil::status_t& s) const {
-    if (s.tick < 0 || s.tick > tick_ || s.utime != s.tick * setup_.tick_us) return false;
+    if (s.tick < 0 || (s.tick > tick_ && !opt_.firmware_own_clock) || s.utime != s.tick * setup_.tick_us)
+        return false;
     if (s.mode < armsil::status_t::MODE_IDLE || s.mode > armsil::status_t::MODE_FAULT) return false;
     return s.plan_id >= 0 && s.waypoint_count >= 0 && s.waypoint_index >= 0 &&
            s.rejected_plans >= 0 && s.rejected_messages >= 0 && s.missed_ticks >= 0;
@@ -144,9 +152,10 @@ void PlantNode::on_message(Transport& t, const std::string& channel, const uint8
         }
         if (phase_ == Phase::kFreeRun) {
             act_ = a;
+            ++actuators_since_tick_;
             return;
         }
-        if ((phase_ == Phase::kStartup || phase_ == Phase::kAwaitReply) && a.tick == tick_ &&
+        if ((phase_ == Phase::kStartup || phase_ == Phase::kAwaitReply) && answers_tick(a.tick) &&
             !have_act_) {
             act_ = a;
             have_act_ = true;
@@ -169,7 +178,7 @@ void PlantNode::on_message(Transport& t, const std::string& channel, const uint8
         // The first status stamped with the awaited tick is the one the firmware
         // published with that tick's step; later ones (plan acknowledgements)
         // carry the same tick and are ignored here.
-        if ((phase_ == Phase::kStartup || phase_ == Phase::kAwaitReply) && s.tick == tick_ &&
+        if ((phase_ == Phase::kStartup || phase_ == Phase::kAwaitReply) && answers_tick(s.tick) &&
             !have_status_) {
             status_ = s;
             have_status_ = true;
@@ -204,8 +213,11 @@ void PlantNode::on_reply(Transport& t, const uint8_t* data, size_t size) {
     }
     // A reply answers an obstacle revision this plant published, and is
     // stamped with a sim time it has reached: anything else is forged (taken,
-    // an utime of INT64_MAX would open the heartbeat gate for good).
-    if (r.request_id < 0 || r.request_id > revision_ || r.utime < 0 || r.utime > sim_utime() ||
+    // an utime of INT64_MAX would open the heartbeat gate for good).  The
+    // planner stamps it with the firmware's time, which is not the plant's
+    // when the firmware runs on its own clock (free-running, no gate).
+    if (r.request_id < 0 || r.request_id > revision_ || r.utime < 0 ||
+        (r.utime > sim_utime() && !opt_.firmware_own_clock) ||
         r.status < armsil::plan_reply_t::STATUS_SOLVED ||
         r.status > armsil::plan_reply_t::STATUS_BAD_REQUEST) {
         count_dropped();
@@ -365,6 +377,7 @@ void PlantNode::advance(Transport& t) {
                 phase_ = Phase::kFreeRun;
                 free_run_origin_tick_ = tick_;
                 free_run_start_ = t.now();
+                actuators_since_tick_ = 1;  // the one the last lockstep tick used
             }
             deadline_ = free_run_start_ + static_cast<double>(tick_ - free_run_origin_tick_) *
                                           setup_.tick_s() / opt_.speed;
@@ -390,6 +403,14 @@ void PlantNode::advance(Transport& t) {
 }
 
 void PlantNode::free_run_tick(Transport& t) {
+    // Real time: this tick's time was deadline_; a firmware keeping up has
+    // sent an actuator_t since the tick before.
+    const double lag = t.now() - deadline_;
+    ++rec_.free_run_ticks;
+    if (lag > setup_.tick_s() / opt_.speed) ++rec_.plant_late_ticks;
+    if (lag > rec_.max_plant_lag_s) rec_.max_plant_lag_s = lag;
+    if (actuators_since_tick_ == 0) ++rec_.late_actuator_ticks;
+    actuators_since_tick_ = 0;
     TickSample ts;
     ts.status = status_;
     for (int j = 0; j < 3; ++j) ts.volts_q16[j] = act_.voltage_q16[j];

@@ -123,6 +123,10 @@ SilResult evaluate_run(const SilSetup& setup, const RunRecord& rec) {
     r.real_time_factor = rec.wall_time_s > 0 ? r.sim_time_s / rec.wall_time_s : 0.0;
     r.heartbeat_gate_wall_s = rec.heartbeat_gate_wall_s;
     r.startup_wall_s = rec.startup_wall_s;
+    r.free_run_ticks = rec.free_run_ticks;
+    r.late_actuator_ticks = rec.late_actuator_ticks;
+    r.plant_late_ticks = rec.plant_late_ticks;
+    r.max_plant_lag_s = rec.max_plant_lag_s;
     if (rec.lockstep_round_trips > 0) {
         r.round_trip_us = 1e6 * rec.lockstep_wall_s / static_cast<double>(rec.lockstep_round_trips);
     }
@@ -350,6 +354,14 @@ std::string result_json(const SilResult& r) {
     j["rejected_messages"] = r.rejected_messages;
     j["rejected_auth"] = r.rejected_auth;
     j["missed_ticks"] = r.missed_ticks;
+    if (r.free_run_ticks > 0) {
+        // Real time (free-running runs only): the firmware's deadline
+        // misses are missed_ticks above; these are the plant's side.
+        j["free_run"] = {{"ticks", r.free_run_ticks},
+                         {"late_actuator_ticks", r.late_actuator_ticks},
+                         {"plant_late_ticks", r.plant_late_ticks},
+                         {"max_plant_lag_ms", 1e3 * r.max_plant_lag_s}};
+    }
     j["last_error"] = r.last_error;
     j["fault_flags"] = r.fault_flags;
     j["dropped_messages"] = r.dropped_messages;

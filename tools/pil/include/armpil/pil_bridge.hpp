@@ -56,6 +56,8 @@ struct BridgeCounters {
     uint64_t timeouts = 0;         ///< requests whose DONE did not come in time
     uint64_t unanswered_in_a_row = 0;  ///< timeouts since the last DONE
     uint64_t config_resends = 0;   ///< CONFIG sent again at connect (not in timeouts)
+    uint64_t own_ticks = 0;        ///< TICK frames of the target's own (SysTick) ticks received
+    uint64_t samples_late = 0;     ///< streamed samples not sent: two still in flight (late frames)
     uint64_t frames_in = 0;        ///< good frames received
     uint64_t published = 0;        ///< LCM messages published
     uint64_t tick_gaps = 0;        ///< TICK frames lost because their base status was lost
@@ -110,6 +112,16 @@ public:
      *  the line costs one re-sent sensor message, not the run). */
     void set_reply_timeout(double s) { reply_timeout_s_ = s; }
 
+    /** With the target on its own SysTick (CONFIG tick source 1), sensor
+     *  samples are a stream: each is sent without waiting for its DONE (a
+     *  bridge that waited would fall behind a 1 kHz plant on a slow line),
+     *  and the target's own ticks come as they come.  At most two samples
+     *  are in flight (sent, their DONE not yet back): a newer sample while
+     *  two are is not sent but counted (BridgeCounters::samples_late), so a
+     *  line or target that falls behind costs old samples, never a queue of
+     *  them growing into a delay.  Other requests still wait for their DONE. */
+    void set_stream_sensors(bool on) { stream_sensors_ = on; }
+
     const BridgeCounters& counters() const { return counters_; }
     /** The host decoder's counters (frames from the target). */
     const frame_stats_t& decoder_stats() const { return *frame_decoder_stats(&dec_); }
@@ -120,6 +132,8 @@ private:
     /** Send a request and wait for its DONE; returns its result, or INT32_MIN
      *  if it did not come within the reply timeout. */
     int32_t request(uint8_t id, const uint8_t* payload, size_t len);
+    /** Encode and write one request frame; returns its SEQ. */
+    uint8_t send(uint8_t id, const uint8_t* payload, size_t len);
     bool pump(double timeout_s);
     void reject(int32_t code);
     void on_sensor(const uint8_t* data, size_t size);
@@ -132,6 +146,9 @@ private:
     Publish publish_;
     frame_decoder_t dec_{};
     double reply_timeout_s_ = 0.2;
+    bool stream_sensors_ = false;
+    uint64_t samples_sent_ = 0, samples_done_ = 0;  // streamed samples and their DONEs
+    double sample_sent_at_ = 0;                     // when the last one was sent
     uint8_t tx_seq_ = 0;
     bool have_done_ = false;
     pil_done_t done_{};
