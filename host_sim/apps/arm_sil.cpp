@@ -500,12 +500,16 @@ int main(int argc, char** argv) {
         const std::string tag = ": target's own ticks ";
         const size_t at = log.rfind(tag);
         unsigned long long own = 0, late = 0, samples = 0;
+        double lat_mean = 0, lat_max = 0;
         if (at != std::string::npos && r.contains("free_run") && r["free_run"].is_object() &&
-            std::sscanf(log.c_str() + at + tag.size(), "%llu; samples_late %llu of %llu", &own, &late,
-                        &samples) == 3) {
+            std::sscanf(log.c_str() + at + tag.size(),
+                        "%llu; samples_late %llu of %llu; sample to DONE mean %lf us, max %lf us", &own, &late,
+                        &samples, &lat_mean, &lat_max) == 5) {
             r["free_run"]["target_ticks"] = own;
             r["free_run"]["samples_late"] = late;
             r["free_run"]["samples"] = samples;
+            r["free_run"]["sample_latency_mean_ms"] = lat_mean / 1000.0;
+            r["free_run"]["sample_latency_max_ms"] = lat_max / 1000.0;
         }
     }
     // Messages dropped per node: the plant's own count is in its result, the

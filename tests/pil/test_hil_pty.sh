@@ -125,7 +125,9 @@ print(f"free-running ch8_1: status {r.get('status')}, reached_goal {r.get('reach
       f"{r.get('collision')}, {r.get('ticks')} plant ticks in {r.get('wall_time_s', 0):.1f} s wall; firmware deadline "
       f"misses (missed_ticks) {r.get('missed_ticks')}, target ticks {f.get('target_ticks')}; plant ticks without a "
       f"new actuator {f.get('late_actuator_ticks')}, plant late ticks {f.get('plant_late_ticks')} (max lag "
-      f"{f.get('max_plant_lag_ms', 0):.2f} ms); samples late {f.get('samples_late')} of {f.get('samples')}")
+      f"{f.get('max_plant_lag_ms', 0):.2f} ms); samples late {f.get('samples_late')} of {f.get('samples')}, "
+      f"sample to target and back {f.get('sample_latency_mean_ms', 0):.2f} ms mean, "
+      f"{f.get('sample_latency_max_ms', 0):.2f} max; tube breaches {r.get('tube_breaches')}")
 n = f.get("ticks", 0)
 checks = [
     (r.get("status") in ("reached_goal", "timeout", "fault"), "the run ended normally (goal, sim timeout or fault)"),
@@ -135,6 +137,7 @@ checks = [
     (isinstance(r.get("missed_ticks"), int) and r["missed_ticks"] >= 0, "firmware deadline misses counted"),
     (f.get("target_ticks", 0) > 0, "the target's own ticks counted"),
     (0 <= f.get("samples_late", -1) <= f.get("samples", -1), "late samples within the samples"),
+    (0 < f.get("sample_latency_mean_ms", 0) <= f.get("sample_latency_max_ms", 0), "sample latency measured"),
     # The plant published a sample every tick; the bridge saw (sent or counted late) most of
     # them (LCM over UDP drops some when the host stalls).
     (n // 2 < f.get("samples", 0) <= r.get("ticks", 0) + 250, "the plant's samples reached the bridge"),

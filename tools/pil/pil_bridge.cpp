@@ -103,7 +103,14 @@ void PilBridge::on_frame(const frame_t& f) {
     case PIL_MSG_DONE:
         pil_unpack_done(f.payload, f.len, &done_);
         have_done_ = true;
-        if (done_.result == PIL_LINK_SAMPLED && samples_done_ < samples_sent_) ++samples_done_;
+        if (done_.result == PIL_LINK_SAMPLED && samples_done_ < samples_sent_) {
+            const double dt = monotonic_s() - in_flight_at_[0];
+            in_flight_at_[0] = in_flight_at_[1];
+            ++samples_done_;
+            ++counters_.samples_taken;
+            counters_.sample_latency_s += dt;
+            if (dt > counters_.sample_latency_max_s) counters_.sample_latency_max_s = dt;
+        }
         break;
     case PIL_MSG_HELLO:
         pil_unpack_hello(f.payload, f.len, &hello_);
@@ -298,8 +305,9 @@ void PilBridge::on_sensor(const uint8_t* data, size_t size) {
             return;
         }
         send(PIL_MSG_SENSOR, p, len);
-        ++samples_sent_;
         sample_sent_at_ = monotonic_s();
+        in_flight_at_[samples_sent_ - samples_done_] = sample_sent_at_;
+        ++samples_sent_;
         ++counters_.sensor_requests;
         return;
     }

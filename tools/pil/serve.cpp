@@ -61,9 +61,12 @@ void print_counters(const char* prog, PilBridge& bridge) {
     if (c.own_ticks > 0) {
         // Free-running: the target's own ticks, and the samples the line or
         // the target could not take in time (late frames, to the target).
-        std::fprintf(stderr, "%s: target's own ticks %llu; samples_late %llu of %llu\n", prog,
+        std::fprintf(stderr, "%s: target's own ticks %llu; samples_late %llu of %llu; sample to DONE mean %.0f us, "
+                     "max %.0f us\n", prog,
                      (unsigned long long)c.own_ticks, (unsigned long long)c.samples_late,
-                     (unsigned long long)(c.samples_late + c.sensor_requests));
+                     (unsigned long long)(c.samples_late + c.sensor_requests),
+                     c.samples_taken ? 1e6 * c.sample_latency_s / double(c.samples_taken) : 0.0,
+                     1e6 * c.sample_latency_max_s);
     }
     // One line in the form arm_sil reads into result.json's rejected_auth.
     std::fprintf(stderr, "%s: rejected_auth %llu\n", prog, (unsigned long long)c.auth_rejects);

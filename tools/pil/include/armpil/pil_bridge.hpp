@@ -58,6 +58,9 @@ struct BridgeCounters {
     uint64_t config_resends = 0;   ///< CONFIG sent again at connect (not in timeouts)
     uint64_t own_ticks = 0;        ///< TICK frames of the target's own (SysTick) ticks received
     uint64_t samples_late = 0;     ///< streamed samples not sent: two still in flight (late frames)
+    uint64_t samples_taken = 0;    ///< streamed samples whose DONE came back
+    double sample_latency_s = 0;   ///< their total time from sent to DONE (line + target, both ways)
+    double sample_latency_max_s = 0;
     uint64_t frames_in = 0;        ///< good frames received
     uint64_t published = 0;        ///< LCM messages published
     uint64_t tick_gaps = 0;        ///< TICK frames lost because their base status was lost
@@ -149,6 +152,7 @@ private:
     bool stream_sensors_ = false;
     uint64_t samples_sent_ = 0, samples_done_ = 0;  // streamed samples and their DONEs
     double sample_sent_at_ = 0;                     // when the last one was sent
+    double in_flight_at_[2] = {0, 0};               // send times of the samples in flight, oldest first
     uint8_t tx_seq_ = 0;
     bool have_done_ = false;
     pil_done_t done_{};
