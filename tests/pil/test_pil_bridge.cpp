@@ -10,6 +10,8 @@
 // then only has to show that the cross-compiled code computes the same.)
 #include "armpil/pil_host_target.hpp"  // pil_link + fw_node, linked from libarmproto, libarmfw_app
 
+#include <unistd.h>
+
 #include <cmath>
 #include <memory>
 #include <utility>
@@ -231,12 +233,62 @@ void test_a_frame_lost_on_the_line_costs_one_request_not_the_run(void**) {
     assert_int_equal(actuators, 2);
 }
 
+// Free-running (the target on its own SysTick): samples are streamed, at
+// most two in flight; a newer one while two are is counted late, not
+// queued; the DONEs free the slots; a slot whose DONE never comes is freed
+// after the reply timeout; the target's own ticks are published as they come.
+void test_streamed_samples_keep_at_most_two_in_flight_and_count_the_rest_late(void**) {
+    fw_node_cfg_t cfg;
+    fw_node_default_cfg(&cfg);
+    pil::HostTarget target(cfg);
+    int actuators = 0, statuses = 0;
+    pil::PilBridge bridge(target, [&](const char* ch, const void*, size_t) {
+        ++(std::string(ch) == "ARM_ACTUATOR" ? actuators : statuses);
+    }, kKey);
+    bridge.set_reply_timeout(0.05);
+    bridge.set_stream_sensors(true);
+    bridge.connect(pil_config_t{1000000u / ARM_TICK_HZ, 0, PIL_TICK_SYSTICK, PIL_FORMAT_COMPACT}, 1.0);
+    for (int64_t t = 0; t < 3; ++t) {
+        const auto s = sensor(t);
+        bridge.on_lcm("ARM_SENSOR", s.data(), s.size());
+    }
+    assert_int_equal(bridge.counters().sensor_requests, 2);
+    assert_int_equal(bridge.counters().samples_late, 1);
+    bridge.poll(0.0);  // the two DONEs
+    assert_int_equal(bridge.counters().samples_taken, 2);
+    auto s3 = sensor(3);
+    bridge.on_lcm("ARM_SENSOR", s3.data(), s3.size());
+    assert_int_equal(bridge.counters().sensor_requests, 3);
+    assert_int_equal(bridge.counters().samples_late, 1);
+    // The target's own ticks, on the newest sample: published unasked (the
+    // first as STATUS + ACTUATOR, the base of the TICK frames after it).
+    assert_int_equal(pil_link_tick(&target.link(), 1), 1);
+    assert_int_equal(pil_link_tick(&target.link(), 1), 1);
+    bridge.poll(0.0);
+    assert_int_equal(bridge.counters().own_ticks, 1);
+    assert_int_equal(actuators, 2);
+    assert_int_equal(statuses, 2);
+    // Two in flight whose DONEs are never read: after the reply timeout the
+    // stream goes on instead of stopping for good.
+    for (int64_t t = 4; t < 6; ++t) {
+        const auto s = sensor(t);
+        bridge.on_lcm("ARM_SENSOR", s.data(), s.size());
+    }
+    assert_int_equal(bridge.counters().sensor_requests, 5);
+    ::usleep(60000);
+    auto s6 = sensor(6);
+    bridge.on_lcm("ARM_SENSOR", s6.data(), s6.size());
+    assert_int_equal(bridge.counters().sensor_requests, 6);
+    assert_int_equal(bridge.counters().samples_late, 1);
+}
+
 }  // namespace
 
 int main() {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_bridge_publishes_what_the_sil_firmware_publishes),
         cmocka_unit_test(test_a_frame_lost_on_the_line_costs_one_request_not_the_run),
+        cmocka_unit_test(test_streamed_samples_keep_at_most_two_in_flight_and_count_the_rest_late),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -56,7 +56,8 @@ struct BridgeCounters {
     uint64_t timeouts = 0;         ///< requests whose DONE did not come in time
     uint64_t unanswered_in_a_row = 0;  ///< timeouts since the last DONE
     uint64_t config_resends = 0;   ///< CONFIG sent again at connect (not in timeouts)
-    uint64_t own_ticks = 0;        ///< TICK frames of the target's own (SysTick) ticks received
+    uint64_t own_ticks = 0;        ///< TICK frames of the target's own (SysTick) ticks received (not
+                                   ///< its first tick nor plan acknowledgements: full frames)
     uint64_t samples_late = 0;     ///< streamed samples not sent: two still in flight (late frames)
     uint64_t samples_taken = 0;    ///< streamed samples whose DONE came back
     double sample_latency_s = 0;   ///< their total time from sent to DONE (line + target, both ways)
