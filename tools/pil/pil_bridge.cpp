@@ -12,6 +12,7 @@
 #include <string>
 
 #include "armfw/hal/lcm_wire.h"
+#include "armfw/proto/pil_link.h"
 #include "armfw/status.h"
 #include "armsil_actuator_t.h"
 #include "armsil_plan_reply_t.h"
@@ -96,11 +97,20 @@ void PilBridge::on_frame(const frame_t& f) {
             done_.result = h.result;
             have_done_ = true;
         }
+        if (h.flags & PIL_TICK_OWN) ++counters_.own_ticks;
         break;
     }
     case PIL_MSG_DONE:
         pil_unpack_done(f.payload, f.len, &done_);
         have_done_ = true;
+        if (done_.result == PIL_LINK_SAMPLED && samples_done_ < samples_sent_) {
+            const double dt = monotonic_s() - in_flight_at_[0];
+            in_flight_at_[0] = in_flight_at_[1];
+            ++samples_done_;
+            ++counters_.samples_taken;
+            counters_.sample_latency_s += dt;
+            if (dt > counters_.sample_latency_max_s) counters_.sample_latency_max_s = dt;
+        }
         break;
     case PIL_MSG_HELLO:
         pil_unpack_hello(f.payload, f.len, &hello_);
@@ -162,7 +172,7 @@ void PilBridge::poll(double timeout_s) {
     }
 }
 
-int32_t PilBridge::request(uint8_t id, const uint8_t* payload, size_t len) {
+uint8_t PilBridge::send(uint8_t id, const uint8_t* payload, size_t len) {
     if (need_resync_ && id != PIL_MSG_RESYNC) {
         need_resync_ = false;
         if (request(PIL_MSG_RESYNC, nullptr, 0) == kTimedOut) need_resync_ = true;
@@ -170,18 +180,28 @@ int32_t PilBridge::request(uint8_t id, const uint8_t* payload, size_t len) {
     const uint8_t seq = tx_seq_++;
     const int n = frame_encode(tx_.data(), tx_.size(), seq, id, payload, len);
     if (n <= 0) throw std::logic_error("pil bridge: frame_encode failed for id " + std::to_string(id));
-    have_done_ = false;
     port_.write(tx_.data(), static_cast<size_t>(n));
     counters_.bytes_out += static_cast<uint64_t>(n);
     ++counters_.requests;
+    return seq;
+}
+
+int32_t PilBridge::request(uint8_t id, const uint8_t* payload, size_t len) {
+    have_done_ = false;
+    const uint8_t seq = send(id, payload, len);
+    have_done_ = have_done_ && done_.seq == seq;  // (a RESYNC's DONE is not this one)
     const double deadline = monotonic_s() + reply_timeout_s_;
     for (;;) {
         // A DONE for an older request (one that timed out) is skipped.
-        if (have_done_ && done_.seq == seq) return done_.result;
+        if (have_done_ && done_.seq == seq) {
+            counters_.unanswered_in_a_row = 0;
+            return done_.result;
+        }
         have_done_ = false;
         const double left = deadline - monotonic_s();
         if (left <= 0) {
             ++counters_.timeouts;
+            ++counters_.unanswered_in_a_row;
             return kTimedOut;
         }
         pump(left);
@@ -216,7 +236,16 @@ pil_hello_t PilBridge::connect(const pil_config_t& cfg, double timeout_s) {
     }
     uint8_t p[PIL_LEN_CONFIG];
     const size_t len = pil_pack_config(p, &cfg);
-    const int32_t r = request(PIL_MSG_CONFIG, p, len);
+    // Sent again while unanswered, until the connect deadline: the line may
+    // not carry host bytes yet when HELLO arrives (QEMU's pty starts reading
+    // only once it has noticed the slave open).  CONFIG before the first
+    // tick only restarts the firmware with it, so a repeat changes nothing.
+    int32_t r = request(PIL_MSG_CONFIG, p, len);
+    while (r == kTimedOut && monotonic_s() < deadline) {
+        --counters_.timeouts;  // counted as a re-sent CONFIG, not as a lost reply of the run
+        ++counters_.config_resends;
+        r = request(PIL_MSG_CONFIG, p, len);
+    }
     if (r == kTimedOut) throw std::runtime_error("pil bridge: the target did not answer CONFIG");
     if (r != 0) {
         throw std::runtime_error("pil bridge: the target refused CONFIG (tick_us " +
@@ -270,6 +299,20 @@ void PilBridge::on_sensor(const uint8_t* data, size_t size) {
     for (int j = 0; j < 3; ++j) s.encoder_counts[j] = m.encoder_counts[j];
     uint8_t p[PIL_LEN_SENSOR];
     const size_t len = pil_pack_sensor(p, &s);
+    if (stream_sensors_) {
+        // A DONE lost on the line must not stop the stream for good.
+        if (monotonic_s() - sample_sent_at_ > reply_timeout_s_) samples_done_ = samples_sent_;
+        if (samples_sent_ - samples_done_ >= 2) {
+            ++counters_.samples_late;
+            return;
+        }
+        send(PIL_MSG_SENSOR, p, len);
+        sample_sent_at_ = monotonic_s();
+        in_flight_at_[samples_sent_ - samples_done_] = sample_sent_at_;
+        ++samples_sent_;
+        ++counters_.sensor_requests;
+        return;
+    }
     const double t0 = monotonic_s();
     if (request(PIL_MSG_SENSOR, p, len) != kTimedOut) {
         const double dt = monotonic_s() - t0;
