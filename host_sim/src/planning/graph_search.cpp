@@ -192,7 +192,12 @@ public:
             bit_delta_[k] = static_cast<long>(map_.bit_of(1 + d[0], 1 + d[1], 1 + d[2])) -
                             static_cast<long>(map_.bit_of(1, 1, 1));
         }
-
+        for (int m = 1; m < 8; ++m) {
+            double acc = 0;
+            for (int j = 0; j < 3; ++j)
+                if (m & (1 << j)) acc += w_[j] * w_[j];
+            set_len_[m] = g_.spacing * std::sqrt(acc);
+        }
     }
 
     // Node u at c is interior when every 26-neighbour exists without wrap:
@@ -222,15 +227,32 @@ public:
         return true;
     }
 
+    // The grid distance on an empty grid, from real step lengths: the least
+    // total length of steps whose axis counts are the offsets |d_j|.  The
+    // step length f(S) = spacing sqrt(sum_{j in S} w_j^2) of the axis set S
+    // is submodular, so the least sum is its Lovasz extension: sort the
+    // offsets d1 >= d2 >= d3, take d3 steps on all three axes, d2 - d3 on the
+    // two largest, d1 - d2 on the largest alone.  N(d) = that sum is a norm
+    // (convex, symmetric, homogeneous) with N(step) = the step's real length
+    // <= its integer cost, so N is consistent (triangle inequality), and
+    // taking alpha the short way is the smaller of two such distances, still
+    // consistent.  Rounded down (heuristic_units): floor(x + y) <= floor(x)
+    // + ceil(y) keeps it so against the rounded-up costs.  It is never below
+    // the Euclidean distance, so A* expands no more nodes than with it.
     uint32_t heuristic(const int* c) const {
-        double acc = 0;
+        int d[3];
         for (int j = 0; j < 3; ++j) {
-            int d = std::abs(c[j] - goal_c_[j]);
-            if (j == 0 && g_.wrap_alpha) d = std::min(d, g_.n[0] - d);
-            const double x = w_[j] * d * g_.spacing;
-            acc += x * x;
+            d[j] = std::abs(c[j] - goal_c_[j]);
+            if (j == 0 && g_.wrap_alpha) d[j] = std::min(d[j], g_.n[0] - d[j]);
         }
-        return static_cast<uint32_t>(heuristic_units(std::sqrt(acc)));
+        // Axis order by offset, largest first (three compares).
+        int i1 = 0, i2 = 1, i3 = 2;
+        if (d[i1] < d[i2]) std::swap(i1, i2);
+        if (d[i2] < d[i3]) std::swap(i2, i3);
+        if (d[i1] < d[i2]) std::swap(i1, i2);
+        const double len = d[i3] * set_len_[7] + (d[i2] - d[i3]) * set_len_[(1 << i1) | (1 << i2)] +
+                           (d[i1] - d[i2]) * set_len_[1 << i1];
+        return static_cast<uint32_t>(heuristic_units(len));
     }
 
     SearchResult run(size_t start, size_t goal, PlannerKind kind, const SearchLimits& lim) {
@@ -581,6 +603,7 @@ private:
     int goal_c_[3] = {0, 0, 0};
     long idx_delta_[27] = {};
     long bit_delta_[27] = {};
+    double set_len_[8] = {};  // real length of a step on axis set m (bit j = axis j)
     std::chrono::steady_clock::time_point t0_;
 };
 
