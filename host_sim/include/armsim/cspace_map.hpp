@@ -44,6 +44,7 @@
 #include "armsim/arm_model.hpp"
 #include "armsim/eigen_types.hpp"
 #include "armsim/obstacles.hpp"
+#include "armsim/zero_pages.hpp"
 
 namespace armsim {
 
@@ -263,8 +264,15 @@ private:
  * leaf test.  A search that touches a few thousand nodes pays for those, not
  * for the whole grid (the first question is answered in milliseconds).
  *
- * Not thread-safe: one search at a time.  Memory: two bits per node, the
- * per-link grids (one byte per (alpha, sigma) and per (sigma, eta)) and the
+ * The block tree is kept in flat tables, one per level, indexed through
+ * per-axis interval tables (each axis of a block is bisected on its own, so
+ * the block of level L holding a node is the product of its three level-L
+ * intervals): walking a node's undecided ancestors is a few array reads.
+ *
+ * Not thread-safe: one search at a time.  Memory: two bits per node and one
+ * 32-bit word per block of each level, in zero-page mappings (only the pages
+ * the search reaches become resident), the per-link grids (one byte per
+ * alpha, (alpha, sigma) and (sigma, eta)) and the sphere lists of the
  * undecided blocks met so far.
  */
 class LazyCSpaceMap {
@@ -275,27 +283,40 @@ public:
     LazyCSpaceMap(const LazyCSpaceMap&) = delete;
     LazyCSpaceMap& operator=(const LazyCSpaceMap&) = delete;
 
-    const JointGrid& grid() const;
+    const JointGrid& grid() const { return grid_; }
     /** Free bit of node (ia, is, ie), certified now if never asked before. */
-    bool free(int ia, int is, int ie);
+    bool free(int ia, int is, int ie) { return free_bit(bit_of(ia, is, ie)); }
     bool free(size_t idx) {
         int c[3];
-        grid().coords(idx, c);
+        grid_.coords(idx, c);
         return free(c[0], c[1], c[2]);
     }
     /** The same bit positions as CSpaceMap::bit_of (searches step by constant offsets). */
-    size_t bit_of(int ia, int is, int ie) const;
-    bool free_bit(size_t b);
+    size_t bit_of(int ia, int is, int ie) const {
+        return static_cast<size_t>(ia) * slab_bits_ + static_cast<size_t>(is) * grid_.n[2] + static_cast<size_t>(ie);
+    }
+    /** free() by bit position.  A node already decided is one load (inline); only a new one is certified. */
+    bool free_bit(size_t b) {
+        const unsigned st = static_cast<unsigned>(state_[b >> 5] >> ((b & 31) * 2)) & 3u;
+        return st ? st == kFree : decide(b);
+    }
 
     /** Nodes decided so far, free ones among them, link-3 box tests made. */
     size_t decided_nodes() const;
     size_t free_nodes() const;
     size_t link3_evaluations() const;
-    /** Bytes held: the two bit arrays, the per-link grids, the kept blocks. */
+    /** Bytes held: the node states and block tables touched, the per-link grids, the kept sphere lists. */
     size_t bytes() const;
 
 private:
+    // Two bits per node at its bit position: 0 not yet asked, 1 blocked, 3 free.
+    static constexpr unsigned kBlocked = 1, kFree = 3;
+    bool decide(size_t b);
+
     struct Impl;
+    JointGrid grid_;
+    size_t slab_bits_ = 0;
+    ZeroPages<uint64_t> state_;
     std::unique_ptr<Impl> impl_;
 };
 
