@@ -179,6 +179,63 @@ void radix_sort(std::vector<uint32_t>* v) {
     if (src != v->data()) std::copy(src, src + n, v->data());
 }
 
+// A*'s open set: a radix heap (Ahuja, Mehlhorn, Orlin & Tarjan 1990) on the
+// f value.  With a consistent heuristic f never drops along an edge, so no
+// key pushed is below the last one taken, which is all a radix heap needs:
+// bucket k > 0 holds the keys whose highest bit differing from the last key
+// is bit k - 1, bucket 0 the keys equal to it.  Taking the least key empties
+// the lowest non-empty bucket into lower ones, each entry moving at most 32
+// times in all; pushes are appends.  Entries of equal f leave last pushed
+// first (deeper nodes first, as the heap's larger-g tie rule did), in an
+// order fixed by the search alone, so runs repeat exactly.  The buckets are
+// kept per thread and reused.
+class RadixQueue {
+public:
+    struct Entry {
+        uint32_t f, g, node;
+    };
+
+    void clear() {
+        for (auto& b : bucket_) b.clear();
+        last_ = 0;
+        size_ = 0;
+    }
+    bool empty() const { return size_ == 0; }
+    size_t size() const { return size_; }
+    void push(uint32_t f, uint32_t g, uint32_t node) {
+        bucket_[slot(f)].push_back({f, g, node});
+        ++size_;
+    }
+    // The caller knows the queue is not empty.
+    Entry pop() {
+        if (bucket_[0].empty()) {
+            int k = 1;
+            while (bucket_[k].empty()) ++k;
+            std::vector<Entry>& b = bucket_[k];
+            uint32_t least = b[0].f;
+            for (const Entry& e : b) least = std::min(least, e.f);
+            last_ = least;
+            for (const Entry& e : b) bucket_[slot(e.f)].push_back(e);
+            b.clear();
+        }
+        const Entry e = bucket_[0].back();
+        bucket_[0].pop_back();
+        --size_;
+        return e;
+    }
+    size_t bytes() const {
+        size_t n = 0;
+        for (const auto& b : bucket_) n += b.capacity() * sizeof(Entry);
+        return n;
+    }
+
+private:
+    int slot(uint32_t f) const { return f == last_ ? 0 : 32 - __builtin_clz(f ^ last_); }
+    std::vector<Entry> bucket_[33];
+    uint32_t last_ = 0;
+    size_t size_ = 0;
+};
+
 // Map: const CSpaceMap, or LazyCSpaceMap (which certifies a node when the
 // search first looks at it).
 template <class Map>
@@ -274,7 +331,7 @@ public:
             case PlannerKind::kBfs: ok = bfs(start, goal, lim, &r, &timed_out); break;
             case PlannerKind::kBellmanFord: ok = bellman_ford(start, goal, lim, &r, &timed_out); break;
         }
-        r.touched_bytes = st_.bytes() + heap_.capacity() * sizeof(HeapEntry) + dial_bytes_;
+        r.touched_bytes = st_.bytes() + queue_bytes_ + dial_bytes_;
         if (timed_out) {
             r.status = PlanStatus::kTimeout;
             return r;
@@ -289,61 +346,11 @@ public:
     }
 
 private:
-    struct HeapEntry {
-        uint64_t key;
-        uint32_t node;
-    };
-
     bool over(const SearchLimits& lim, uint64_t expanded) const {
         if (lim.max_expansions && expanded >= lim.max_expansions) return true;
         if (lim.timeout_s > 0 && (expanded & 1023) == 0)
             return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count() > lim.timeout_s;
         return false;
-    }
-
-    static uint64_t key_of(uint32_t f, uint32_t g) {
-        // Ties on f go to the larger g (deeper node): fewer expansions for A*.
-        return (static_cast<uint64_t>(f) << 32) | (kInf - g);
-    }
-
-    // Lazy-deletion binary heap: an improved label pushes a new entry and the
-    // stale one is skipped when it surfaces.  This avoids the random writes of
-    // a position index on every sift, which dominated the run time.
-    // Hand-written sifts: the std algorithms took the comparator through a
-    // function pointer and spent a fifth of the search in the call.  Keys are
-    // unique enough in practice; equal keys pop in heap order, which is
-    // deterministic because the search is sequential.
-    void push(uint32_t node, uint64_t key) {
-        size_t i = heap_.size();
-        heap_.push_back({key, node});
-        HeapEntry* h = heap_.data();
-        while (i > 0) {
-            const size_t p = (i - 1) >> 1;
-            if (h[p].key <= key) break;
-            h[i] = h[p];
-            i = p;
-        }
-        h[i] = {key, node};
-    }
-    HeapEntry pop() {
-        HeapEntry* h = heap_.data();
-        const HeapEntry top = h[0];
-        const HeapEntry last = h[heap_.size() - 1];
-        heap_.pop_back();
-        const size_t n = heap_.size();
-        if (n > 0) {
-            size_t i = 0;
-            for (;;) {
-                size_t c = 2 * i + 1;
-                if (c >= n) break;
-                if (c + 1 < n && h[c + 1].key < h[c].key) ++c;
-                if (h[c].key >= last.key) break;
-                h[i] = h[c];
-                i = c;
-            }
-            h[i] = last;
-        }
-        return top;
     }
 
     // Dijkstra with a bucket ring (DialRing), buckets W wide where W is the
@@ -457,32 +464,41 @@ private:
         return found;
     }
 
+    // A* (astar) or Dijkstra (h = 0) with lazy deletion: an improved label
+    // pushes a new entry and the stale one is skipped when it surfaces.
     bool best_first(size_t start, size_t goal, bool astar, const SearchLimits& lim, SearchResult* r,
                     bool* timed_out) {
         int c[3], nc[3];
         g_.coords(start, c);
         st_.set(start, 0);
-        push(static_cast<uint32_t>(start), key_of(astar ? heuristic(c) : 0, 0));
-        while (!heap_.empty()) {
+        thread_local RadixQueue open;
+        open.clear();
+        open.push(astar ? heuristic(c) : 0, 0, static_cast<uint32_t>(start));
+        bool found = false;
+        while (!open.empty()) {
             if (over(lim, r->expanded)) {
                 *timed_out = true;
-                return false;
+                break;
             }
-            r->peak_open = std::max(r->peak_open, heap_.size());
-            const HeapEntry top = pop();
+            r->peak_open = std::max(r->peak_open, open.size());
+            const RadixQueue::Entry top = open.pop();
             const size_t u = top.node;
             const uint32_t ru = st_.get(u);
-            if ((ru & kFlag) || (kInf - static_cast<uint32_t>(top.key)) != ru) continue;  // stale entry
+            if ((ru & kFlag) || top.g != ru) continue;  // stale entry
             st_.set(u, ru | kFlag);  // closed
             ++r->expanded;
-            if (u == goal) return true;
+            if (u == goal) {
+                found = true;
+                break;
+            }
             const uint32_t gu = ru & kInf;
             g_.coords(u, c);
             const bool in = interior(c);
+            const size_t bu = in ? map_.bit_of(c[0], c[1], c[2]) : 0;
             for (int k = 0; k < dirs_.count; ++k) {
                 size_t v;
                 if (in) {
-                    if (!map_.free_bit(map_.bit_of(c[0], c[1], c[2]) + bit_delta_[k])) continue;
+                    if (!map_.free_bit(bu + bit_delta_[k])) continue;
                     v = u + idx_delta_[k];
                     if (astar) {
                         nc[0] = c[0] + dirs_.d[k][0];
@@ -495,10 +511,11 @@ private:
                 const uint32_t ng = gu + dirs_.cost[k];
                 if (ng >= st_.g_or_inf(v)) continue;
                 st_.set(v, ng);  // open (again, only ever with an inconsistent heuristic)
-                push(static_cast<uint32_t>(v), key_of(ng + (astar ? heuristic(nc) : 0), ng));
+                open.push(ng + (astar ? heuristic(nc) : 0), ng, static_cast<uint32_t>(v));
             }
         }
-        return false;
+        queue_bytes_ = open.bytes();
+        return found;
     }
 
     bool bfs(size_t start, size_t goal, const SearchLimits& lim, SearchResult* r, bool* timed_out) {
@@ -598,7 +615,7 @@ private:
     JointVec w_;
     Dirs dirs_;
     NodeStore st_;
-    std::vector<HeapEntry> heap_;
+    size_t queue_bytes_ = 0;
     size_t dial_bytes_ = 0;
     int goal_c_[3] = {0, 0, 0};
     long idx_delta_[27] = {};
