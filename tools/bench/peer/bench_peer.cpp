@@ -10,7 +10,11 @@
 // same measure for every planner.  Built and run by `make bench-peer` only
 // (OMPL is a bench-only dependency).
 //
-//   bench_peer [--scenes N] [--seed S] [--timeout S] [--no-rss]
+//   bench_peer [--scenes N] [--seed S] [--timeout S] [--no-rss] [--before ARM_PLAN [--after ARM_PLAN]]
+//
+// --before: also run an older build's arm_plan (and --after, default
+// build/bin/arm_plan, this one) as child processes on every scene, lazy A*,
+// interleaved, and compare the plan times they print (old vs new in one run).
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -184,7 +188,7 @@ void table(const char* title, const std::vector<Column>& cols, const std::vector
 }
 
 // Peak resident size (MiB) of a child process that plans one scene.
-double child_rss_mib(const Scenario& sc, bool lazy, double spacing_deg, double* ms) {
+double child_rss_mib(const Scenario& sc, bool lazy, double spacing_deg, double* ms, double* cpu_ms) {
     int fd[2];
     if (pipe(fd) != 0) return NAN;
     const pid_t pid = fork();
@@ -200,7 +204,61 @@ double child_rss_mib(const Scenario& sc, bool lazy, double spacing_deg, double* 
     int status = 0;
     struct rusage ru;
     wait4(pid, &status, 0, &ru);
+    *cpu_ms = (ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) * 1e3 + (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-3;
     return ru.ru_maxrss / 1024.0;
+}
+
+// One arm_plan process (lazy A*): the plan time and grid cost it prints.
+struct ChildPlan {
+    bool ok = false;
+    double ms = NAN;
+    std::string cost;  // "grid path X rad", as printed
+};
+
+ChildPlan run_arm_plan(const std::string& bin, const std::string& scene, double spacing_deg, const std::string& out) {
+    const std::string cmd = bin + " --spacing " + std::to_string(spacing_deg) + " --planner astar --map lazy --out " +
+                            out + " " + scene + " 2>&1";
+    ChildPlan r;
+    FILE* f = popen(cmd.c_str(), "r");
+    if (!f) return r;
+    char line[1024];
+    while (std::fgets(line, sizeof line, f)) {
+        double ms = 0;
+        char kind[64];
+        if (std::sscanf(line, "plan: %63[^,], %lf ms", kind, &ms) == 2) r.ms = ms;
+        if (const char* g = std::strstr(line, "(grid path ")) r.cost = std::string(g + 11, std::strcspn(g + 11, " "));
+    }
+    r.ok = pclose(f) == 0;
+    return r;
+}
+
+// Old and new arm_plan on the same scenes, interleaved: plan times and the ratio.
+void before_after(const char* title, const std::string& before, const std::string& after,
+                  const std::vector<std::string>& files, const std::vector<std::string>& names, double spacing_deg,
+                  const std::string& out) {
+    std::printf("\n%s, arm_plan lazy (A*) at %g deg, before vs after (plan ms as printed, one process each)\n\n"
+                "| scene | before ms | after ms | after / before | same status and grid cost |\n|---|---|---|---|---|\n",
+                title, spacing_deg);
+    std::vector<double> b, a;
+    int same = 0;
+    for (size_t i = 0; i < files.size(); ++i) {
+        const ChildPlan rb = run_arm_plan(before, files[i], spacing_deg, out);
+        const ChildPlan ra = run_arm_plan(after, files[i], spacing_deg, out);
+        const bool eq = rb.ok == ra.ok && rb.cost == ra.cost;
+        same += eq;
+        b.push_back(rb.ms);
+        a.push_back(ra.ms);
+        if (files.size() <= 10)
+            std::printf("| %s | %.1f | %.1f | %.2f | %s |\n", names[i].c_str(), rb.ms, ra.ms, ra.ms / rb.ms, eq ? "yes" : "NO");
+        std::fflush(stdout);
+    }
+    const auto sum = [](const std::vector<double>& v) {
+        double t = 0;
+        for (double x : v) t += x;
+        return t;
+    };
+    std::printf("| median / total (%zu scenes) | %.2f / %.1f | %.2f / %.1f | %.2f / %.2f | %d/%zu |\n", files.size(),
+                pct(b, 0.5), sum(b), pct(a, 0.5), sum(a), pct(a, 0.5) / pct(b, 0.5), sum(a) / sum(b), same, files.size());
 }
 
 }  // namespace
@@ -210,13 +268,17 @@ int main(int argc, char** argv) {
     uint64_t seed = 1;
     double timeout_s = 5;
     bool rss = true;
+    std::string before, after = "build/bin/arm_plan";
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--scenes") && i + 1 < argc) nscenes = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
         else if (!std::strcmp(argv[i], "--timeout") && i + 1 < argc) timeout_s = std::atof(argv[++i]);
         else if (!std::strcmp(argv[i], "--no-rss")) rss = false;
+        else if (!std::strcmp(argv[i], "--before") && i + 1 < argc) before = argv[++i];
+        else if (!std::strcmp(argv[i], "--after") && i + 1 < argc) after = argv[++i];
         else {
-            std::fprintf(stderr, "usage: bench_peer [--scenes N] [--seed S] [--timeout S] [--no-rss]\n");
+            std::fprintf(stderr, "usage: bench_peer [--scenes N] [--seed S] [--timeout S] [--no-rss] "
+                                 "[--before ARM_PLAN [--after ARM_PLAN]]\n");
             return 2;
         }
     }
@@ -257,14 +319,49 @@ int main(int argc, char** argv) {
 
     if (rss) {
         std::printf("\n1 deg, ch8 scenes, one process per plan (map + plan time, peak resident size)\n\n"
-                    "| scene | lazy (A*) ms | lazy MiB | full (Dijkstra) ms | full MiB |\n|---|---|---|---|---|\n");
+                    "| scene | lazy (A*) ms | lazy CPU ms | lazy MiB | full (Dijkstra) ms | full CPU ms | full MiB |\n"
+                    "|---|---|---|---|---|---|---|\n");
         for (const Scenario& sc : ch8) {
-            double ml = 0, mf = 0;
-            const double rl = child_rss_mib(sc, true, 1.0, &ml);
-            const double rf = child_rss_mib(sc, false, 1.0, &mf);
-            std::printf("| %s | %.1f | %.1f | %.1f | %.1f |\n", sc.name.c_str(), ml, rl, mf, rf);
+            double ml = 0, mf = 0, cl = 0, cf = 0;
+            const double rl = child_rss_mib(sc, true, 1.0, &ml, &cl);
+            const double rf = child_rss_mib(sc, false, 1.0, &mf, &cf);
+            std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |\n", sc.name.c_str(), ml, cl, rl, mf, cf, rf);
             std::fflush(stdout);
         }
+    }
+
+    if (!before.empty()) {
+        char dir[] = "/tmp/bench_peer.XXXXXX";
+        if (!mkdtemp(dir)) {
+            std::perror("bench_peer: mkdtemp");
+            return 1;
+        }
+        const std::string out = std::string(dir) + "/out";
+        std::vector<std::string> ch8_files, ch8_names, rnd_files, rnd_names;
+        for (const Scenario& sc : ch8) {
+            ch8_files.push_back("host_sim/scenarios/" + sc.name + ".json");
+            ch8_names.push_back(sc.name);
+        }
+        for (int i = 0; i < nscenes; ++i) {
+            const nlohmann::json doc = random_scene(seed, static_cast<uint64_t>(i));
+            const std::string f = std::string(dir) + "/" + doc["name"].get<std::string>() + ".json";
+            FILE* fp = std::fopen(f.c_str(), "w");
+            if (!fp) {
+                std::perror(f.c_str());
+                return 1;
+            }
+            std::fputs(doc.dump(2).c_str(), fp);
+            std::fclose(fp);
+            rnd_files.push_back(f);
+            rnd_names.push_back(doc["name"].get<std::string>());
+        }
+        std::printf("\nbefore: %s\nafter:  %s\n", before.c_str(), after.c_str());
+        before_after("ch8 scenes", before, after, ch8_files, ch8_names, 1.0, out);
+        before_after("ch8 scenes", before, after, ch8_files, ch8_names, 2.0, out);
+        before_after("random scenes", before, after, rnd_files, rnd_names, 2.0, out);
+        for (const std::string& f : rnd_files) std::remove(f.c_str());
+        const std::string rm = "rm -rf " + std::string(dir);
+        if (std::system(rm.c_str()) != 0) std::fprintf(stderr, "bench_peer: could not remove %s\n", dir);
     }
     return 0;
 }
