@@ -209,6 +209,45 @@ static void test_search_grid_reports_blocked_start_and_goal_nodes(void** state) 
     assert_int_equal(r.nodes.size(), 1);
 }
 
+// On a grid with every node free the A* heuristic is the exact empty-grid
+// distance up to rounding: A* finds Dijkstra's cost (so it never
+// overestimates) and expands no node outside the box spanned by start and
+// goal (alpha the short way), the only nodes on shortest paths.  The
+// Euclidean distance would leave the box: it is not tight on a 26-grid.
+static void test_astar_on_an_empty_grid_costs_as_dijkstra_and_stays_in_the_start_goal_box(void** state) {
+    (void)state;
+    const JointGrid g = JointGrid::make(ArmModel(), 5.0);
+    CSpaceMap map(g, MapMethod::kCertified);
+    for (int a = 0; a < g.n[0]; ++a)
+        for (int s = 0; s < g.n[1]; ++s)
+            for (int e = 0; e < g.n[2]; ++e) map.set_free(a, s, e, true);
+    std::mt19937 rng(7);
+    for (const JointVec& w : {JointVec(1, 1, 1), JointVec(1.0, 0.7, 1.9), JointVec(2.5, 1.0, 0.4)})
+        for (int trial = 0; trial < 20; ++trial) {
+            int cs[3], cg[3];
+            for (int j = 0; j < 3; ++j) {
+                std::uniform_int_distribution<int> u(0, g.n[j] - 1);
+                cs[j] = u(rng);
+                cg[j] = u(rng);
+            }
+            const size_t start = g.index(cs[0], cs[1], cs[2]), goal = g.index(cg[0], cg[1], cg[2]);
+            const SearchResult a = search_grid(map, start, goal, PlannerKind::kAStar, w, {});
+            const SearchResult d = search_grid(map, start, goal, PlannerKind::kDijkstra, w, {});
+            assert_int_equal(static_cast<int>(a.status), static_cast<int>(PlanStatus::kSolved));
+            assert_true(a.cost_units == d.cost_units);
+            uint64_t box = 1;
+            for (int j = 0; j < 3; ++j) {
+                int span = std::abs(cs[j] - cg[j]);
+                if (j == 0 && g.wrap_alpha) span = std::min(span, g.n[0] - span);
+                box *= static_cast<uint64_t>(span + 1);
+            }
+            if (a.expanded > box)
+                print_message("w (%g %g %g), trial %d: %llu expansions, box %llu\n", w[0], w[1], w[2], trial,
+                              static_cast<unsigned long long>(a.expanded), static_cast<unsigned long long>(box));
+            assert_true(a.expanded <= box);
+        }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_every_ch8_scenario_plans_at_2_deg_and_the_checker_confirms_the_clearance),
@@ -218,6 +257,7 @@ int main(void) {
         cmocka_unit_test(test_each_failure_status_comes_from_a_scene_built_for_it),
         cmocka_unit_test(test_ch7_gap_047_has_a_path_and_048_has_none),
         cmocka_unit_test(test_search_grid_reports_blocked_start_and_goal_nodes),
+        cmocka_unit_test(test_astar_on_an_empty_grid_costs_as_dijkstra_and_stays_in_the_start_goal_box),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

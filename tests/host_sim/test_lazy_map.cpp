@@ -1,6 +1,7 @@
 // The lazy certified map (LazyCSpaceMap) answers every node exactly as the
 // full map does, and the lazy search gives the full map's status and optimal
 // grid cost: on every shipped scenario and on seeded random scenes.
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -67,14 +68,15 @@ void expect_same_bits(const Scenario& sc, double spacing_deg) {
 
 // Planned on the full map (Dijkstra, the reference) and on the lazy map (A*
 // and Dijkstra): the same status and, when solved, the same grid cost.
-void expect_same_plan(const Scenario& sc, double spacing_deg) {
+void expect_same_plan(const Scenario& sc, double spacing_deg,
+                      std::initializer_list<PlannerKind> lazy_kinds = {PlannerKind::kAStar, PlannerKind::kDijkstra}) {
     PlannerConfig full_cfg = planner_config(sc);
     full_cfg.spacing_deg = spacing_deg;
     full_cfg.lazy_map = false;
     full_cfg.planner = PlannerKind::kDijkstra;
     const Planner full(sc.planning_arm, sc.obstacles, full_cfg);
     const PlanResult ref = full.plan(sc.start, sc.goal);
-    for (PlannerKind k : {PlannerKind::kAStar, PlannerKind::kDijkstra}) {
+    for (PlannerKind k : lazy_kinds) {
         PlannerConfig lazy_cfg = full_cfg;
         lazy_cfg.lazy_map = true;
         lazy_cfg.planner = k;
@@ -113,7 +115,14 @@ static void test_lazy_plan_has_the_full_status_and_cost_on_shipped_scenarios(voi
 
 static void test_lazy_plan_has_the_full_status_and_cost_on_random_scenes(void** state) {
     (void)state;
-    for (uint64_t i = 0; i < 12; ++i) expect_same_plan(random_scenario(12, i), 2.0);
+    for (uint64_t i = 0; i < 20; ++i) expect_same_plan(random_scenario(12, i), 2.0);
+}
+
+static void test_lazy_astar_has_the_full_status_and_cost_at_1_deg(void** state) {
+    (void)state;
+    // The two cheapest full 1-deg maps of the shipped scenes (a few seconds).
+    for (const char* n : {"ch8_1_one_sphere", "ch8_5_hole"})
+        expect_same_plan(load_scenario(planner_test::scenario_path(n)), 1.0, {PlannerKind::kAStar});
 }
 
 static void test_a_blocked_start_is_found_without_certifying_the_grid(void** state) {
@@ -137,6 +146,7 @@ int main(void) {
         cmocka_unit_test(test_lazy_bits_equal_the_full_map_on_random_scenes),
         cmocka_unit_test(test_lazy_plan_has_the_full_status_and_cost_on_shipped_scenarios),
         cmocka_unit_test(test_lazy_plan_has_the_full_status_and_cost_on_random_scenes),
+        cmocka_unit_test(test_lazy_astar_has_the_full_status_and_cost_at_1_deg),
         cmocka_unit_test(test_a_blocked_start_is_found_without_certifying_the_grid),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
