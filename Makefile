@@ -296,9 +296,12 @@ $(B)/obj/tools/bench/peer/bench_peer.o: tools/bench/peer/bench_peer.cpp $(LCM_ST
 $(PEER_BIN): $(B)/obj/tools/bench/peer/bench_peer.o $(HOST_LIBS)
 	@mkdir -p $(@D)
 	$(CXX) $^ -lompl -lboost_serialization -lboost_filesystem -lboost_system $(LDLIBS_ARM) -o $@
+# PEER_ARGS: e.g. --before OLD/build/bin/arm_plan (an older build, compared
+# side by side with build/bin/arm_plan in the same run), --scenes N, --no-rss.
+PEER_ARGS ?=
 .PHONY: bench-peer
-bench-peer: $(PEER_BIN)
-	$(PEER_BIN)
+bench-peer: $(PEER_BIN) $(B)/bin/arm_plan
+	$(PEER_BIN) $(PEER_ARGS)
 
 # ---- tests (CMocka, C and C++) -------------------------------------------
 TEST_C_SRC   := $(wildcard tests/*/test_*.c)

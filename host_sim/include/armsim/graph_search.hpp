@@ -15,9 +15,10 @@
  *    once with its exact distance; stops when the goal's bucket is reached
  *    (the goal's label is then final).  Same costs, statuses and paths as a
  *    binary-heap Dijkstra.
- *  - kAStar: Hart, Nilsson & Raphael 1968 with the weighted Euclidean
- *    distance (alpha the short way) as heuristic; it is consistent with the
- *    rounded-up step costs, so the cost equals Dijkstra's.
+ *  - kAStar: Hart, Nilsson & Raphael 1968 with the weighted empty-grid
+ *    (octile) distance, alpha the short way, as heuristic; it is a norm no
+ *    larger than any step's real length, so consistent with the rounded-up
+ *    step costs, and the cost equals Dijkstra's.  Open set: a radix heap on f.
  *  - kBfs: breadth-first search, fewest steps (not shortest length).
  *  - kBellmanFord: Bellman-Ford relaxation in its queue-based form (Moore /
  *    SPFA): edges out of a node whose label dropped are relaxed again until
