@@ -1,7 +1,7 @@
 // arm_sil: run a scenario software-in-the-loop in one command.
 //
 //   arm_sil SCENARIO.json [--out DIR] [--single-process] [--tolerance DEG] [--seed N]
-//           [--timeout S] [--plant-substep S] [--free-run SPEED] [--wall-timeout S]
+//           [--timeout S] [--plant-substep S] [--plant-integrator fixed|long] [--free-run SPEED] [--wall-timeout S]
 //           [--inject FAULT@S ...] [--quiet] [--firmware PROGRAM] [--allow-tube-breach]
 //
 // Three-process mode (default): starts arm_plant, arm_firmware and
@@ -367,6 +367,7 @@ int main(int argc, char** argv) {
         pa.insert(pa.end(), common.begin(), common.end());
         if (ov.timeout_s) pa.insert(pa.end(), {"--timeout", exact(*ov.timeout_s)});
         if (ov.plant_substep_s) pa.insert(pa.end(), {"--plant-substep", exact(*ov.plant_substep_s)});
+        if (ov.plant_integrator) pa.insert(pa.end(), {"--plant-integrator", integrator_name(*ov.plant_integrator)});
         if (free_run > 0) pa.insert(pa.end(), {"--free-run", exact(free_run)});
         plant = pg.spawn("arm_plant", pa, out + "/logs/arm_plant.log", &key);
         firmware = pg.spawn("arm_firmware", {firmware_exe, "--lcm-url", url},

@@ -28,6 +28,7 @@
 
 #include "armcampaign/campaign.hpp"
 #include "armsim/cli.hpp"
+#include "armsim/sil_cli.hpp"
 #include "armsim/sil_record.hpp"
 #include "armtune/progress.hpp"
 
@@ -252,6 +253,7 @@ int main(int argc, char** argv) {
                         armsim::cli::above(0, "a number > 0"));
     armsim::cli::number(app, "--plant-substep", &a.opt.plant_substep_s, "plant RK4 substep (default 1e-4)", "S",
                         armsim::cli::above(0, "a number > 0"));
+    armsim::sil::add_plant_integrator_option(app, [&](armsim::Integrator in) { a.opt.plant_integrator = in; });
     app.add_option("--inject-bad-plan", a.opt.inject_bad_plan,
                    "bypass the planner for scene I: drive into an obstacle (drill; repeatable)")
         ->type_name("I")->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);

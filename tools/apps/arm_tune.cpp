@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "armsim/cli.hpp"
+#include "armsim/sil_cli.hpp"
 #include "armtune/gain_tuner.hpp"
 #include "armtune/progress.hpp"
 #include "armtune/tuned_table.hpp"
@@ -180,6 +181,7 @@ int tune_main(int argc, char** argv) {
     rec(integer("--first-restarts", &s.first_restarts, "GA runs on the first cell, best kept (default 4)"));
     rec(integer("--stall", &s.stall_generations,
                 "GA stops after N generations without 0.1 % improvement (default 12)"));
+    rec(sil::add_plant_integrator_option(app, [&](Integrator in) { s.plant_integrator = in; }));
     rec(integer("--nm-evaluations", &s.nm_max_evaluations, "Nelder-Mead budget per cell (default 2000)"));
     rec(app.add_option("--symbol", symbol, "C symbol of the table (default gain_table_tuned)")->type_name("NAME"));
     rec(app.add_option("--out", out, "C source (default build/gen/gain_table_tuned.c)")->type_name("FILE.c"));

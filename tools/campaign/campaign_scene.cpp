@@ -4,6 +4,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <stdexcept>
 #include <utility>
 
 #include "armcampaign/campaign.hpp"
@@ -87,6 +88,7 @@ SceneOutcome run_scene(const CampaignOptions& opt, uint64_t index, const std::st
         sc.file.clear();  // generated, not read from a file: the setup gets the document's text below
         armsim::sil::SilOverrides ov;
         ov.plant_substep_s = opt.plant_substep_s;
+        ov.plant_integrator = opt.plant_integrator;
         armsim::sil::PreparedRun run = armsim::sil::prepare_sil_run(sc, ov);
         const bool injected = opt.inject_bad_plan.count(index) != 0;
         const armsim::sil::PlanFn inner = injected ? bad_plan_fn(run.setup) : run.plan;
@@ -143,6 +145,7 @@ nlohmann::json options_json(const CampaignOptions& opt, uint64_t scenes) {
     return {{"seed", opt.seed},
             {"scenes", scenes},
             {"plant_substep_s", opt.plant_substep_s},
+            {"plant_integrator", armsim::integrator_name(opt.plant_integrator)},
             {"inject_bad_plan", inj},
             {"scene",
              {{"spheres", {s.spheres_min, s.spheres_max}},
@@ -159,6 +162,9 @@ CampaignOptions options_from_json(const nlohmann::json& j) {
     CampaignOptions o;
     o.seed = j.at("seed").get<uint64_t>();
     o.plant_substep_s = j.at("plant_substep_s").get<double>();
+    // Campaigns from before the option ran the fixed substep.
+    if (!armsim::parse_integrator(j.value("plant_integrator", std::string("fixed")), &o.plant_integrator))
+        throw std::runtime_error("settings.plant_integrator: expected 'fixed' or 'long'");
     for (const auto& i : j.at("inject_bad_plan")) o.inject_bad_plan.insert(i.get<uint64_t>());
     const nlohmann::json& s = j.at("scene");
     armsim::RandomSceneOptions& r = o.scene;

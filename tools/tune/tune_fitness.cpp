@@ -126,7 +126,9 @@ double step_fitness(const ArmModel& arm, const TuneSettings& s, const Manoeuvre&
     rc = servo_load_plan(&servo, &plan);
     if (rc != ARMFW_OK) throw std::runtime_error("step_fitness: servo_load_plan refused the step: code " + std::to_string(rc));
 
-    Plant plant(arm);
+    PlantOptions popt;
+    popt.integrator = s.plant_integrator;
+    Plant plant(arm, popt);
     plant.reset(m.start);
     const double dt = double(cfg.tick_us) * 1e-6;
     const long n = long(std::llround(s.horizon_s / dt));

@@ -17,7 +17,7 @@ namespace {
 }  // namespace
 
 nlohmann::json TuneSettings::to_json() const {
-    return {{"spacing_deg", spacing_deg},
+    nlohmann::json j = {{"spacing_deg", spacing_deg},
             {"alpha_step_deg", alpha_step_deg},
             {"tau_s", tau_s},
             {"horizon_s", horizon_s},
@@ -41,6 +41,8 @@ nlohmann::json TuneSettings::to_json() const {
             {"log_ki_max", log_ki_max},
             {"log_kd_min", log_kd_min},
             {"log_kd_max", log_kd_max}};
+    if (plant_integrator != Integrator::kFixed) j["plant_integrator"] = integrator_name(plant_integrator);
+    return j;
 }
 
 TuneSettings TuneSettings::from_json(const nlohmann::json& j, const std::string& file) {
@@ -48,7 +50,8 @@ TuneSettings TuneSettings::from_json(const nlohmann::json& j, const std::string&
     if (!j.is_object()) bad(file, "settings", "expected an object");
     const nlohmann::json ref = s.to_json();
     for (auto it = j.begin(); it != j.end(); ++it)
-        if (!ref.contains(it.key())) bad(file, "settings." + it.key(), "unknown setting");
+        if (!ref.contains(it.key()) && it.key() != "plant_integrator")
+            bad(file, "settings." + it.key(), "unknown setting");
     for (auto it = ref.begin(); it != ref.end(); ++it)
         if (!j.contains(it.key())) bad(file, "settings." + it.key(), "missing");
     auto num = [&](const char* k) {
@@ -93,6 +96,11 @@ TuneSettings TuneSettings::from_json(const nlohmann::json& j, const std::string&
     s.log_ki_max = num("log_ki_max");
     s.log_kd_min = num("log_kd_min");
     s.log_kd_max = num("log_kd_max");
+    if (j.contains("plant_integrator")) {
+        const std::string name = str("plant_integrator");
+        if (!parse_integrator(name, &s.plant_integrator) || s.plant_integrator == Integrator::kFixed)
+            bad(file, "settings.plant_integrator", "expected \"long\" (absent means \"fixed\"), got \"" + name + "\"");
+    }
     try {
         s.validate();
     } catch (const std::invalid_argument& e) {

@@ -51,6 +51,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 
 #include "armsim/arm_model.hpp"
 #include "armsim/dynamics.hpp"
@@ -67,11 +68,45 @@ enum class Drive : std::uint8_t {
 };
 using DriveModes = std::array<Drive, 3>;
 
+/**
+ * How a Plant integrates.  Both are classical RK4 on the same equations; they
+ * differ in the step length only.
+ */
+enum class Integrator : std::uint8_t {
+    /// Every step(dt) in ceil(dt / substep_s) equal substeps: the reference.
+    kFixed,
+    /// Long steps: RK4 over several substeps at once, up to a whole step(dt),
+    /// taken only where (a) an embedded third-order estimate puts the local
+    /// error under LongStepTolerance, (b) no sliding joint's rate comes near
+    /// zero and (c) no stuck joint's holding torque comes near the static
+    /// friction within the step.  Elsewhere -- around every stick/slip
+    /// transition -- the reference substep is taken, so transitions are
+    /// decided on the same substep grid, by the same code, as kFixed.  The
+    /// rigid model only: the thesis models always integrate as kFixed.
+    /// docs/arm_model.md, "Integration", gives the accuracy measured against
+    /// kFixed (bench_plant_accuracy).
+    kLongStep,
+};
+
+/** "fixed" / "long": the name of an Integrator on command lines and in result files. */
+const char* integrator_name(Integrator in);
+/** The Integrator called @p name (integrator_name()); false, *out unchanged, if none is. */
+bool parse_integrator(const std::string& name, Integrator* out);
+
+/** Local error bounds of Integrator::kLongStep, per state component. */
+struct LongStepTolerance {
+    double angle_rad = 1e-7;   ///< 1/3800 of an encoder count
+    double rate_rad_s = 1e-5;
+    double current_a = 1e-4;
+};
+
 /** Construction options of a Plant. */
 struct PlantOptions {
     DynamicsModel model = DynamicsModel::kRigid;
     bool friction = true;     ///< false: no friction at all (energy tests)
-    double substep_s = 1e-4;  ///< largest RK4 step (s), > 0
+    double substep_s = 1e-4;  ///< largest RK4 step of kFixed (s), > 0; kLongStep's grid
+    Integrator integrator = Integrator::kFixed;
+    LongStepTolerance long_step_tol{};  ///< kLongStep only
     EncoderOptions encoder{}; ///< bias/noise/seed of encoder_counts()
 };
 
@@ -146,7 +181,7 @@ public:
      *  at the current state (J).  Only the rigid model conserves it. */
     double mechanical_energy() const;
 
-    /** Substeps integrated since reset(). */
+    /** RK4 steps integrated since reset() (with kLongStep a long step counts one). */
     std::uint64_t substeps() const { return substeps_; }
 
     const ArmModel& arm() const { return arm_; }
@@ -171,6 +206,14 @@ private:
     void substep_t(double h);
     template <bool kThesis, bool kFriction>
     void substep_free(double h);
+    // One RK4 step of length h (several substeps) of the rigid model, taken
+    // only if it passes the checks of Integrator::kLongStep; false (state
+    // unchanged) otherwise.  *err_ratio: local error / tolerance, or -1 when
+    // a stick/slip check refused the step.
+    template <bool kFriction>
+    bool long_step(double h, double* err_ratio);
+    template <bool kFriction>
+    void steps_long(long n, double h);
     void release_stuck_joints();
     void stick_crossing_joints(const double xd_before[3]);
     void sync_trig();
@@ -189,6 +232,7 @@ private:
     unsigned stuck_ = 0;     // bit i: coordinate i stuck
     double dir_[3] = {0, 0, 0};  // break-away direction of a joint at zero rate
     std::uint64_t substeps_ = 0;
+    long long_m_ = 1;        // kLongStep: substeps the next long step tries to cover
     double t_ = 0.0;
     PlantState state_;
 };

@@ -111,6 +111,7 @@ struct SilResult {
     std::string scenario;
     double tolerance_deg = 0.0;
     double plant_substep_s = 0.0;
+    std::string plant_integrator;     ///< integrator_name() of the plant's integrator
     std::string shaping;
     std::string mode;                 ///< "three-process" or "single-process"
     std::string command;

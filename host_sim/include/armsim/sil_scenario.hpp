@@ -21,6 +21,7 @@ struct SilOverrides {
     std::optional<double> timeout_s;      ///< --timeout S (sim time, > 0)
     std::optional<uint64_t> seed;         ///< --seed N (applied when loading, see load_scenario_with_seed)
     std::optional<double> plant_substep_s;  ///< --plant-substep S (in (0, tick])
+    std::optional<Integrator> plant_integrator;  ///< --plant-integrator fixed|long
 };
 
 /**

@@ -21,6 +21,7 @@
 #include "armsim/collision_check.hpp"
 #include "armsim/eigen_types.hpp"
 #include "armsim/obstacles.hpp"
+#include "armsim/plant.hpp"
 
 namespace armsim::sil {
 
@@ -70,6 +71,9 @@ struct SilSetup {
     /// The smallest substep accepted (1 us: 1000 RK4 substeps per 1 ms tick);
     /// below it a run takes hours for no accuracy gained.
     static constexpr double kMinPlantSubstepS = 1e-6;
+    /// How the plant integrates: the fixed substep (the reference, default)
+    /// or long steps on the same substep grid (plant.hpp, Integrator).
+    Integrator plant_integrator = Integrator::kFixed;
     uint64_t seed = 1;                ///< seeds every RNG of the run
 
     /// Independent checker settings (required clearance 0: "collision" means

@@ -14,6 +14,17 @@ namespace armsim {
 
 using plant_detail::sgn;
 
+const char* integrator_name(Integrator in) { return in == Integrator::kLongStep ? "long" : "fixed"; }
+
+bool parse_integrator(const std::string& name, Integrator* out) {
+    for (Integrator in : {Integrator::kFixed, Integrator::kLongStep})
+        if (name == integrator_name(in)) {
+            *out = in;
+            return true;
+        }
+    return false;
+}
+
 namespace {
 inline double clampv(double v, double lim) { return v > lim ? lim : v < -lim ? -lim : v; }
 }  // namespace
@@ -24,6 +35,10 @@ Plant::Plant(const ArmModel& arm, const PlantOptions& opt)
     if (!(opt_.substep_s > 0) || !std::isfinite(opt_.substep_s))
         throw std::invalid_argument("PlantOptions.substep_s: expected > 0 s, got " +
                                     std::to_string(opt_.substep_s));
+    const LongStepTolerance& tol = opt_.long_step_tol;
+    if (!(tol.angle_rad > 0) || !(tol.rate_rad_s > 0) || !(tol.current_a > 0) || !std::isfinite(tol.angle_rad) ||
+        !std::isfinite(tol.rate_rad_s) || !std::isfinite(tol.current_a))
+        throw std::invalid_argument("PlantOptions.long_step_tol: every bound must be finite and > 0");
     if (opt_.model != DynamicsModel::kRigid) {
         for (int i = 0; i < 3; ++i)
             if (!(arm.mass[i] * arm.com[i] * arm.com[i] > 0))
@@ -64,6 +79,7 @@ void Plant::reset(const JointVec& q0, const JointVec& qd0, double t0) {
             if (y_.xd[i] == 0.0) stuck_ |= 1u << i;
     t_ = t0;
     substeps_ = 0;
+    long_m_ = 1;
     for (int i = 0; i < 3; ++i) {
         ext_[i] = 0.0;
         cmd_.tau0[i] = cmd_.vgain[i] = cmd_.volt[i] = 0.0;
@@ -125,7 +141,12 @@ void Plant::step(const JointVec& u, const DriveModes& modes, double dt) {
     const double h = dt / static_cast<double>(n);
     // Model and friction are fixed at construction: pick the specialised
     // substep once per step, not once per stage.
-    if (k_.thesis) {
+    if (opt_.integrator == Integrator::kLongStep && !k_.thesis) {
+        if (k_.friction)
+            steps_long<true>(n, h);
+        else
+            steps_long<false>(n, h);
+    } else if (k_.thesis) {
         if (k_.friction)
             for (long s = 0; s < n; ++s) substep_t<true, true>(h);
         else

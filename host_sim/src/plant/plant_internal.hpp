@@ -6,6 +6,8 @@
  */
 #pragma once
 
+#include <cmath>
+
 #include "armsim/equations_of_motion.hpp"
 
 namespace armsim {
@@ -41,6 +43,35 @@ inline double small_expm(double d) {  // exp(-d)
     const double d2 = d * d, d4 = d2 * d2;
     return ((1.0 - d) + d2 * (0.5 - d * (1.0 / 6.0))) +
            d4 * (((1.0 / 24.0) - d * (1.0 / 120.0)) + d2 * (1.0 / 720.0));
+}
+
+// sin/cos of the stage angles: the start-of-substep values rotated by the
+// increments (ds of sigma, d3 of link 3's absolute angle), or libm for
+// large increments.
+[[gnu::always_inline]] inline eom::Trig advance(const eom::Trig& t, double ds, double d3, double s_abs,
+                                                 double a3_abs) {
+    eom::Trig r;
+    if (std::fabs(ds) <= kSmall && std::fabs(d3) <= kSmall) {
+        double sn, cn;
+        small_sincos(ds, &sn, &cn);
+        r.ss = t.ss * cn + t.cs * sn;
+        r.cs = t.cs * cn - t.ss * sn;
+        small_sincos(d3, &sn, &cn);
+        r.s3 = t.s3 * cn + t.c3 * sn;
+        r.c3 = t.c3 * cn - t.s3 * sn;
+    } else {
+        r.ss = std::sin(s_abs);
+        r.cs = std::cos(s_abs);
+        r.s3 = std::sin(a3_abs);
+        r.c3 = std::cos(a3_abs);
+    }
+    return r;
+}
+
+// exp(-|v|) at a stage from e0 = exp(-|v0|) at the substep start.
+[[gnu::always_inline]] inline double advance_exp(double e0, double v0, double v) {
+    const double d = std::fabs(v) - std::fabs(v0);
+    return std::fabs(d) <= kSmall ? e0 * small_expm(d) : std::exp(-std::fabs(v));
 }
 
 /**

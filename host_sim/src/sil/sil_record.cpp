@@ -113,6 +113,7 @@ SilResult evaluate_run(const SilSetup& setup, const RunRecord& rec) {
     r.seed = setup.seed;
     r.tolerance_deg = setup.tolerance_rad * kDegPerRad;
     r.plant_substep_s = setup.plant_substep_s;
+    r.plant_integrator = integrator_name(setup.plant_integrator);
     r.shaping = setup.shaping == Shaping::kLowpass  ? "lowpass"
                 : setup.shaping == Shaping::kLinear ? "linear"
                                                     : "step";
@@ -345,6 +346,7 @@ std::string result_json(const SilResult& r) {
     j["tolerance_deg"] = r.tolerance_deg;
     j["shaping"] = r.shaping;
     j["plant_substep_s"] = r.plant_substep_s;
+    j["plant_integrator"] = r.plant_integrator;
     j["mode"] = r.mode;
     j["rejected_plans"] = r.rejected_plans;
     j["rejected_messages"] = r.rejected_messages;

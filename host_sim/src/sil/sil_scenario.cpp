@@ -191,6 +191,7 @@ SilSetup sil_setup_from_scenario(const Scenario& sc, const SilOverrides& ov) {
         }
         s.plant_substep_s = *ov.plant_substep_s;
     }
+    if (ov.plant_integrator) s.plant_integrator = *ov.plant_integrator;
     for (size_t i = 0; i < sil.events.size(); ++i) {
         const auto& ev = sil.events[i];
         if (ev.kind == armsim::SilEvent::Kind::kTorquePulse) {
@@ -286,6 +287,7 @@ std::unique_ptr<PlantModel> make_arm_plant(const SilSetup& setup) {
     PlantOptions opt;
     opt.encoder.seed = setup.seed;
     opt.substep_s = setup.plant_substep_s;
+    opt.integrator = setup.plant_integrator;
     return std::make_unique<ArmPlant>(setup, opt);
 }
 

@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "armsim/plant.hpp"
 #include "armsim/random_scene.hpp"
 
 namespace armcampaign {
@@ -29,6 +30,7 @@ struct CampaignOptions {
     uint64_t seed = 7;                    ///< campaign seed (scene i = random_scene(seed, i))
     armsim::RandomSceneOptions scene;     ///< obstacle counts and sizes
     double plant_substep_s = 1e-4;        ///< plant RK4 substep (s)
+    armsim::Integrator plant_integrator = armsim::Integrator::kFixed;  ///< plant.hpp
     /// Scenes whose planner is bypassed: the plan drives the arm straight into
     /// the deepest-colliding configuration of a coarse grid (tests, drills).
     std::set<uint64_t> inject_bad_plan;

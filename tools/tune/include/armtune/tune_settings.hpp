@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "armsim/plant.hpp"
+
 namespace armsim {
 
 /** Everything that determines a tuned schedule (serialised to JSON). */
@@ -37,6 +39,10 @@ struct TuneSettings {
     double log_kp_min = -1.0, log_kp_max = 3.0;  ///< Kp 0.1 .. 1000 V/rad
     double log_ki_min = -2.0, log_ki_max = 3.0;  ///< Ki 0.01 .. 1000 V/(rad s)
     double log_kd_min = -2.0, log_kd_max = 2.3;  ///< Kd 0.01 .. 200 V s/rad
+    /// How the tuner's plant integrates (plant.hpp).  In the JSON only when
+    /// not the default kFixed, so schedules tuned before the option keep
+    /// their provenance bytes.
+    Integrator plant_integrator = Integrator::kFixed;
 
     /** JSON object of every field. */
     nlohmann::json to_json() const;

@@ -1,0 +1,193 @@
+// Integrator::kLongStep of armsim::Plant (plant.hpp): classical RK4 over
+// several reference substeps at once where that is provably harmless, the
+// reference substep (plant_rk4.cpp) everywhere else.
+//
+// A long step of length h from y0 is accepted only if all of these hold:
+//  - error: the embedded third-order solution y0 + h (k1 + 2 k2 + 2 k3 + k5) / 6,
+//    k5 = f(y1) (a classical pair for RK4), differs from RK4's y1 by at most
+//    LongStepTolerance in every component.  That difference, h (k4 - k5) / 6,
+//    is the local error of the third-order solution, so it over-states
+//    RK4's own (one order higher);
+//  - no sliding joint stops: its rate keeps its sign at every stage and at
+//    the end, with a margin: the smallest |rate| exceeds the second
+//    difference of the rates (start, the mean of the two mid stages, end),
+//    the most a smooth rate can dip between those points (a quadratic
+//    through them dips below its sampled values by at most an eighth of it);
+//  - no stuck joint breaks free: the largest |holding torque| at the stages
+//    plus their second difference stays at most the static friction.
+// So every stick, slip or reversal falls in a step that fails the checks,
+// and that interval is integrated by reference substeps, which decide the
+// transition at the same substep boundary, by the same code, as
+// Integrator::kFixed.  A joint sliding from rest (rate exactly 0) or a stuck
+// joint that breaks free at the start also takes reference substeps.
+#include <algorithm>
+#include <cmath>
+
+#include "armsim/plant.hpp"
+#include "plant_internal.hpp"
+
+namespace armsim {
+
+using plant_detail::advance;
+using plant_detail::kResync;
+using plant_detail::kSmall;
+using plant_detail::sgn;
+using plant_detail::small_expm;
+
+namespace {
+// The largest value of |f| on a step from f at the start, the two mid stages
+// and the end, with the dip allowance of the file comment.
+inline double bound_abs(double f0, double f2, double f3, double f4, double f5) {
+    const double m = std::max(std::max(std::max(std::fabs(f0), std::fabs(f2)), std::max(std::fabs(f3), std::fabs(f4))),
+                              std::fabs(f5));
+    return m + std::fabs(f0 - (f2 + f3) + f5);
+}
+// The smallest value of dir f on the step, less the dip allowance.
+inline double bound_min(double dir, double f0, double f2, double f3, double f4, double f5) {
+    const double m = std::min(std::min(dir * f0, dir * f2), std::min(std::min(dir * f3, dir * f4), dir * f5));
+    return m - std::fabs(f0 - (f2 + f3) + f5);
+}
+}  // namespace
+
+template <bool kFriction>
+bool Plant::long_step(double h, double* err_ratio) {
+    *err_ratio = -1.0;  // refused for a stick/slip event, not for the error
+    constexpr bool kThesis = false;
+    const unsigned stuck = kFriction ? stuck_ : 0u;
+    double dir[3] = {0, 0, 0}, fsd[3] = {0, 0, 0}, fsv[3] = {0, 0, 0};
+    if (kFriction)
+        for (int i = 0; i < 3; ++i) {
+            if (stuck & (1u << i)) continue;
+            if (y_.xd[i] == 0.0) return false;  // sliding from rest: the reference decides
+            dir[i] = sgn(y_.xd[i]);
+            fsv[i] = k_.fs * dir[i];
+            fsd[i] = fsv[i] * ex_[i];
+        }
+    double a1[3], a2[3], a3[3], a4[3], a5[3], d1[3], d2[3], d3[3], d4[3], d5[3];
+    double h1[3], h2[3], h3[3], h4[3], h5[3];
+    double* const hold1 = stuck ? h1 : nullptr;
+    eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, trig_, y_.xd, y_.i, cmd_, fsd, stuck, a1, d1, hold1);
+    if (kFriction && stuck)
+        for (int i = 0; i < 3; ++i)
+            if ((stuck & (1u << i)) && std::fabs(h1[i]) - k_.fs > 0.0) return false;  // breaks free now
+    const Y& y0 = y_;
+    const double hh = 0.5 * h;
+    // As in substep_free(): static friction fs dir exp(-|v|) from the start's
+    // exp(-|v0|) and dir (v - v0), valid while v keeps the sign dir (checked
+    // below before the step is accepted).
+    auto static_friction = [&](int i, double v, double dca) {
+        (void)v;
+        return std::fabs(dca) <= kSmall ? fsd[i] * small_expm(dca) : fsv[i] * std::exp(-std::fabs(v));
+    };
+    double v2[3], v3[3], v4[3], cur[3], fst[3] = {0, 0, 0};
+    for (int i = 0; i < 3; ++i) {
+        v2[i] = y0.xd[i] + hh * a1[i];
+        cur[i] = y0.i[i] + hh * d1[i];
+        if (kFriction) fst[i] = static_friction(i, v2[i], (hh * dir[i]) * a1[i]);
+    }
+    const double x2s = y0.x[1] + hh * y0.xd[1], x2e = y0.x[2] + hh * y0.xd[2];
+    eom::Trig t = advance(trig_, hh * y0.xd[1], hh * (y0.xd[1] + y0.xd[2]), x2s, x2s + x2e);
+    eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, t, v2, cur, cmd_, fst, stuck, a2, d2,
+                                                         stuck ? h2 : nullptr);
+    for (int i = 0; i < 3; ++i) {
+        v3[i] = y0.xd[i] + hh * a2[i];
+        cur[i] = y0.i[i] + hh * d2[i];
+        if (kFriction) fst[i] = static_friction(i, v3[i], (hh * dir[i]) * a2[i]);
+    }
+    const double x3s = y0.x[1] + hh * v2[1], x3e = y0.x[2] + hh * v2[2];
+    t = advance(trig_, hh * v2[1], hh * (v2[1] + v2[2]), x3s, x3s + x3e);
+    eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, t, v3, cur, cmd_, fst, stuck, a3, d3,
+                                                         stuck ? h3 : nullptr);
+    for (int i = 0; i < 3; ++i) {
+        v4[i] = y0.xd[i] + h * a3[i];
+        cur[i] = y0.i[i] + h * d3[i];
+        if (kFriction) fst[i] = static_friction(i, v4[i], (h * dir[i]) * a3[i]);
+    }
+    const double x4s = y0.x[1] + h * v3[1], x4e = y0.x[2] + h * v3[2];
+    t = advance(trig_, h * v3[1], h * (v3[1] + v3[2]), x4s, x4s + x4e);
+    eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, t, v4, cur, cmd_, fst, stuck, a4, d4,
+                                                         stuck ? h4 : nullptr);
+    const double h6 = h / 6.0;
+    Y y1;
+    double dx[3], dv[3];
+    for (int i = 0; i < 3; ++i) {
+        dx[i] = h6 * (y0.xd[i] + 2.0 * (v2[i] + v3[i]) + v4[i]);
+        dv[i] = h6 * (a1[i] + 2.0 * (a2[i] + a3[i]) + a4[i]);
+        y1.x[i] = y0.x[i] + dx[i];
+        y1.xd[i] = y0.xd[i] + dv[i];
+        y1.i[i] = y0.i[i] + h6 * (d1[i] + 2.0 * (d2[i] + d3[i]) + d4[i]);
+    }
+    // The end: sign checks first (cheap), then k5 = f(y1).
+    if (kFriction)
+        for (int i = 0; i < 3; ++i) {
+            if (stuck & (1u << i)) continue;
+            if (!(bound_min(dir[i], y0.xd[i], v2[i], v3[i], v4[i], y1.xd[i]) > 0.0)) return false;
+        }
+    const eom::Trig t1 = advance(trig_, dx[1], dx[1] + dx[2], y1.x[1], y1.x[1] + y1.x[2]);
+    double ex1[3] = {1, 1, 1};
+    for (int i = 0; i < 3; ++i) {
+        if (!kFriction) break;
+        const double dca = dir[i] * dv[i];
+        ex1[i] = stuck & (1u << i) ? ex_[i] : std::fabs(dca) <= kSmall ? ex_[i] * small_expm(dca)
+                                                                         : std::exp(-std::fabs(y1.xd[i]));
+        fst[i] = fsv[i] * ex1[i];
+    }
+    eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, t1, y1.xd, y1.i, cmd_, fst, stuck, a5, d5,
+                                                         stuck ? h5 : nullptr);
+    if (kFriction && stuck)
+        for (int i = 0; i < 3; ++i)
+            if ((stuck & (1u << i)) && bound_abs(h1[i], h2[i], h3[i], h4[i], h5[i]) > k_.fs) return false;
+    const LongStepTolerance& tol = opt_.long_step_tol;
+    double ratio = 0.0;
+    for (int i = 0; i < 3; ++i) {
+        ratio = std::max(ratio, std::fabs(h6 * (v4[i] - y1.xd[i])) * (1.0 / tol.angle_rad));
+        ratio = std::max(ratio, std::fabs(h6 * (a4[i] - a5[i])) * (1.0 / tol.rate_rad_s));
+        ratio = std::max(ratio, std::fabs(h6 * (d4[i] - d5[i])) * (1.0 / tol.current_a));
+    }
+    *err_ratio = ratio;
+    if (!(ratio <= 1.0)) return false;
+    y_ = y1;
+    ++substeps_;
+    t_ += h;
+    if (substeps_ % kResync == 0) {
+        sync_trig();
+    } else {
+        trig_ = t1;
+        for (int i = 0; i < 3; ++i) ex_[i] = ex1[i];
+    }
+    return true;
+}
+
+template <bool kFriction>
+void Plant::steps_long(long n, double h) {
+    // long_m_ is the next long step's length in substeps, set like a
+    // classical step-size controller from the error ratio r (error /
+    // tolerance, which scales as h^4): 0.9 r^(-1/4) times the step, at most
+    // twice it (sqrt is correctly rounded, so this is the same on every
+    // machine).  An interval refused for a stick/slip event is integrated by
+    // reference substeps, all of it: the event is somewhere inside.
+    long pos = 0;
+    while (pos < n) {
+        const long m = std::min(long_m_, n - pos);
+        double r = -1.0;
+        const bool taken = m > 1 && long_step<kFriction>(static_cast<double>(m) * h, &r);
+        if (!taken && r < 0.0) {
+            for (long s = 0; s < m; ++s) substep_t<false, kFriction>(h);
+            pos += m;
+            if (m == 1) long_m_ = 2;
+            continue;
+        }
+        if (taken) pos += m;
+        const double f = r > 0.0 ? 0.9 / std::sqrt(std::sqrt(r)) : 2.0;
+        const double next = std::floor(static_cast<double>(m) * std::min(f, 2.0));
+        long_m_ = next < 1.0 ? 1 : next > 1e6 ? 1000000L : static_cast<long>(next);
+        if (!taken && long_m_ >= m) long_m_ = m - 1;
+    }
+}
+
+template bool Plant::long_step<true>(double, double*);
+template bool Plant::long_step<false>(double, double*);
+template void Plant::steps_long<true>(long, double);
+template void Plant::steps_long<false>(long, double);
+
+}  // namespace armsim
