@@ -32,6 +32,10 @@ assert k["solved"] == sum(r.get("plan_status") == "solved" for r in recs)
 assert k["reached_goal"] == sum(bool(r.get("reached_goal")) for r in recs)
 assert k["collisions"] == sum(bool(r.get("collision")) for r in recs) == 0, "planned runs must not collide"
 assert k["timeouts"] == sum(r["status"] == "timeout" for r in recs)
+# The independent tube check of every run: counted (runs with a breach), and
+# a planned run never leaves its certified tube.
+assert k["tube_breaches"] is not None, "tube breaches recorded as null"
+assert k["tube_breaches"] == sum(r.get("tube_breaches", 0) > 0 for r in recs) == 0, k["tube_breaches"]
 assert k["reached_goal"] <= k["solved"]
 assert k["solved"] > 0 and k["reached_goal"] > 0, "a campaign that solves nothing tests nothing"
 assert k["solved"] + k["no_path"] + sum(n for r, n in k["refused"].items() if r.startswith("planner")) \
@@ -41,7 +45,7 @@ assert v["verdict"] == "no_collision"
 assert len(v["failing_runs"]) == sum(not r.get("reached_goal") for r in recs)
 print("counts", k)
 PY
-echo "ok 2 - counts agree with the per-scene records, no collision, verdict no_collision"
+echo "ok 2 - counts agree with the per-scene records, no collision, no tube breach, verdict no_collision"
 
 [[ -s "$d/np1/report.html" ]] && grep -q "data:image/png;base64" "$d/np1/report.html" &&
   grep -q "Quantiles" "$d/np1/report.html" || fail "report.html missing or without histograms"

@@ -108,6 +108,38 @@ void test_fitness_is_the_eq_5_1_error_integral_and_early_exit_is_safe(void** st)
     assert_true(armsim::step_fitness(arm, s, m, default_gains()) == f);
 }
 
+/* The long-step plant (--plant-integrator long) gives the fitness of the
+ * 0.1 ms reference to 1e-3 of its value, and the setting survives the JSON
+ * of the checkpoint and provenance; the default (fixed) stays out of the
+ * JSON so schedules tuned before the option keep their bytes. */
+void test_fitness_with_the_long_step_plant_matches_the_reference(void** st) {
+    (void)st;
+    const armsim::ArmModel arm;
+    armsim::TuneSettings s;
+    s.horizon_s = 2.0;
+    const armsim::CellGrid g = armsim::make_cell_grid(arm, s);
+    const armsim::Manoeuvre m = armsim::cell_manoeuvre(arm, s, g, 5, 9);
+    const double f = armsim::step_fitness(arm, s, m, default_gains());
+    assert_false(s.to_json().contains("plant_integrator"));
+    armsim::TuneSettings l = s;
+    l.plant_integrator = armsim::Integrator::kLongStep;
+    const double fl = armsim::step_fitness(arm, l, m, default_gains());
+    assert_true(fl != f);  // a different integrator, not the same code
+    assert_true(std::fabs(fl - f) <= 1e-3 * f);
+    const nlohmann::json j = l.to_json();
+    assert_true(j.at("plant_integrator") == "long");
+    assert_true(armsim::TuneSettings::from_json(j, "t.json").plant_integrator == armsim::Integrator::kLongStep);
+    nlohmann::json bad = j;
+    bad["plant_integrator"] = "fixed";  // the default is spelt by leaving it out
+    bool threw = false;
+    try {
+        (void)armsim::TuneSettings::from_json(bad, "t.json");
+    } catch (const std::runtime_error& e) {
+        threw = std::string(e.what()).find("settings.plant_integrator") != std::string::npos;
+    }
+    assert_true(threw);
+}
+
 /* The tuner's acceptance test: one cell tuned with a small budget (GA,
  * population 20, <= 10 generations, 3 s horizon, tau 0.25 s) beats the
  * default table's gains on that cell's manoeuvres by a wide margin (the
@@ -305,6 +337,7 @@ int main(void) {
         cmocka_unit_test(test_default_grid_has_eleven_by_sixteen_twenty_degree_cells),
         cmocka_unit_test(test_manoeuvre_steps_every_joint_across_its_cell_inside_the_ranges),
         cmocka_unit_test(test_fitness_is_the_eq_5_1_error_integral_and_early_exit_is_safe),
+        cmocka_unit_test(test_fitness_with_the_long_step_plant_matches_the_reference),
         cmocka_unit_test(test_tuned_cell_fitness_is_better_than_the_default_tables),
         cmocka_unit_test(test_cell_manoeuvres_include_the_reverse_step_and_the_lightest_alpha_pose),
         cmocka_unit_test(test_tune_cell_is_identical_with_one_or_two_threads),

@@ -17,7 +17,6 @@
 //    which an encoder count differs, and the verdicts (status, collision,
 //    clearance, tube breaches, time to goal, tracking error) side by side;
 //    real-time factor of the tick loop, best of 3, alternating.
-#include <dirent.h>
 
 #include <algorithm>
 #include <cmath>
@@ -30,18 +29,13 @@
 #include "armsim/dynamics.hpp"
 #include "armsim/encoder.hpp"
 #include "armsim/plant.hpp"
+#include "bench_util.hpp"
 #include "armsim/sil_batch.hpp"
 
 using namespace armsim;
 using namespace armsim::sil;
 
 namespace {
-
-double thread_cpu_seconds() {
-    timespec ts;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 constexpr double kTick = 1e-3;
 const JointVec kStart(0.0, 0.3, -0.5);
@@ -95,12 +89,12 @@ Replay replay(const std::vector<JointVec>& u, Integrator in, double substep, boo
     p.reset(kStart);
     Replay r;
     r.q.reserve(u.size());
-    const double c0 = thread_cpu_seconds();
+    const double c0 = bench::thread_cpu_seconds();
     for (const JointVec& v : u) {
         p.step_voltage(v, kTick);
         r.q.push_back(p.state().q);
     }
-    r.cpu_s = thread_cpu_seconds() - c0;
+    r.cpu_s = bench::thread_cpu_seconds() - c0;
     r.steps_per_tick = static_cast<double>(p.substeps()) / static_cast<double>(u.size());
     return r;
 }
@@ -144,22 +138,10 @@ void open_loop() {
                 "st/tk = RK4 steps per 1 ms tick of the long-step plant (the reference takes 10).\n\n");
 }
 
-std::vector<std::string> shipped() {
-    std::vector<std::string> v;
-    if (DIR* d = opendir("host_sim/scenarios")) {
-        while (dirent* e = readdir(d)) {
-            const std::string n = e->d_name;
-            if (n.size() > 5 && n.substr(n.size() - 5) == ".json") v.push_back("host_sim/scenarios/" + n);
-        }
-        closedir(d);
-    }
-    std::sort(v.begin(), v.end());
-    return v;
-}
-
 struct SilRun {
     SilResult r;
     RunRecord rec;
+    double cpu_s = 0.0;  // thread CPU time of the whole run_sil_batch call
 };
 
 SilRun sil_run(const PreparedRun& prep, Integrator in, double substep) {
@@ -167,7 +149,9 @@ SilRun sil_run(const PreparedRun& prep, Integrator in, double substep) {
     setup.plant_integrator = in;
     setup.plant_substep_s = substep;
     SilRun x;
+    const double c0 = bench::thread_cpu_seconds();
     x.r = run_sil_batch(setup, prep.plan, SilOptions{}, &x.rec);
+    x.cpu_s = bench::thread_cpu_seconds() - c0;
     return x;
 }
 
@@ -199,8 +183,9 @@ std::string verdict(const SilResult& r) {
 
 int closed_loop(const std::vector<std::string>& files) {
     std::printf("2. single-process SIL, every shipped scenario with a plan\n");
-    std::printf("%-22s %7s | %9s %9s | %9s %9s | %7s %7s %6s | %s\n", "scenario", "sim_s", "long-ref", "half-ref",
-                "1st_cnt_L", "1st_cnt_H", "ref_rtf", "long_rtf", "ratio", "verdicts");
+    std::printf("%-22s %7s | %9s %9s | %9s %9s | %7s %7s %6s | %7s %7s %6s | %s\n", "scenario", "sim_s", "long-ref",
+                "half-ref", "1st_cnt_L", "1st_cnt_H", "ref_rtf", "long_rtf", "ratio", "ref_cpu", "long_cpu", "ratio",
+                "verdicts");
     int failures = 0, differing = 0;
     for (const std::string& file : files) {
         Scenario sc;
@@ -218,28 +203,33 @@ int closed_loop(const std::vector<std::string>& files) {
             continue;
         }
         SilRun ref, lng;
-        double rtf_ref = 0.0, rtf_long = 0.0;
+        double rtf_ref = 0.0, rtf_long = 0.0, cpu_ref = 1e30, cpu_long = 1e30;
         for (int rep = 0; rep < 3; ++rep) {
             ref = sil_run(prep, Integrator::kFixed, 1e-4);
             lng = sil_run(prep, Integrator::kLongStep, 1e-4);
             rtf_ref = std::max(rtf_ref, ref.r.real_time_factor);
             rtf_long = std::max(rtf_long, lng.r.real_time_factor);
+            cpu_ref = std::min(cpu_ref, ref.cpu_s);
+            cpu_long = std::min(cpu_long, lng.cpu_s);
         }
         const int n = prep.setup.arm.encoder_counts_per_rev;
         const std::string vr = verdict(ref.r), vl = verdict(lng.r), vh = verdict(half.r);
         const bool same = ref.r.status == lng.r.status && ref.r.collision == lng.r.collision &&
                           ref.r.tube_breaches == lng.r.tube_breaches && ref.r.reached_goal == lng.r.reached_goal;
         if (!same) ++differing;
-        std::printf("%-22s %7.2f | %9.3g %9.3g | %9ld %9ld | %7.0f %7.0f %6.2f | %s\n", sc.name.c_str(),
-                    ref.r.sim_time_s, max_diff_deg(lng, ref), max_diff_deg(half, ref),
+        const double sim = ref.r.sim_time_s;
+        std::printf("%-22s %7.2f | %9.3g %9.3g | %9ld %9ld | %7.0f %7.0f %6.2f | %7.0f %7.0f %6.2f | %s\n",
+                    sc.name.c_str(), sim, max_diff_deg(lng, ref), max_diff_deg(half, ref),
                     first_count_difference(lng, ref, n), first_count_difference(half, ref, n), rtf_ref, rtf_long,
-                    rtf_long / rtf_ref, same ? "same" : "DIFFERENT");
+                    rtf_long / rtf_ref, sim / cpu_ref, sim / cpu_long, cpu_ref / cpu_long, same ? "same" : "DIFFERENT");
         std::printf("%-22s ref  %s\n%-22s long %s\n%-22s half %s\n", "", vr.c_str(), "", vl.c_str(), "", vh.c_str());
         std::fflush(stdout);
     }
     std::printf("long-ref / half-ref: max joint difference from the reference over the run (deg);\n"
                 "1st_cnt: first tick at which an encoder count differs from the reference's (-1: never);\n"
                 "rtf: tick-loop real-time factor (wall clock, best of 3, alternating); ratio = long / ref;\n"
+                "cpu: sim s per CPU s of the whole single-process call (tick loop, independent checks;\n"
+                "     the plan is made once beforehand), best of 3;\n"
                 "verdicts same = status, collision, goal reached and tube breaches equal to the reference's.\n");
     std::printf("%d scenario(s) with a different verdict\n", differing);
     return failures + differing;
@@ -250,7 +240,7 @@ int closed_loop(const std::vector<std::string>& files) {
 int main(int argc, char** argv) {
     std::vector<std::string> files;
     for (int i = 1; i < argc; ++i) files.push_back(argv[i]);
-    if (files.empty()) files = shipped();
+    if (files.empty()) files = bench::shipped_scenarios();
     double load[3] = {0, 0, 0};
     if (getloadavg(load, 3) < 0) load[0] = -1;
     std::printf("bench_plant_accuracy: long-step plant vs the 0.1 ms RK4 reference (load average %.2f at start)\n\n",

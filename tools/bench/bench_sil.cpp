@@ -12,7 +12,6 @@
 // and the maximum tracking error at 2 deg and 0.5 deg tolerance beside the
 // thesis's chapter-8 figures (2.2-4.8 deg at 2 deg, about 1-2.2 deg at 0.5 deg).
 // Wall-clock figures depend on the machine's load; the table says what ran.
-#include <dirent.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -27,6 +26,7 @@
 
 #include "armsim/process.hpp"
 #include "armsim/sil_batch.hpp"
+#include "bench_util.hpp"
 
 using namespace armsim;
 using namespace armsim::sil;
@@ -37,19 +37,6 @@ double now_s() {
     timespec ts{};
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-std::vector<std::string> shipped() {
-    std::vector<std::string> v;
-    if (DIR* d = opendir("host_sim/scenarios")) {
-        while (dirent* e = readdir(d)) {
-            const std::string n = e->d_name;
-            if (n.size() > 5 && n.substr(n.size() - 5) == ".json") v.push_back("host_sim/scenarios/" + n);
-        }
-        closedir(d);
-    }
-    std::sort(v.begin(), v.end());
-    return v;
 }
 
 // arm_sil three-process run; returns result.json (empty object on failure).
@@ -82,7 +69,7 @@ nlohmann::json three_process(const std::string& scenario, const std::string& out
 int main(int argc, char** argv) {
     std::vector<std::string> scenarios;
     for (int i = 1; i < argc; ++i) scenarios.push_back(argv[i]);
-    if (scenarios.empty()) scenarios = shipped();
+    if (scenarios.empty()) scenarios = bench::shipped_scenarios();
     char tmpl[] = "/tmp/armsil_bench_sil_XXXXXX";
     const char* tmp = mkdtemp(tmpl);
     if (!tmp) {

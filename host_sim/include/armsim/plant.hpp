@@ -31,8 +31,12 @@
  * Integration: classical RK4 on (q, qd, i) with substeps of at most
  * PlantOptions::substep_s (default 0.1 ms, well under the 2.9 ms electrical
  * time constant); a step(dt) is split into ceil(dt / substep_s) equal
- * substeps.  The command is held constant over a step (zero-order hold, as
- * from a 1 kHz controller).  Everything is deterministic: the same calls in
+ * substeps (PlantOptions::integrator = Integrator::kFixed, the default and
+ * the reference).  Integrator::kLongStep covers several of those substeps
+ * with one error-controlled RK4 step where no stick/slip transition is near
+ * (about 3x faster; accuracy in docs/arm_model.md, "Integration").  The
+ * command is held constant over a step (zero-order hold, as from a 1 kHz
+ * controller).  Everything is deterministic: the same calls in
  * the same order give bit-identical states.  No heap allocation after
  * construction; a Plant is not thread-safe but separate Plants are
  * independent.

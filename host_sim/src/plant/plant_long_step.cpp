@@ -1,5 +1,5 @@
 // Integrator::kLongStep of armsim::Plant (plant.hpp): classical RK4 over
-// several reference substeps at once where that is provably harmless, the
+// several reference substeps at once where the checks below allow it, the
 // reference substep (plant_rk4.cpp) everywhere else.
 //
 // A long step of length h from y0 is accepted only if all of these hold:
@@ -76,7 +76,6 @@ bool Plant::long_step(double h, double* err_ratio) {
     // exp(-|v0|) and dir (v - v0), valid while v keeps the sign dir (checked
     // below before the step is accepted).
     auto static_friction = [&](int i, double v, double dca) {
-        (void)v;
         return std::fabs(dca) <= kSmall ? fsd[i] * small_expm(dca) : fsv[i] * std::exp(-std::fabs(v));
     };
     double v2[3], v3[3], v4[3], cur[3], fst[3] = {0, 0, 0};
@@ -147,6 +146,9 @@ bool Plant::long_step(double h, double* err_ratio) {
     *err_ratio = ratio;
     if (!(ratio <= 1.0)) return false;
     y_ = y1;
+    if (kFriction)
+        for (int i = 0; i < 3; ++i)
+            if (!(stuck & (1u << i))) dir_[i] = dir[i];  // as substep_free() leaves it
     ++substeps_;
     t_ += h;
     if (substeps_ % kResync == 0) {
