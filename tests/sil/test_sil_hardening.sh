@@ -46,6 +46,14 @@ check "a velocity limit above TRACKER_VEL_MAX is refused" \
 
 "$sil" "$sc" --single-process --quiet --plant-substep 1e-9 --out "$tmp/p" > "$tmp/sub.log" 2>&1; rc=$?
 check "--plant-substep below 1 us is refused" "[[ $rc == 2 ]] && grep -q 'plant-substep' $tmp/sub.log"
+"$sil" "$sc" --single-process --quiet --plant-integrator rk45 --out "$tmp/pi" > "$tmp/pi.log" 2>&1; rc=$?
+check "--plant-integrator rk45 is refused naming the option and the choices" \
+  "[[ $rc == 2 ]] && grep -q 'plant-integrator' $tmp/pi.log && grep -q \"expected 'fixed' or 'long'\" $tmp/pi.log"
+# The option reaches arm_plant in the three-process run and is recorded.
+"$sil" host_sim/scenarios/ch8_6_narrow_passage.json --quiet --plant-integrator long --out "$tmp/pl" \
+  > "$tmp/pl.log" 2>&1; rc=$?
+check "three-process --plant-integrator long reaches the goal and is recorded in result.json" \
+  "[[ $rc == 0 ]] && grep -q '\"plant_integrator\": \"long\"' $tmp/pl/result.json"
 
 python3 -c "print('[' * 100000 + ']' * 100000)" > "$tmp/deep.json"
 # arm_plan exits 2 on bad input, arm_plant_sim 1 (docs/plant.md); both used to segfault.
