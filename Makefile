@@ -98,6 +98,10 @@ $(LCM_STAMP): $(LCM_DEFS) | $(B)/deps.mk
 	@rm -rf $(B)/gen/lcm && mkdir -p $(B)/gen/lcm/c $(B)/gen/lcm/cpp $(B)/gen/lcm/python
 	lcm-gen -c --c-cpath $(B)/gen/lcm/c --c-hpath $(B)/gen/lcm/c $(LCM_DEFS)
 	lcm-gen -x --cpp-hpath $(B)/gen/lcm/cpp $(LCM_DEFS)
+	@# lcm-gen 1.4 writes `{ p, T::getHash }` in the hash of a type that nests
+	@# another (plan_request_t), a function pointer into void *, which C++
+	@# refuses; LCM 1.5 casts it.  Cast it here the same way.
+	sed -i 's/{ p, \([A-Za-z_0-9]*\)::getHash }/{ p, reinterpret_cast<void*>(\1::getHash) }/' $(B)/gen/lcm/cpp/armsil/*.hpp
 	lcm-gen -p --ppath $(B)/gen/lcm/python $(LCM_DEFS)
 	@touch $@
 $(LCM_C_SRC): $(LCM_STAMP)

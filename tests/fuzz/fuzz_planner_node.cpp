@@ -15,7 +15,7 @@ using namespace armsim::sil;
 
 namespace {
 
-PlanOutcome straight_plan(const ObstacleSet&, const JointVec& start) {
+PlanOutcome straight_plan(const ObstacleSet&, const JointVec& start, const Endpoint&) {
     if (!start.allFinite()) {
         std::fprintf(stderr, "fuzz_planner_node: planner asked to start from a non-finite pose\n");
         std::abort();

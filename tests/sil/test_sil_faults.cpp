@@ -346,7 +346,7 @@ void test_forged_obstacles_are_dropped_and_later_real_updates_still_apply(void**
     po.queue_capacity = FirmwareNode::queue_capacity();
     PlannerNode planner(
         w.setup,
-        [&](const ObstacleSet&, const JointVec& start) {
+        [&](const ObstacleSet&, const JointVec& start, const Endpoint&) {
             ++plans;
             PlanOutcome o;
             o.waypoints = {start};

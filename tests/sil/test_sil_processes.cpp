@@ -321,6 +321,24 @@ void test_heartbeat_from_the_future_does_not_hide_a_killed_planner(void** state)
     expect_no_survivors(r);
 }
 
+// remove_obstacle and set_goal across processes (the new goal travels as a
+// signed plan_request_t from the plant to the planner): the run reaches the
+// new goal, clean and inside the tube, with the single-process bytes.
+void test_removed_obstacle_and_moved_goal_three_process_match_the_single_process_run(void** state) {
+    (void)state;
+    const std::string ev = "tests/sil/data/replan_events.json";
+    const std::string a = tmpdir() + "/events_3p", b = tmpdir() + "/events_1p";
+    assert_int_equal(arm_sil({ev, "--out", a, "--quiet"}), 0);
+    assert_int_equal(arm_sil({ev, "--out", b, "--quiet", "--single-process"}), 0);
+    const nlohmann::json r = result(a);
+    assert_string_equal(r["status"].get<std::string>().c_str(), "reached_goal");
+    assert_false(r["collision"].get<bool>());
+    assert_int_equal(r["replans"].get<int>(), 2);
+    assert_int_equal(r["tube_breaches"].get<int>(), 0);
+    assert_true(slurp(a + "/trajectory.csv") == slurp(b + "/trajectory.csv"));
+    expect_no_survivors(r);
+}
+
 }  // namespace
 
 int main() {
@@ -333,6 +351,7 @@ int main() {
         cmocka_unit_test(test_interrupt_stops_every_process_and_still_writes_the_run),
         cmocka_unit_test(test_forged_messages_are_dropped_counted_and_the_run_is_unchanged),
         cmocka_unit_test(test_heartbeat_from_the_future_does_not_hide_a_killed_planner),
+        cmocka_unit_test(test_removed_obstacle_and_moved_goal_three_process_match_the_single_process_run),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -244,6 +244,47 @@ void test_sphere_added_mid_run_is_avoided_by_replanning_without_a_jump(void** st
     assert_true(worst * kDegPerRad < 0.3);
 }
 
+// remove_obstacle and set_goal (tests/sil/data/replan_events.json): each is
+// a re-plan from the measured pose; the first re-plan uses the space the
+// removed sphere left (its path would hit the sphere), the second ends at the
+// new goal; the independent check, which follows the removal, finds no
+// collision and no tube breach.
+void test_removed_sphere_and_moved_goal_are_replanned_from_the_measured_pose(void** state) {
+    (void)state;
+    const Run r = run("tests/sil/data/replan_events.json", 2.0);
+    std::printf("  replan_events: %s, %zu plans, clearance %.4f m, tube breaches %lld, %.2f s\n",
+                r.res.status.c_str(), r.rec.plans.size(), r.res.min_clearance_m,
+                static_cast<long long>(r.res.tube_breaches), r.res.time_to_goal_s);
+    assert_string_equal(r.res.status.c_str(), "reached_goal");
+    assert_int_equal(r.res.tube_breaches, 0);
+    assert_int_equal(r.res.firmware_tube_breaches, 0);
+    assert_false(r.res.collision);
+    assert_true(r.res.min_clearance_m > 0.0);
+    assert_int_equal(static_cast<int>(r.rec.events.size()), 2);
+    assert_int_equal(static_cast<int>(r.rec.plans.size()), 3);
+    for (size_t i = 1; i < 3; ++i) {
+        const PlanLog& p = r.rec.plans[i];
+        const size_t k = static_cast<size_t>(p.first_tick);
+        assert_true(k > 0 && k < r.rec.ticks.size());
+        assert_true((p.start - joints_from_q16(r.rec.ticks[k - 1].status.measured_q16)).norm() < 1e-6);
+    }
+    // The sphere is really gone for the planner: the plan made after the
+    // removal goes where it was.
+    const ObstacleSet sphere = r.setup.events.at(0).remove;
+    assert_int_equal(static_cast<int>(sphere.spheres.size()), 1);
+    std::vector<JointVec> second = {r.rec.plans[1].start};
+    for (const auto& w : r.rec.plans[1].waypoints) second.push_back(w);
+    assert_true(check_joint_path(r.setup.arm, sphere, second, 0.01, r.setup.check).collision);
+    // ... and the first plan did not.
+    std::vector<JointVec> first = {r.rec.plans[0].start};
+    for (const auto& w : r.rec.plans[0].waypoints) first.push_back(w);
+    assert_false(check_joint_path(r.setup.arm, sphere, first, 0.01, r.setup.check).collision);
+    // The last plan ends at the new goal, and so does the arm.
+    const JointVec goal = JointVec(20, 45, 25) * kRadPerDeg;
+    assert_true((r.rec.plans[2].waypoints.back() - goal).cwiseAbs().maxCoeff() < 1e-4);
+    assert_true((r.rec.ticks.back().q_true - goal).cwiseAbs().maxCoeff() < 2.0 * kRadPerDeg);
+}
+
 }  // namespace
 
 int main() {
@@ -255,6 +296,7 @@ int main() {
         cmocka_unit_test(test_torque_pulse_is_held_flagged_counted_and_recovered_from),
         cmocka_unit_test(test_two_runs_of_one_scenario_give_identical_trajectory_bytes),
         cmocka_unit_test(test_sphere_added_mid_run_is_avoided_by_replanning_without_a_jump),
+        cmocka_unit_test(test_removed_sphere_and_moved_goal_are_replanned_from_the_measured_pose),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

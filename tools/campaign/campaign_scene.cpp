@@ -52,7 +52,7 @@ armsim::sil::PlanFn bad_plan_fn(const armsim::sil::SilSetup& setup) {
                 const double c = checker.clearance(q).obstacle_m;
                 if (c < worst_m) worst_m = c, worst = q;
             }
-    return [worst](const armsim::ObstacleSet&, const armsim::JointVec& from) {
+    return [worst](const armsim::ObstacleSet&, const armsim::JointVec& from, const armsim::Endpoint&) {
         armsim::sil::PlanOutcome out;
         out.status = armsil::plan_reply_t::STATUS_SOLVED;
         out.message = "injected bad plan (planner bypassed)";
@@ -93,8 +93,9 @@ SceneOutcome run_scene(const CampaignOptions& opt, uint64_t index, const std::st
         // The first answer decides solved / no path / refused.
         bool first = true;
         armsim::sil::PlanOutcome initial;
-        const armsim::sil::PlanFn plan = [&](const armsim::ObstacleSet& obs, const armsim::JointVec& q) {
-            armsim::sil::PlanOutcome o = inner(obs, q);
+        const armsim::sil::PlanFn plan = [&](const armsim::ObstacleSet& obs, const armsim::JointVec& q,
+                                             const armsim::Endpoint& goal) {
+            armsim::sil::PlanOutcome o = inner(obs, q, goal);
             if (first) initial = o, first = false;
             return o;
         };

@@ -46,4 +46,14 @@ struct ObstacleSet {
     }
 };
 
+/// Exact equality of shapes (the same numbers, the same order of triangles).
+inline bool operator==(const Sphere& a, const Sphere& b) { return a.centre == b.centre && a.radius == b.radius; }
+inline bool operator==(const Box& a, const Box& b) { return a.lo == b.lo && a.hi == b.hi; }
+inline bool operator==(const Triangle& x, const Triangle& y) { return x.a == y.a && x.b == y.b && x.c == y.c; }
+inline bool operator==(const Mesh& a, const Mesh& b) { return a.triangles == b.triangles; }
+/// The same shapes in the same order.
+inline bool operator==(const ObstacleSet& a, const ObstacleSet& b) {
+    return a.spheres == b.spheres && a.boxes == b.boxes && a.meshes == b.meshes && a.points == b.points;
+}
+
 }  // namespace armsim

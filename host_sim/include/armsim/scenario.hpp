@@ -29,6 +29,7 @@ struct SilEvent {
     Kind kind = Kind::kAddObstacles;
     ObstacleSet add;                ///< kAddObstacles: "add_sphere" or "add_obstacle"
     int remove_index = -1;          ///< kRemoveObstacle: index into the scenario's "obstacles"
+    ObstacleSet remove;             ///< kRemoveObstacle: that element's shapes (never a LIDAR scan)
     Endpoint goal;                  ///< kSetGoal: the new goal
     JointVec torque_nm = JointVec::Zero();  ///< kTorquePulse: external torque per joint (N m)
     double duration_s = 0;          ///< kTorquePulse: how long it pushes (s, > 0)

@@ -15,6 +15,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "armfw/msg_auth.h"
@@ -36,6 +37,23 @@ RunKey make_run_key();
  * @throws std::runtime_error naming the reason when there is none.
  */
 RunKey take_run_key();
+
+/**
+ * The key of a planner service for outside clients (arm_planner --serve
+ * --key-file, docs/security.md "Outside clients"): a file of 64 hexadecimal
+ * digits (and at most a newline) that is a regular file (not a symbolic
+ * link), owned by this user and neither readable nor writable by anyone
+ * else (mode 0600 or 0400).
+ * @throws std::runtime_error "PATH: reason" naming what is wrong (e.g. the mode).
+ */
+RunKey read_key_file(const std::string& path);
+
+/**
+ * A fresh random key written as read_key_file reads it, to a new file of
+ * mode 0600 (never over an existing file).
+ * @throws std::runtime_error "PATH: reason".
+ */
+void write_new_key_file(const std::string& path);
 
 /** Write seq and the tag into the tail of an encoded message (size >= MSG_AUTH_TAIL_BYTES). */
 void sign_message(const RunKey& key, uint8_t* msg, size_t size, int64_t seq);

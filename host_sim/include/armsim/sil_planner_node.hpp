@@ -10,6 +10,10 @@
  *    ack_timeout_s until a status_t shows the
  *    firmware running that plan_id, then publishes plan_reply_t with
  *    request_id = 0 (the obstacle revision it answers);
+ *  - on a plan_request_t (a set_goal event: the plant sends it with
+ *    start_kind START_MEASURED and request_id = the next revision) the goal
+ *    becomes the request's for this and every later plan, and it re-plans
+ *    through the request's obstacles, as for an obstacles_t;
  *  - on an obstacles_t with a newer revision it re-plans from the measured
  *    pose of the newest status_t (the plant is waiting, so that is the pose
  *    of the tick before the change), and answers with request_id = revision;
@@ -23,8 +27,8 @@
  *    longer than its timeout (in ticks of sim time).
  * Authentication (docs/security.md): every plan_t and plan_reply_t is
  * signed with the run key, each send with a new sequence number; an
- * obstacles_t without a right tag and a newer number is refused, counted
- * (rejected_auth()) and changes nothing.
+ * obstacles_t or plan_request_t without a right tag and a newer number is
+ * refused, counted (rejected_auth()) and changes nothing.
  */
 #pragma once
 
@@ -52,6 +56,21 @@ struct PlannerNodeOptions {
     RunKey key{};                     ///< the run key (docs/security.md)
 };
 
+/** What the planner sends for one planning outcome. */
+struct PlanAnswer {
+    armsil::plan_t plan;          ///< the path, or (no path) one waypoint holding `start`
+    armsil::plan_reply_t reply;   ///< its status, reason and figures
+};
+
+/**
+ * The plan_t and plan_reply_t for an outcome: the plan carries the setup's
+ * shaping, tolerance, tube and limits; a solved outcome with no waypoints
+ * or more than queue_capacity of them becomes STATUS_BAD_REQUEST; anything
+ * not solved becomes a one-waypoint plan that holds `start`.  Unsigned.
+ */
+PlanAnswer plan_answer(const SilSetup& setup, PlanOutcome out, const JointVec& start, int32_t plan_id,
+                       int32_t request_id, int64_t utime, int queue_capacity);
+
 class PlannerNode : public SilNode {
 public:
     PlannerNode(const SilSetup& setup, PlanFn plan, PlannerNodeOptions opt);
@@ -72,7 +91,7 @@ public:
     long heartbeats() const { return heartbeats_; }
     long repeats() const { return repeats_; }
     /** Messages refused by authentication (wrong tag or replayed). */
-    uint64_t rejected_auth() const { return obstacles_guard_.rejected(); }
+    uint64_t rejected_auth() const { return obstacles_guard_.rejected() + request_guard_.rejected(); }
 
 private:
     void plan_and_send(Transport& t, const ObstacleSet& obs, const JointVec& start, int32_t revision);
@@ -81,13 +100,15 @@ private:
     void publish_plan(Transport& t);   // plan_bytes_, signed with a new number
     void publish_reply(Transport& t);  // reply_, encoded and signed
     const armsil::status_t& latest();  // the newest status, decoded on demand
+    JointVec measured_pose();          // of the newest status (the start before any)
 
     const SilSetup& setup_;
     PlanFn plan_;
     PlannerNodeOptions opt_;
 
     int32_t next_plan_id_ = 1;
-    int32_t revision_ = 0;
+    Endpoint goal_;                  // the scenario's, then each plan_request_t's
+    int32_t revision_ = 0;           // newest obstacles_t revision or plan_request_t id taken
     bool have_status_ = false;
     armsil::status_t latest_{};      // utime/tick always current; the rest once decoded
     std::vector<uint8_t> latest_bytes_;
@@ -105,7 +126,7 @@ private:
     bool have_reply_ = false;
     long statuses_ = 0, heartbeats_ = 0, repeats_ = 0;
     ChannelSigner plan_signer_, reply_signer_;
-    ChannelGuard obstacles_guard_;
+    ChannelGuard obstacles_guard_, request_guard_;
 };
 
 }  // namespace armsim::sil

@@ -119,7 +119,7 @@ private:
     double sent_at_ = 0.0;
     double first_sent_at_ = 0.0;
     std::vector<uint8_t> sensor_bytes_;
-    ChannelSigner sensor_signer_, obstacles_signer_;
+    ChannelSigner sensor_signer_, obstacles_signer_, request_signer_;
     ChannelGuard actuator_guard_, plan_guard_, reply_guard_;
     bool have_act_ = false, have_status_ = false;
     armsil::actuator_t act_{};
@@ -135,7 +135,7 @@ private:
     int32_t awaited_revision_ = 0;
     bool plan_wait_ = false;             // a plan answer is due before the next tick
     Transport* tp_ = nullptr;
-    int32_t revision_ = 0;               // latest obstacle revision published
+    int32_t revision_ = 0;               // latest revision published (obstacle change or new goal)
     int32_t current_plan_id_ = 0;        // plan the firmware should be running
     int64_t latest_heartbeat_utime_ = -1;
     bool gate_enabled_ = true;

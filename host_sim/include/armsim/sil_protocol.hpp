@@ -12,14 +12,17 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "armfw/hal/lcm_wire.h"
 #include "armsil/obstacles_t.hpp"
+#include "armsil/plan_request_t.hpp"
 #include "armsim/eigen_types.hpp"
 #include "armsim/obstacles.hpp"
+#include "armsim/planner.hpp"
 
 namespace armsim::sil {
 
@@ -87,12 +90,34 @@ inline constexpr double kMaxObstacleCoordM = 1000.0;
  */
 std::string decode_obstacles(const void* data, size_t size, armsil::obstacles_t* out);
 
+/**
+ * Decode a plan_request_t from untrusted bytes (after its authentication):
+ * the nested obstacle arrays are checked against the bytes that are there
+ * before anything is allocated, then every value: request_id > 0, a known
+ * start_kind and goal_kind, start and goal finite and within +-360, the
+ * obstacle values as decode_obstacles checks them (the nested revision and
+ * tail are not used).
+ * @return "" with *out filled, or why the request was refused.
+ */
+std::string decode_plan_request(const void* data, size_t size, armsil::plan_request_t* out);
 /** The obstacles_t message for a set (meshes are flattened into triangles). */
 armsil::obstacles_t obstacles_to_msg(const ObstacleSet& obs, int32_t revision, int64_t utime);
 /** The set carried by an obstacles_t (all triangles in one mesh). */
 ObstacleSet obstacles_from_msg(const armsil::obstacles_t& msg);
+/**
+ * The plan_request_t for a query: from `start_rad` (START_JOINTS, degrees on
+ * the wire) or, when there is none, from the arm's measured pose
+ * (START_MEASURED); to `goal`; through `obs`.  Unsigned (the sender signs).
+ */
+armsil::plan_request_t plan_request_msg(const std::optional<JointVec>& start_rad, const Endpoint& goal,
+                                        const ObstacleSet& obs, int32_t request_id, int64_t utime);
+/** The goal a plan_request_t asks for (degrees to rad for GOAL_JOINTS). */
+Endpoint goal_of_request(const armsil::plan_request_t& m);
 /** Append every shape of `add` to `to`. */
 void append_obstacles(ObstacleSet& to, const ObstacleSet& add);
+/** Remove one equal copy of every shape of `what` from `from` (exact
+ *  equality); @return false if some shape was not there (the rest are removed). */
+bool remove_obstacles(ObstacleSet& from, const ObstacleSet& what);
 
 /** udpm URL on the SIL multicast group, loopback only: udpm://239.255.76.67:PORT?ttl=0. */
 std::string lcm_url_for_port(int port);

@@ -21,16 +21,24 @@
 #include "armsim/collision_check.hpp"
 #include "armsim/eigen_types.hpp"
 #include "armsim/obstacles.hpp"
+#include "armsim/planner.hpp"
 
 namespace armsim::sil {
 
 /** Reference shaping, the plan_t SHAPING_* values. */
 enum class Shaping : int8_t { kLowpass = 0, kLinear = 1, kStep = 2 };
 
-/** Shapes that appear at a simulated time (the scenario's "sil.events"). */
+/**
+ * A change of the world or of the task at a simulated time (the scenario's
+ * "sil.events"): shapes appear, shapes disappear, or the goal moves.  Each
+ * one makes the planner re-plan from the arm's measured pose.
+ */
 struct SilEvent {
-    double t_s = 0.0;          ///< sim time (s) at which the shapes appear, >= 0
+    double t_s = 0.0;          ///< sim time (s) at which it happens, >= 0
     ObstacleSet add;           ///< added to both the planner's view and the truth
+    ObstacleSet remove;        ///< taken out of both (shapes present in both views)
+    bool set_goal = false;     ///< the goal becomes `goal` (a plan_request_t to the planner)
+    Endpoint goal;
     std::string description;   ///< for people, e.g. "add_sphere r=0.1 at (0.4, 0, 0.3)"
 };
 
@@ -49,6 +57,7 @@ struct SilSetup {
     std::string file_text;            ///< exact bytes of the scenario file (copied to the run dir)
     ArmModel arm;
     JointVec start = JointVec::Zero();  ///< initial joint angles of the plant (rad)
+    Endpoint goal;                    ///< the scenario's goal (events may move it)
     ObstacleSet planner_obstacles;    ///< what the planner is told (may be LIDAR points)
     ObstacleSet truth_obstacles;      ///< the real world, for the independent checker
     std::vector<SilEvent> events;     ///< sorted by t_s
@@ -112,7 +121,7 @@ struct PlanOutcome {
     double path_length_rad = 0.0;
 };
 
-/** Plan from `start` (rad) to the scenario's goal through `obstacles` (planner view). */
-using PlanFn = std::function<PlanOutcome(const ObstacleSet& obstacles, const JointVec& start)>;
+/** Plan from `start` (rad) to `goal` through `obstacles` (planner view). */
+using PlanFn = std::function<PlanOutcome(const ObstacleSet& obstacles, const JointVec& start, const Endpoint& goal)>;
 
 }  // namespace armsim::sil

@@ -322,6 +322,27 @@ Scenario scenario_from_json_unchecked(const json& doc, const std::string& file, 
                         rd.fail(E + ".remove_obstacle",
                                 "must be an index into obstacles (0.." + std::to_string(static_cast<long long>(obs.size()) - 1) + "), got " + v.dump());
                     out.remove_index = v.get<int>();
+                    // The element's own shapes (the set a removal takes out).
+                    // A LIDAR scan is a view of other elements, not a thing
+                    // that can go away by itself.
+                    const json& el = obs[static_cast<size_t>(out.remove_index)];
+                    if (el.is_object() && el.contains("lidar"))
+                        rd.fail(E + ".remove_obstacle", "obstacles[" + std::to_string(out.remove_index) +
+                                                            "] is a LIDAR scan; only a shape or an explicit point "
+                                                            "cloud can be removed");
+                    for (size_t j = 0; j < obs.size(); ++j) {
+                        if (!obs[j].is_object() || !obs[j].contains("lidar") || !obs[j]["lidar"].is_object()) continue;
+                        const json of = obs[j]["lidar"].value("of", json("all"));
+                        bool seen = of == json("all") || of == json(out.remove_index);
+                        if (of.is_array())
+                            for (const auto& x : of) seen = seen || x == json(out.remove_index);
+                        if (seen)
+                            rd.fail(E + ".remove_obstacle",
+                                    "obstacles[" + std::to_string(out.remove_index) + "] is seen by the LIDAR scan obstacles[" +
+                                        std::to_string(j) + "]; removing it would need a new scan, which the SIL runner "
+                                                            "does not simulate");
+                    }
+                    out.remove = obstacle_scene_from_json(json::array({el}), file, base_dir).truth;
                 } else {
                     out.kind = SilEvent::Kind::kSetGoal;
                     out.goal = read_endpoint(rd, e["set_goal"], E + ".set_goal", sc.planning_arm);

@@ -1,7 +1,13 @@
 #include "armsim/sil_auth.hpp"
 
+#include <fcntl.h>
 #include <sodium.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -32,6 +38,68 @@ RunKey take_run_key() {
     char why[128] = {0};
     if (run_key_take(k.data(), why) != 0) throw std::runtime_error(std::string("no run key: ") + why);
     return k;
+}
+
+namespace {
+constexpr size_t kKeyHexDigits = 2 * MSG_AUTH_KEY_BYTES;
+
+std::string errno_text() { return std::strerror(errno); }
+}  // namespace
+
+RunKey read_key_file(const std::string& path) {
+    // O_NOFOLLOW: the checks below are of the file itself, not of a link to it.
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0) throw std::runtime_error(path + ": cannot open the key file: " + errno_text());
+    struct stat st {};
+    char buf[kKeyHexDigits + 2];
+    ssize_t n = -1;
+    std::string why;
+    if (::fstat(fd, &st) != 0) {
+        why = "cannot stat: " + errno_text();
+    } else if (!S_ISREG(st.st_mode)) {
+        why = "not a regular file";
+    } else if (st.st_uid != ::geteuid()) {
+        why = "owned by uid " + std::to_string(st.st_uid) + ", not by this user (uid " +
+              std::to_string(::geteuid()) + ")";
+    } else if ((st.st_mode & 077) != 0) {
+        char m[8];
+        std::snprintf(m, sizeof m, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+        why = std::string("mode ") + m + " lets other users read or change the key (chmod 600 " + path + ")";
+    } else {
+        n = ::read(fd, buf, sizeof buf);
+        if (n < 0) why = "cannot read: " + errno_text();
+    }
+    ::close(fd);
+    if (!why.empty()) throw std::runtime_error(path + ": " + why);
+    size_t len = static_cast<size_t>(n);
+    if (len == kKeyHexDigits + 1 && buf[kKeyHexDigits] == '\n') --len;
+    RunKey k{};
+    size_t got = 0;
+    const char* end = nullptr;
+    if (len != kKeyHexDigits ||
+        sodium_hex2bin(k.data(), k.size(), buf, len, nullptr, &got, &end) != 0 || got != k.size() ||
+        end != buf + len) {
+        throw std::runtime_error(path + ": expected " + std::to_string(kKeyHexDigits) +
+                                 " hexadecimal digits (a 32-byte key) and at most a newline");
+    }
+    return k;
+}
+
+void write_new_key_file(const std::string& path) {
+    const RunKey k = make_run_key();
+    char hex[kKeyHexDigits + 1];
+    sodium_bin2hex(hex, sizeof hex, k.data(), k.size());
+    const std::string text = std::string(hex) + "\n";
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+    if (fd < 0) throw std::runtime_error(path + ": cannot create the key file: " + errno_text());
+    const bool ok = ::fchmod(fd, 0600) == 0 &&  // whatever the umask
+                    ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+    const std::string why = ok ? "" : errno_text();
+    if (::close(fd) != 0 || !ok) {
+        ::unlink(path.c_str());
+        throw std::runtime_error(path + ": cannot write the key file: " + why);
+    }
+    sodium_memzero(hex, sizeof hex);
 }
 
 void sign_message(const RunKey& key, uint8_t* msg, size_t size, int64_t seq) {

@@ -11,13 +11,17 @@ namespace armsim::sil {
 
 namespace {
 
-// Obstacle events only ever add shapes, so stretch s of the run (from the
-// tick of event s-1 to the tick of event s) sees the base set plus the shapes
-// of events 0..s-1.
+// Stretch s of the run (from the tick of event s-1 to the tick of event s)
+// sees the base set changed by events 0..s-1 (shapes added and removed).
 struct Stretch {
     size_t first, last;  // tick indices, inclusive
     ObstacleSet obs;
 };
+
+void apply_event(ObstacleSet& obs, const SilEvent& ev) {
+    append_obstacles(obs, ev.add);
+    remove_obstacles(obs, ev.remove);  // present: sil_setup_from_scenario checked it
+}
 
 std::vector<Stretch> stretches(const SilSetup& setup, const RunRecord& rec) {
     std::vector<Stretch> out;
@@ -34,7 +38,7 @@ std::vector<Stretch> stretches(const SilSetup& setup, const RunRecord& rec) {
         }
         if (last >= first) out.push_back(Stretch{first, last, obs});
         if (k < rec.events.size() && k < setup.events.size()) {
-            append_obstacles(obs, setup.events[k].add);
+            apply_event(obs, setup.events[k]);
             first = std::min(rec.ticks.size() - 1, last);
         }
     }
@@ -127,7 +131,7 @@ TubeCheck check_tube(const SilSetup& setup, const RunRecord& rec) {
 ObstacleSet truth_at_tick(const SilSetup& setup, const RunRecord& rec, int64_t tick) {
     ObstacleSet obs = setup.truth_obstacles;
     for (size_t k = 0; k < rec.events.size() && k < setup.events.size(); ++k) {
-        if (rec.events[k].tick <= tick) append_obstacles(obs, setup.events[k].add);
+        if (rec.events[k].tick <= tick) apply_event(obs, setup.events[k]);
     }
     return obs;
 }

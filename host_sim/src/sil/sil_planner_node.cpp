@@ -6,6 +6,7 @@
 #include "armfw/app/fw_node.h"
 #include "armfw/hal/lcm_wire.h"
 #include "armsil/obstacles_t.hpp"
+#include "armsil/plan_request_t.hpp"
 #include "armsim/sil_protocol.hpp"
 
 namespace armsim::sil {
@@ -17,58 +18,66 @@ constexpr int32_t kMaxRevisionStep = 16;
 }  // namespace
 
 PlannerNode::PlannerNode(const SilSetup& setup, PlanFn plan, PlannerNodeOptions opt)
-    : setup_(setup), plan_(std::move(plan)), opt_(opt), deadline_(kInf) {
+    : setup_(setup), plan_(std::move(plan)), opt_(opt), goal_(setup.goal), deadline_(kInf) {
     if (!plan_) throw std::invalid_argument("PlannerNode: no planning function");
 }
 
-std::vector<std::string> PlannerNode::channels() const { return {kChStatus, kChObstacles}; }
+std::vector<std::string> PlannerNode::channels() const { return {kChStatus, kChObstacles, kChPlanRequest}; }
 
 void PlannerNode::start(Transport& t) { plan_and_send(t, setup_.planner_obstacles, setup_.start, 0); }
 
-void PlannerNode::plan_and_send(Transport& t, const ObstacleSet& obs, const JointVec& start,
-                                int32_t revision) {
-    PlanOutcome out = plan_(obs, start);
+PlanAnswer plan_answer(const SilSetup& setup, PlanOutcome out, const JointVec& start, int32_t plan_id,
+                       int32_t request_id, int64_t utime, int queue_capacity) {
     if (out.status == armsil::plan_reply_t::STATUS_SOLVED) {
         if (out.waypoints.empty()) {
             out.status = armsil::plan_reply_t::STATUS_BAD_REQUEST;
             out.message = "planner returned no waypoints";
-        } else if (static_cast<int>(out.waypoints.size()) > opt_.queue_capacity) {
+        } else if (static_cast<int>(out.waypoints.size()) > queue_capacity) {
             out.status = armsil::plan_reply_t::STATUS_BAD_REQUEST;
             out.message = "plan has " + std::to_string(out.waypoints.size()) +
-                          " waypoints, the firmware queue holds " +
-                          std::to_string(opt_.queue_capacity);
+                          " waypoints, the firmware queue holds " + std::to_string(queue_capacity);
         }
     }
     // Without a path the arm must not go on along the old plan (the obstacle
     // may be on it): a one-waypoint plan holds it where it is.
     if (out.status != armsil::plan_reply_t::STATUS_SOLVED) out.waypoints = {start};
 
-    plan_msg_ = armsil::plan_t();
-    plan_msg_.utime = have_status_ ? latest_.utime : 0;
-    plan_msg_.plan_id = next_plan_id_++;
-    plan_msg_.shaping = static_cast<int8_t>(setup_.shaping);
-    plan_msg_.tolerance_q16 = to_q16(setup_.tolerance_rad);
-    for (int j = 0; j < 3; ++j) plan_msg_.tube_q16[j] = to_q16_floor(setup_.tube_rad[j]);
-    joints_to_q16(setup_.max_velocity, plan_msg_.max_velocity_q16);
-    joints_to_q16(setup_.max_accel, plan_msg_.max_accel_q16);
-    plan_msg_.count = static_cast<int16_t>(out.waypoints.size());
+    PlanAnswer a;
+    armsil::plan_t& p = a.plan;
+    p.utime = utime;
+    p.plan_id = plan_id;
+    p.shaping = static_cast<int8_t>(setup.shaping);
+    p.tolerance_q16 = to_q16(setup.tolerance_rad);
+    for (int j = 0; j < 3; ++j) p.tube_q16[j] = to_q16_floor(setup.tube_rad[j]);
+    joints_to_q16(setup.max_velocity, p.max_velocity_q16);
+    joints_to_q16(setup.max_accel, p.max_accel_q16);
+    p.count = static_cast<int16_t>(out.waypoints.size());
     for (const auto& w : out.waypoints) {
         int32_t q[3];
         joints_to_q16(w, q);
-        plan_msg_.waypoints_q16.push_back({q[0], q[1], q[2]});
+        p.waypoints_q16.push_back({q[0], q[1], q[2]});
     }
-    plan_bytes_ = encode(plan_msg_);
+    armsil::plan_reply_t& r = a.reply;
+    r.utime = utime;
+    r.request_id = request_id;
+    r.plan_id = plan_id;
+    r.status = out.status;
+    r.message = out.message;
+    r.map_time_ms = out.map_time_ms;
+    r.plan_time_ms = out.plan_time_ms;
+    r.expanded_nodes = out.expanded_nodes;
+    r.path_length_rad = out.path_length_rad;
+    r.waypoint_count = p.count;
+    return a;
+}
 
-    reply_ = armsil::plan_reply_t();
-    reply_.request_id = revision;
-    reply_.plan_id = plan_msg_.plan_id;
-    reply_.status = out.status;
-    reply_.message = out.message;
-    reply_.map_time_ms = out.map_time_ms;
-    reply_.plan_time_ms = out.plan_time_ms;
-    reply_.expanded_nodes = out.expanded_nodes;
-    reply_.path_length_rad = out.path_length_rad;
-    reply_.waypoint_count = plan_msg_.count;
+void PlannerNode::plan_and_send(Transport& t, const ObstacleSet& obs, const JointVec& start,
+                                int32_t revision) {
+    PlanAnswer a = plan_answer(setup_, plan_(obs, start, goal_), start, next_plan_id_++, revision,
+                               have_status_ ? latest_.utime : 0, opt_.queue_capacity);
+    plan_msg_ = std::move(a.plan);
+    plan_bytes_ = encode(plan_msg_);
+    reply_ = std::move(a.reply);
 
     if (!have_status_) {
         // No status yet: the plant may not be listening (it subscribes before
@@ -98,6 +107,10 @@ void PlannerNode::send_plan(Transport& t) {
     awaiting_ack_ = true;
     sends_ = 1;
     deadline_ = t.now() + opt_.ack_timeout_s;
+}
+
+JointVec PlannerNode::measured_pose() {
+    return have_status_ ? joints_from_q16(latest().measured_q16) : setup_.start;
 }
 
 const armsil::status_t& PlannerNode::latest() {
@@ -177,8 +190,25 @@ void PlannerNode::on_message(Transport& t, const std::string& channel, const uin
         }
         if (m.revision <= revision_) return;  // one already planned for (a repeat)
         revision_ = m.revision;
-        const JointVec start = have_status_ ? joints_from_q16(latest().measured_q16) : setup_.start;
-        plan_and_send(t, obstacles_from_msg(m), start, m.revision);
+        plan_and_send(t, obstacles_from_msg(m), measured_pose(), m.revision);
+    } else if (channel == kChPlanRequest) {
+        // A new goal (a set_goal event of the run); its request_id is a
+        // revision like an obstacle change's, by the same rules.
+        if (!request_guard_.accept(opt_.key, data, size)) return;
+        armsil::plan_request_t m{};
+        if (!decode_plan_request(data, size, &m).empty() ||
+            static_cast<int64_t>(m.request_id) > static_cast<int64_t>(revision_) + kMaxRevisionStep) {
+            count_dropped();
+            return;
+        }
+        if (m.request_id <= revision_) return;  // a repeat
+        revision_ = m.request_id;
+        goal_ = goal_of_request(m);
+        JointVec start = measured_pose();
+        if (m.start_kind == armsil::plan_request_t::START_JOINTS) {
+            start = JointVec(m.start_deg[0], m.start_deg[1], m.start_deg[2]) * kRadPerDeg;
+        }
+        plan_and_send(t, obstacles_from_msg(m.obstacles), start, m.request_id);
     }
 }
 

@@ -345,12 +345,24 @@ void PlantNode::advance(Transport& t) {
             const int64_t ev_tick = std::max<int64_t>(
                 1, static_cast<int64_t>(std::ceil(ev.t_s / setup_.tick_s() - 1e-9)));
             if (ev_tick <= tick_) {
-                append_obstacles(planner_view_, ev.add);
                 ++revision_;
-                std::vector<uint8_t> ob =
-                    encode(obstacles_to_msg(planner_view_, revision_, tick_ * setup_.tick_us));
-                obstacles_signer_.sign(opt_.key, ob);
-                t.publish(kChObstacles, ob);
+                if (ev.set_goal) {
+                    // The goal moves: a plan request, numbered like the
+                    // obstacle revisions (request_id = revision), from the
+                    // arm's measured pose, through the planner's view now.
+                    armsil::plan_request_t rq = plan_request_msg(std::nullopt, ev.goal, planner_view_, revision_,
+                                                                 tick_ * setup_.tick_us);
+                    std::vector<uint8_t> b = encode(rq);
+                    request_signer_.sign(opt_.key, b);
+                    t.publish(kChPlanRequest, b);
+                } else {
+                    append_obstacles(planner_view_, ev.add);
+                    remove_obstacles(planner_view_, ev.remove);  // present: checked by sil_setup_from_scenario
+                    std::vector<uint8_t> ob =
+                        encode(obstacles_to_msg(planner_view_, revision_, tick_ * setup_.tick_us));
+                    obstacles_signer_.sign(opt_.key, ob);
+                    t.publish(kChObstacles, ob);
+                }
                 rec_.events.push_back(EventLog{revision_, tick_, ev.description});
                 ++next_event_;
                 if (opt_.lockstep) {

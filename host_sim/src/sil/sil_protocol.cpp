@@ -5,6 +5,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -74,38 +75,84 @@ bool all_within(const double* v, int n, double bound) {
 
 }  // namespace
 
+namespace {
+
+// Walks the four (int32 count, count x K doubles) arrays of an obstacles_t
+// that start at byte `at`, checking each count against the bytes that are
+// there (before any decoder allocates); returns "" and the end in *at.
+std::string check_obstacle_arrays(const uint8_t* b, size_t size, size_t* at) {
+    for (int width : kObstacleArrayWidths) {
+        if (size - *at < 4) return "truncated";
+        const auto n = static_cast<int32_t>(lcm_wire_be32(b + *at));
+        *at += 4;
+        const size_t bytes = static_cast<size_t>(n) * 8u * static_cast<size_t>(width);
+        if (n < 0 || bytes / (8u * static_cast<size_t>(width)) != static_cast<size_t>(n) ||
+            bytes > size - *at)
+            return "array count " + std::to_string(n) + " does not fit the message";
+        *at += bytes;
+    }
+    return "";
+}
+
+// The value checks of decode_obstacles (revision aside).
+std::string check_obstacle_values(const armsil::obstacles_t& m) {
+    for (const auto& sp : m.spheres) {
+        if (!all_within(sp.data(), 4, kMaxObstacleCoordM)) return "a sphere value is not finite or out of range";
+        if (!(sp[3] > 0.0)) return "a sphere radius is not > 0";
+    }
+    for (const auto& bx : m.boxes) {
+        if (!all_within(bx.data(), 6, kMaxObstacleCoordM)) return "a box value is not finite or out of range";
+        if (!(bx[0] <= bx[3] && bx[1] <= bx[4] && bx[2] <= bx[5])) return "a box has min > max";
+    }
+    for (const auto& t : m.triangles)
+        if (!all_within(t.data(), 9, kMaxObstacleCoordM)) return "a triangle corner is not finite or out of range";
+    for (const auto& p : m.points)
+        if (!all_within(p.data(), 3, kMaxObstacleCoordM)) return "a point is not finite or out of range";
+    return "";
+}
+
+}  // namespace
+
 std::string decode_obstacles(const void* data, size_t size, armsil::obstacles_t* out) {
     const auto* b = static_cast<const uint8_t*>(data);
     if (size < kObstaclesHeadBytes || lcm_wire_be64(b) != armsil::obstacles_t::getHash())
         return "not an obstacles_t";
     size_t at = kObstaclesHeadBytes;
-    for (int width : kObstacleArrayWidths) {
-        if (size - at < 4) return "truncated";
-        const auto n = static_cast<int32_t>(lcm_wire_be32(b + at));
-        at += 4;
-        const size_t bytes = static_cast<size_t>(n) * 8u * static_cast<size_t>(width);
-        if (n < 0 || bytes / (8u * static_cast<size_t>(width)) != static_cast<size_t>(n) ||
-            bytes > size - at)
-            return "array count " + std::to_string(n) + " does not fit the message";
-        at += bytes;
-    }
+    if (std::string e = check_obstacle_arrays(b, size, &at); !e.empty()) return e;
     // The authentication tail (auth_seq, auth_mac: armfw/msg_auth.h) ends
     // every command message after its arrays.
     if (size - at != MSG_AUTH_TAIL_BYTES) return "bytes after the message";
     if (!decode(data, size, out)) return "undecodable";
     if (out->revision <= 0) return "revision " + std::to_string(out->revision) + " is not > 0";
-    for (const auto& sp : out->spheres) {
-        if (!all_within(sp.data(), 4, kMaxObstacleCoordM)) return "a sphere value is not finite or out of range";
-        if (!(sp[3] > 0.0)) return "a sphere radius is not > 0";
+    return check_obstacle_values(*out);
+}
+
+std::string decode_plan_request(const void* data, size_t size, armsil::plan_request_t* out) {
+    // fingerprint, utime, request_id, start_kind, start_deg[3], goal_kind,
+    // goal[3]; then the nested obstacles_t (no fingerprint: utime, revision,
+    // its arrays, its own tail), then the request's tail.
+    constexpr size_t kHead = LCM_WIRE_FINGERPRINT_BYTES + 8 + 4 + 1 + 24 + 1 + 24;
+    const auto* b = static_cast<const uint8_t*>(data);
+    if (size < kHead + 12 || lcm_wire_be64(b) != armsil::plan_request_t::getHash())
+        return "not a plan_request_t";
+    size_t at = kHead + 12;
+    if (std::string e = check_obstacle_arrays(b, size, &at); !e.empty()) return "obstacles: " + e;
+    if (size - at != 2 * MSG_AUTH_TAIL_BYTES) return "bytes after the message";
+    if (!decode(data, size, out)) return "undecodable";
+    if (out->request_id <= 0) return "request_id " + std::to_string(out->request_id) + " is not > 0";
+    if (out->start_kind != armsil::plan_request_t::START_JOINTS &&
+        out->start_kind != armsil::plan_request_t::START_MEASURED)
+        return "start_kind " + std::to_string(out->start_kind) + " is neither START_JOINTS (0) nor START_MEASURED (1)";
+    if (out->goal_kind != armsil::plan_request_t::GOAL_JOINTS &&
+        out->goal_kind != armsil::plan_request_t::GOAL_POSITION)
+        return "goal_kind " + std::to_string(out->goal_kind) + " is neither GOAL_JOINTS (0) nor GOAL_POSITION (1)";
+    for (int j = 0; j < 3; ++j) {
+        if (!std::isfinite(out->start_deg[j]) || std::fabs(out->start_deg[j]) > 360.0)
+            return "start_deg[" + std::to_string(j) + "] is not finite or beyond +-360";
+        if (!std::isfinite(out->goal[j]) || std::fabs(out->goal[j]) > 360.0)
+            return "goal[" + std::to_string(j) + "] is not finite or beyond +-360";
     }
-    for (const auto& bx : out->boxes) {
-        if (!all_within(bx.data(), 6, kMaxObstacleCoordM)) return "a box value is not finite or out of range";
-        if (!(bx[0] <= bx[3] && bx[1] <= bx[4] && bx[2] <= bx[5])) return "a box has min > max";
-    }
-    for (const auto& t : out->triangles)
-        if (!all_within(t.data(), 9, kMaxObstacleCoordM)) return "a triangle corner is not finite or out of range";
-    for (const auto& p : out->points)
-        if (!all_within(p.data(), 3, kMaxObstacleCoordM)) return "a point is not finite or out of range";
+    if (std::string e = check_obstacle_values(out->obstacles); !e.empty()) return "obstacles: " + e;
     return "";
 }
 
@@ -123,6 +170,47 @@ ObstacleSet obstacles_from_msg(const armsil::obstacles_t& m) {
     }
     for (const auto& p : m.points) o.points.emplace_back(p[0], p[1], p[2]);
     return o;
+}
+
+armsil::plan_request_t plan_request_msg(const std::optional<JointVec>& start_rad, const Endpoint& goal,
+                                        const ObstacleSet& obs, int32_t request_id, int64_t utime) {
+    armsil::plan_request_t m;
+    m.utime = utime;
+    m.request_id = request_id;
+    m.start_kind = start_rad ? armsil::plan_request_t::START_JOINTS : armsil::plan_request_t::START_MEASURED;
+    for (int j = 0; j < 3; ++j) m.start_deg[j] = start_rad ? (*start_rad)[j] * kDegPerRad : 0.0;
+    m.goal_kind = goal.is_position ? armsil::plan_request_t::GOAL_POSITION : armsil::plan_request_t::GOAL_JOINTS;
+    for (int j = 0; j < 3; ++j) m.goal[j] = goal.is_position ? goal.p[j] : goal.q[j] * kDegPerRad;
+    m.obstacles = obstacles_to_msg(obs, 0, utime);
+    return m;
+}
+
+Endpoint goal_of_request(const armsil::plan_request_t& m) {
+    const Vec3 g(m.goal[0], m.goal[1], m.goal[2]);
+    return m.goal_kind == armsil::plan_request_t::GOAL_POSITION ? Endpoint::position(g)
+                                                                 : Endpoint::joints(g * kRadPerDeg);
+}
+
+namespace {
+template <class T>
+bool remove_each(std::vector<T>& from, const std::vector<T>& what) {
+    bool all = true;
+    for (const T& w : what) {
+        const auto it = std::find(from.begin(), from.end(), w);
+        if (it == from.end()) {
+            all = false;
+        } else {
+            from.erase(it);
+        }
+    }
+    return all;
+}
+}  // namespace
+
+bool remove_obstacles(ObstacleSet& from, const ObstacleSet& what) {
+    const bool s = remove_each(from.spheres, what.spheres), b = remove_each(from.boxes, what.boxes);
+    const bool m = remove_each(from.meshes, what.meshes), p = remove_each(from.points, what.points);
+    return s && b && m && p;
 }
 
 void append_obstacles(ObstacleSet& to, const ObstacleSet& add) {

@@ -1,5 +1,6 @@
 #include "armsim/sil_scenario.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -70,6 +71,10 @@ PlanOutcome outcome_of(const PlanResult& r, double map_ms, double plan_ms) {
     out.expanded_nodes = static_cast<int32_t>(std::min<uint64_t>(r.expanded, INT32_MAX));
     out.path_length_rad = r.path_length_rad;
     return out;
+}
+
+bool same_endpoint(const Endpoint& a, const Endpoint& b) {
+    return a.is_position == b.is_position && (a.is_position ? a.p == b.p : a.q == b.q);
 }
 
 double ms_between(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
@@ -191,24 +196,46 @@ SilSetup sil_setup_from_scenario(const Scenario& sc, const SilOverrides& ov) {
         }
         s.plant_substep_s = *ov.plant_substep_s;
     }
+    ObstacleSet planner_view = s.planner_obstacles, truth = s.truth_obstacles;
     for (size_t i = 0; i < sil.events.size(); ++i) {
         const auto& ev = sil.events[i];
+        const std::string where = sc.file + ": sil.events[" + std::to_string(i) + "]";
         if (ev.kind == armsim::SilEvent::Kind::kTorquePulse) {
             s.disturbances.push_back(TorquePulse{ev.t_s, ev.duration_s, ev.torque_nm});
             continue;
         }
-        if (ev.kind != armsim::SilEvent::Kind::kAddObstacles) {
-            throw std::runtime_error(sc.file + ": sil.events[" + std::to_string(i) +
-                                     "]: only events that add obstacles or push the arm "
-                                     "(torque_pulse) are supported by the SIL runner");
-        }
         SilEvent e;
         e.t_s = ev.t_s;
-        e.add = ev.add;
         std::ostringstream d;
-        d << "t = " << ev.t_s << " s: add " << ev.add.spheres.size() << " sphere(s), "
-          << ev.add.boxes.size() << " box(es), " << ev.add.meshes.size() << " mesh(es), "
-          << ev.add.points.size() << " point(s)";
+        d << "t = " << ev.t_s << " s: ";
+        if (ev.kind == armsim::SilEvent::Kind::kAddObstacles) {
+            e.add = ev.add;
+            append_obstacles(planner_view, e.add);
+            append_obstacles(truth, e.add);
+            d << "add " << ev.add.spheres.size() << " sphere(s), " << ev.add.boxes.size() << " box(es), "
+              << ev.add.meshes.size() << " mesh(es), " << ev.add.points.size() << " point(s)";
+        } else if (ev.kind == armsim::SilEvent::Kind::kRemoveObstacle) {
+            e.remove = ev.remove;
+            // Both views must hold the shapes now (an earlier event may have
+            // removed them already): the planner forgets exactly what the
+            // world loses.
+            if (!remove_obstacles(planner_view, e.remove) || !remove_obstacles(truth, e.remove)) {
+                throw std::runtime_error(where + ".remove_obstacle: obstacles[" + std::to_string(ev.remove_index) +
+                                         "] is not there to remove at t = " + std::to_string(ev.t_s) +
+                                         " s (removed already?)");
+            }
+            d << "remove obstacles[" << ev.remove_index << "]";
+        } else {
+            e.set_goal = true;
+            e.goal = ev.goal;
+            if (ev.goal.is_position) {
+                d << "set goal to position (" << ev.goal.p.x() << ", " << ev.goal.p.y() << ", " << ev.goal.p.z()
+                  << ") m";
+            } else {
+                d << "set goal to joints (" << ev.goal.q[0] * kDegPerRad << ", " << ev.goal.q[1] * kDegPerRad
+                  << ", " << ev.goal.q[2] * kDegPerRad << ") deg";
+            }
+        }
         e.description = d.str();
         s.events.push_back(std::move(e));
     }
@@ -219,6 +246,7 @@ SilSetup sil_setup_from_scenario(const Scenario& sc, const SilOverrides& ov) {
     s.check.base_column_height_m = sc.planner.clearance.self.column_height_m;
     s.arm.link_radius = sc.planner.clearance.link_radius_m;
 
+    s.goal = sc.goal;
     s.start = resolve_start(sc, nullptr);
     return s;
 }
@@ -239,14 +267,15 @@ PreparedRun prepare_sil_run(const Scenario& sc, const SilOverrides& ov) {
     const bool have_first = sc.start.is_position && !first->waypoints.empty();
     const PlanFn fresh = scenario_plan_fn(sc);
     const JointVec start = p.setup.start;
-    const size_t n_obs = sc.obstacles.spheres.size() + sc.obstacles.boxes.size() +
-                         sc.obstacles.meshes.size() + sc.obstacles.points.size();
-    // Events only ever add shapes, so "the scenario's own obstacles from the
-    // resolved start" is recognised by the shape count and the exact start.
-    p.plan = [fresh, first, have_first, start, n_obs](const ObstacleSet& obs, const JointVec& q) {
-        const size_t n = obs.spheres.size() + obs.boxes.size() + obs.meshes.size() + obs.points.size();
-        if (have_first && n == n_obs && (q - start).norm() == 0.0) return *first;
-        return fresh(obs, q);
+    // The first plan (the scenario's own obstacles, start and goal) is
+    // recognised by its exact inputs; every other query is planned afresh.
+    const ObstacleSet obs0 = sc.obstacles;
+    const Endpoint goal0 = sc.goal;
+    p.plan = [fresh, first, have_first, start, obs0, goal0](const ObstacleSet& obs, const JointVec& q,
+                                                           const Endpoint& goal) {
+        if (have_first && (q - start).norm() == 0.0 && same_endpoint(goal, goal0) && obs == obs0)
+            return *first;
+        return fresh(obs, q, goal);
     };
     return p;
 }
@@ -254,8 +283,7 @@ PreparedRun prepare_sil_run(const Scenario& sc, const SilOverrides& ov) {
 PlanFn scenario_plan_fn(const Scenario& sc) {
     const ArmModel arm = sc.planning_arm;
     const PlannerConfig cfg = sc.planner;
-    const Endpoint goal = sc.goal;
-    return [arm, cfg, goal](const ObstacleSet& obs, const JointVec& start) {
+    return [arm, cfg](const ObstacleSet& obs, const JointVec& start, const Endpoint& goal) {
         using clock = std::chrono::steady_clock;
         const auto t0 = clock::now();
         const Planner planner(arm, obs, cfg);
