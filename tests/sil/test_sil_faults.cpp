@@ -16,6 +16,7 @@
 #include "armsil/plan_t.hpp"
 #include "armsil/sensor_t.hpp"
 #include "armsil/status_t.hpp"
+#include "armsim/plan_service.hpp"
 #include "armsim/sil_batch.hpp"
 #include "armsim/sil_firmware.hpp"
 #include "armsim/sil_node.hpp"
@@ -381,6 +382,135 @@ void test_forged_obstacles_are_dropped_and_later_real_updates_still_apply(void**
     assert_int_equal(planner.dropped_messages(), 6);
 }
 
+armsil::plan_request_t goal_request(int32_t id, double goal_alpha_deg) {
+    return plan_request_msg(std::nullopt, Endpoint::joints(JointVec(goal_alpha_deg, 20, 40) * kRadPerDeg),
+                            ObstacleSet{}, id, 0);
+}
+
+// A set_goal request (plan_request_t) in a run: another key is refused and
+// counted, bad values and an array count beyond the bytes are dropped and
+// counted, nothing re-plans; the real one re-plans to its goal, and that
+// goal stays for the next obstacle re-plan.
+void test_bad_plan_requests_are_dropped_and_a_real_one_moves_the_goal(void** state) {
+    (void)state;
+    World w;
+    std::vector<Endpoint> goals;
+    PlannerNodeOptions po;
+    po.queue_capacity = FirmwareNode::queue_capacity();
+    PlannerNode planner(
+        w.setup,
+        [&](const ObstacleSet&, const JointVec& start, const Endpoint& goal) {
+            goals.push_back(goal);
+            PlanOutcome o;
+            o.waypoints = {start};
+            return o;
+        },
+        po);
+    Recorder t;
+    planner.start(t);
+    assert_int_equal(static_cast<int>(goals.size()), 1);
+    std::vector<uint8_t> other = encode(goal_request(1, 30));
+    RunKey k2{};
+    k2[0] = 1;
+    sign_message(k2, other.data(), other.size(), 1);
+    planner.deliver(t, kChPlanRequest, other.data(), other.size());
+    assert_int_equal(static_cast<int>(planner.rejected_auth()), 1);
+    armsil::plan_request_t bad_goal = goal_request(1, 30), bad_start = goal_request(1, 30);
+    bad_goal.goal_kind = 7;
+    bad_start.start_kind = armsil::plan_request_t::START_JOINTS;
+    bad_start.start_deg[1] = std::nan("");
+    std::vector<uint8_t> big = encode(goal_request(1, 30));
+    big[82] = 0x7f;  // the nested n_spheres: after 8 + 8 + 4 + 1 + 24 + 1 + 24 bytes and the nested utime, revision
+    for (const auto& b : {trusted(encode(bad_goal)), trusted(encode(bad_start)), trusted(big),
+                          trusted(encode(goal_request(INT32_MAX, 30)))}) {
+        planner.deliver(t, kChPlanRequest, b.data(), b.size());
+    }
+    assert_int_equal(planner.dropped_messages(), 4);
+    assert_int_equal(static_cast<int>(goals.size()), 1);
+    const std::vector<uint8_t> real = trusted(encode(goal_request(1, 30)));
+    planner.deliver(t, kChPlanRequest, real.data(), real.size());
+    assert_int_equal(static_cast<int>(goals.size()), 2);
+    assert_true((goals[1].q - JointVec(30, 20, 40) * kRadPerDeg).norm() < 1e-12);
+    armsil::obstacles_t o{};
+    o.revision = 2;
+    const std::vector<uint8_t> ob = trusted(encode(o));
+    planner.deliver(t, kChObstacles, ob.data(), ob.size());
+    assert_int_equal(static_cast<int>(goals.size()), 3);
+    assert_true((goals[2].q - goals[1].q).norm() == 0.0);
+    assert_int_equal(planner.dropped_messages(), 4);
+}
+
+class BytesRecorder : public Transport {
+public:
+    void publish(const std::string& channel, const void* d, size_t n) override {
+        const auto* b = static_cast<const uint8_t*>(d);
+        sent.emplace_back(channel, std::vector<uint8_t>(b, b + n));
+    }
+    double now() const override { return 0.0; }
+    std::vector<std::pair<std::string, std::vector<uint8_t>>> sent;
+};
+
+// The service: a request under another key, or replayed, is not answered;
+// a signed request with a bad value is answered STATUS_BAD_REQUEST naming
+// it, START_MEASURED too (no arm to measure); a good one gets its plan_t
+// and then its reply, both signed with the service key.
+void test_plan_service_names_bad_values_and_answers_only_its_key(void** state) {
+    (void)state;
+    World w;
+    PlanServiceNode svc(w.setup, [](const ObstacleSet&, const JointVec& start, const Endpoint& goal) {
+        PlanOutcome o;
+        o.waypoints = {start, goal.q};
+        return o;
+    }, RunKey{});
+    BytesRecorder t;
+    auto reply = [&](size_t i) {
+        armsil::plan_reply_t r;
+        assert_true(i < t.sent.size() && t.sent[i].first == kChPlanReply);
+        assert_true(message_tag_ok(RunKey{}, t.sent[i].second.data(), t.sent[i].second.size()));
+        assert_true(decode(t.sent[i].second.data(), t.sent[i].second.size(), &r));
+        return r;
+    };
+    std::vector<uint8_t> other = encode(plan_request_msg(JointVec::Zero(), Endpoint::joints(JointVec::Zero()),
+                                                         ObstacleSet{}, 5, 0));
+    RunKey k2{};
+    k2[3] = 9;
+    sign_message(k2, other.data(), other.size(), 1);
+    svc.deliver(t, kChPlanRequest, other.data(), other.size());
+    assert_int_equal(static_cast<int>(t.sent.size()), 0);
+    armsil::plan_request_t bad = plan_request_msg(JointVec::Zero(), Endpoint::joints(JointVec::Zero()),
+                                                  ObstacleSet{}, 6, 0);
+    bad.goal[2] = INFINITY;
+    const std::vector<uint8_t> b1 = trusted(encode(bad));
+    svc.deliver(t, kChPlanRequest, b1.data(), b1.size());
+    armsil::plan_reply_t r = reply(0);
+    assert_int_equal(r.request_id, 6);
+    assert_int_equal(r.status, armsil::plan_reply_t::STATUS_BAD_REQUEST);
+    assert_int_equal(r.plan_id, 0);
+    assert_true(r.message.find("goal[2]") != std::string::npos);
+    svc.deliver(t, kChPlanRequest, b1.data(), b1.size());  // replayed: not answered again
+    assert_int_equal(static_cast<int>(t.sent.size()), 1);
+    assert_int_equal(static_cast<int>(svc.rejected_auth()), 2);
+    const std::vector<uint8_t> b2 = trusted(encode(goal_request(7, 10)));  // START_MEASURED
+    svc.deliver(t, kChPlanRequest, b2.data(), b2.size());
+    r = reply(1);
+    assert_int_equal(r.status, armsil::plan_reply_t::STATUS_BAD_REQUEST);
+    assert_true(r.message.find("START_MEASURED") != std::string::npos);
+    const std::vector<uint8_t> b3 = trusted(encode(plan_request_msg(
+        JointVec(0.1, 0.2, 0.3), Endpoint::joints(JointVec(0.4, 0.5, 0.6)), ObstacleSet{}, 8, 0)));
+    svc.deliver(t, kChPlanRequest, b3.data(), b3.size());
+    assert_true(t.sent.size() == 4 && t.sent[2].first == kChPlan);
+    armsil::plan_t p;
+    assert_true(message_tag_ok(RunKey{}, t.sent[2].second.data(), t.sent[2].second.size()));
+    assert_true(decode(t.sent[2].second.data(), t.sent[2].second.size(), &p));
+    r = reply(3);
+    assert_int_equal(r.status, armsil::plan_reply_t::STATUS_SOLVED);
+    assert_int_equal(r.request_id, 8);
+    assert_int_equal(r.plan_id, p.plan_id);
+    assert_int_equal(p.count, 2);
+    assert_true(std::abs(p.waypoints_q16[1][2] - to_q16(0.6)) == 0);
+    assert_int_equal(static_cast<int>(svc.answered()), 3);
+}
+
 }  // namespace
 
 int main() {
@@ -396,6 +526,8 @@ int main() {
         cmocka_unit_test(test_replies_to_revisions_never_published_are_dropped_so_memory_stays_bounded),
         cmocka_unit_test(test_actuator_for_another_tick_or_out_of_range_is_dropped),
         cmocka_unit_test(test_forged_obstacles_are_dropped_and_later_real_updates_still_apply),
+        cmocka_unit_test(test_bad_plan_requests_are_dropped_and_a_real_one_moves_the_goal),
+        cmocka_unit_test(test_plan_service_names_bad_values_and_answers_only_its_key),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
