@@ -182,6 +182,15 @@ public:
                    SphereSubset* keep = nullptr) const;
     /** Link 3 certificate with sub-box refinement. */
     bool link3_ok(const JointVec& c, const JointVec& h, int depth, const SphereSubset* in = nullptr) const;
+    /**
+     * True when link3_test certifies the box and every sub-box link3_ok(c, h,
+     * depth) could test.  On a certifier of only the shapes two obstacle sets
+     * differ by, true means every link-3 test inside the box has the same
+     * outcome (and the same kept spheres) for both sets: each test compares
+     * the smallest distance over the shapes with a need that depends on the
+     * box alone.
+     */
+    bool link3_everywhere(const JointVec& c, const JointVec& h, int depth) const;
 
 private:
     ArmModel arm_;
@@ -238,6 +247,8 @@ public:
     /** Bit position of a node (for searches that step by constant offsets). */
     size_t bit_of(int ia, int is, int ie) const { return bit(ia, is, ie); }
     bool free_bit(size_t b) const { return (bits_[b >> 6] >> (b & 63)) & 1u; }
+    /** 64 bits at once: bits 64 w .. 64 w + 63 (for walks over the set bits). */
+    uint64_t word(size_t w) const { return bits_[w]; }
     size_t count_free() const;
     size_t bytes() const { return bits_.size() * sizeof(uint64_t); }
 
@@ -271,6 +282,23 @@ class LazyCSpaceMap {
 public:
     /** @throws std::invalid_argument on a bad spacing (as JointGrid::make). */
     LazyCSpaceMap(const ArmModel& arm, const ObstacleSet& obs, const MapOptions& opt);
+    /**
+     * Incremental re-certification: the map for `now` (same arm and options
+     * as `before`), keeping every answer `before` made -- node bits,
+     * per-link grid entries, tested link-3 blocks -- that the shapes the two
+     * sets differ by (`changed`: the shapes added plus the shapes removed)
+     * cannot affect.  That is decided with the certificate's own Lipschitz
+     * bound: the changed shapes alone must pass every test the answer rests
+     * on (the node's per-link boxes and its chain of link-3 blocks, or its
+     * cell and sub-cells), i.e. the certified clearance radius of each of
+     * those boxes does not reach them.  Every other node is certified again
+     * when asked, so every answer equals that of a fresh map for `now`
+     * (tests/host_sim/test_incremental_map).  `changed` must be exactly the
+     * difference; a superset only forgets more.
+     */
+    LazyCSpaceMap(const LazyCSpaceMap& before, const ObstacleSet& now, const ObstacleSet& changed);
+    /** Nodes taken over from `before` (0 for a fresh map). */
+    size_t carried_nodes() const;
     ~LazyCSpaceMap();
     LazyCSpaceMap(const LazyCSpaceMap&) = delete;
     LazyCSpaceMap& operator=(const LazyCSpaceMap&) = delete;

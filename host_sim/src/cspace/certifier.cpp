@@ -195,6 +195,18 @@ bool ClearanceCertifier::link3_ok(const JointVec& c, const JointVec& h, int dept
     return true;
 }
 
+bool ClearanceCertifier::link3_everywhere(const JointVec& c, const JointVec& h, int depth) const {
+    if (link3_test(c, h) != 1) return false;
+    if (depth <= 0) return true;
+    // The sub-boxes of link3_ok.
+    const JointVec hh = 0.5 * h;
+    for (int k = 0; k < 8; ++k) {
+        const JointVec cc(c[0] + ((k & 1) ? hh[0] : -hh[0]), c[1] + ((k & 2) ? hh[1] : -hh[1]),
+                          c[2] + ((k & 4) ? hh[2] : -hh[2]));
+        if (!link3_everywhere(cc, hh, depth - 1)) return false;
+    }
+    return true;
+}
 
 bool ClearanceCertifier::certify_box(const JointVec& centre, const JointVec& half, int depth) const {
     const double m = spec_.margin.joint_rad();

@@ -34,14 +34,120 @@ struct LazyCSpaceMap::Impl {
     size_t slab_bits = 0;
     std::vector<unsigned char> l1, col, self;
     std::unordered_map<uint64_t, KeptBlock> blocks;
-    size_t decided = 0, nfree = 0, evals = 0, settled_blocks = 0;
+    size_t decided = 0, nfree = 0, evals = 0, settled_blocks = 0, carried = 0;
+    ObstacleSet obs;  // what cert certifies against (for a later carry_over)
 
-    Impl(const ArmModel& arm, const ObstacleSet& obs, const MapOptions& o)
-        : g(JointGrid::make(arm, o.spacing_deg)), cert(arm, obs, o.clearance), opt(o), rules(cert, g, opt),
+    Impl(const ArmModel& arm, const ObstacleSet& obs_in, const MapOptions& o)
+        : g(JointGrid::make(arm, o.spacing_deg)), cert(arm, obs_in, o.clearance), opt(o), rules(cert, g, opt),
           known(g, MapMethod::kCertified), freebits(g, MapMethod::kCertified),
           l1(static_cast<size_t>(g.n[0]), kUnknown), col(static_cast<size_t>(g.n[0]) * g.n[1], kUnknown),
           self(static_cast<size_t>(g.n[1]) * g.n[2], kUnknown) {
         slab_bits = known.bit_of(1, 0, 0) - known.bit_of(0, 0, 0);
+        obs = obs_in;
+    }
+
+    // Every answer of `b` (a map of the same arm and options for another
+    // obstacle set) that the shapes the two sets differ by cannot change,
+    // taken over.  An answer is a chain of tests (per-link grids, then the
+    // link-3 blocks from the node's top block down to the one that decided
+    // it, or its own cell with refinement); each test compares the smallest
+    // distance over the shapes with a need that depends on its box alone, so
+    // when the differing shapes pass every test of the chain by themselves
+    // (`co`, a certifier of them alone), every test -- and so the answer --
+    // is the same for both sets.  Everything else is forgotten and decided
+    // again when asked.  Exact: the answers equal a fresh map's
+    // (test_incremental_map).
+    void carry_over(const Impl& b, const ObstacleSet& changed) {
+        const ClearanceCertifier co(cert.arm(), changed, opt.clearance);
+        const CellRules ro(co, g, opt);
+        for (size_t a = 0; a < l1.size(); ++a)
+            if (b.l1[a] != kUnknown && ro.link1_everywhere(static_cast<int>(a))) l1[a] = b.l1[a];
+        for (size_t i = 0; i < col.size(); ++i)
+            if (b.col[i] != kUnknown &&
+                ro.link2_everywhere(static_cast<int>(i / g.n[1]), static_cast<int>(i % g.n[1])))
+                col[i] = b.col[i];
+        self = b.self;  // no obstacle in it
+        // The spheres' indices in this set (kept sphere lists name them).
+        std::vector<int> to(b.obs.spheres.size(), -1);
+        std::vector<bool> used(obs.spheres.size(), false);
+        for (size_t i = 0; i < to.size(); ++i)
+            for (size_t j = 0; j < obs.spheres.size(); ++j)
+                if (!used[j] && obs.spheres[j] == b.obs.spheres[i]) {
+                    to[i] = static_cast<int>(j);
+                    used[j] = true;
+                    break;
+                }
+        std::unordered_map<uint64_t, bool> block_ok;  // of b's tested blocks, met on the walks
+        auto same_block = [&](uint64_t k, const KeptBlock& kb, const IndexBlock& blk) {
+            auto it = block_ok.find(k);
+            if (it != block_ok.end()) return it->second;
+            JointVec c, hw;
+            cspace::block_box(rules, blk, &c, &hw);
+            bool ok = co.link3_test(c, hw) == 1;
+            if (ok && kb.result == 0 && kb.keep && kb.keep->n > 0) {
+                KeptBlock& mine = blocks[k];
+                mine.tested = true;
+                mine.result = 0;
+                mine.keep = std::make_unique<ClearanceCertifier::SphereSubset>(*kb.keep);
+                for (int i = 0; i < kb.keep->n && ok; ++i) {
+                    const int j = to[kb.keep->idx[i]];
+                    ok = j >= 0;
+                    mine.keep->idx[i] = static_cast<uint16_t>(std::max(j, 0));
+                }
+                if (!ok) blocks.erase(k);
+            } else if (ok) {
+                KeptBlock& mine = blocks[k];
+                mine.tested = true;
+                mine.result = kb.result;
+                if (kb.keep) mine.keep = std::make_unique<ClearanceCertifier::SphereSubset>(*kb.keep);
+                if (kb.result != 0) ++settled_blocks;
+            }
+            block_ok[k] = ok;
+            return ok;
+        };
+        // Walk every node b decided.
+        const size_t words = b.known.bytes() / sizeof(uint64_t);
+        for (size_t w = 0; w < words; ++w) {
+            for (uint64_t m = b.known.word(w); m != 0; m &= m - 1) {
+                const size_t bit = w * 64 + static_cast<size_t>(__builtin_ctzll(m));
+                const int a = static_cast<int>(bit / slab_bits);
+                const size_t r = bit - static_cast<size_t>(a) * slab_bits;
+                const int sg = static_cast<int>(r / static_cast<size_t>(g.n[2]));
+                const int e = static_cast<int>(r - static_cast<size_t>(sg) * g.n[2]);
+                // The per-link part, in decide()'s order; an entry forgotten
+                // above forgets the node.
+                const unsigned char v1 = l1[a];
+                const unsigned char v2 = col[static_cast<size_t>(a) * g.n[1] + sg];
+                const unsigned char v3 = self[static_cast<size_t>(sg) * g.n[2] + e];
+                bool keep = false;
+                if (v1 == kFail || (v1 == kPass && v2 == kFail) || (v1 == kPass && v2 == kPass && v3 == kFail)) {
+                    keep = true;  // blocked by a per-link test that still holds
+                } else if (v1 == kPass && v2 == kPass && v3 == kPass) {
+                    const int c[3] = {a, sg, e};
+                    IndexBlock blk = cspace::top_block(rules, c);
+                    for (int level = 0;; ++level) {
+                        if (blk.leaf()) {
+                            JointVec cc, hw;
+                            cspace::block_box(rules, blk, &cc, &hw);
+                            keep = co.link3_everywhere(cc, hw, rules.depth);
+                            break;
+                        }
+                        const uint64_t k = key(level, blk);
+                        const auto it = b.blocks.find(k);
+                        if (it == b.blocks.end() || !it->second.tested || !same_block(k, it->second, blk)) break;
+                        if (it->second.result != 0) {
+                            keep = true;
+                            break;
+                        }
+                        blk = cspace::child_block(blk, cspace::child_holding(blk, c));
+                    }
+                }
+                if (keep) {
+                    record(a, sg, e, b.freebits.free_bit(bit));
+                    ++carried;
+                }
+            }
+        }
     }
 
     template <class F>
@@ -127,7 +233,12 @@ struct LazyCSpaceMap::Impl {
 
 LazyCSpaceMap::LazyCSpaceMap(const ArmModel& arm, const ObstacleSet& obs, const MapOptions& opt)
     : impl_(std::make_unique<Impl>(arm, obs, opt)) {}
+LazyCSpaceMap::LazyCSpaceMap(const LazyCSpaceMap& before, const ObstacleSet& now, const ObstacleSet& changed)
+    : impl_(std::make_unique<Impl>(before.impl_->cert.arm(), now, before.impl_->opt)) {
+    impl_->carry_over(*before.impl_, changed);
+}
 LazyCSpaceMap::~LazyCSpaceMap() = default;
+size_t LazyCSpaceMap::carried_nodes() const { return impl_->carried; }
 
 const JointGrid& LazyCSpaceMap::grid() const { return impl_->g; }
 bool LazyCSpaceMap::free(int ia, int is, int ie) { return impl_->free(ia, is, ie); }

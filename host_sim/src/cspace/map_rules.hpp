@@ -49,6 +49,17 @@ struct CellRules {
         return refine2([&](double c0, double c1, double h0, double h1) { return cert.self_ok(c0, c1, h0, h1); },
                        g.lo[1] + s * g.spacing, g.lo[2] + e * g.spacing, grown(), grown(), depth);
     }
+    /// The same boxes, every one of them passing (every1/every2): with `cert`
+    /// certifying only the shapes two obstacle sets differ by, true means
+    /// link1(a) / link2(a, s) has the same answer for both sets.
+    bool link1_everywhere(int a) const {
+        return every1([&](double c, double hh) { return cert.link1_ok(c, hh); }, g.node(a, 0, 0)[0], grown(),
+                      depth);
+    }
+    bool link2_everywhere(int a, int s) const {
+        return every2([&](double c0, double c1, double h0, double h1) { return cert.link2_ok(c0, c1, h0, h1); },
+                      g.node(a, 0, 0)[0], g.lo[1] + s * g.spacing, grown(), grown(), depth);
+    }
 };
 
 /** An index block, inclusive ranges per axis. */
