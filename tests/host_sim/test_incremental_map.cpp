@@ -88,32 +88,46 @@ MapOptions map_options(const Scenario& sc, double spacing_deg) {
 }
 
 struct Totals {
-    size_t carried = 0, nodes = 0, cases = 0;
+    size_t carried = 0, evals = 0, fresh_evals = 0, cases = 0;
 };
 
-// `before` decides every node (every_node) or a seeded ~half of them.
+// `before` decides every node (every_node) or a seeded ~half of them; the
+// map carried over from it is asked every node, in another order.
 void expect_incremental_equals_rebuild(const Scenario& sc, double spacing_deg, bool every_node, uint64_t seed,
                                        Totals* tot) {
     const MapOptions mo = map_options(sc, spacing_deg);
     for (const Change& ch : changes_of(sc.obstacles, seed)) {
         LazyCSpaceMap before(sc.planning_arm, sc.obstacles, mo);
-        const JointGrid& g = before.grid();
+        const JointGrid g = before.grid();
         std::mt19937_64 rng(seed * 7 + 1);
         for (size_t i = 0; i < g.size(); ++i)
             if (every_node || (rng() & 1)) (void)before.free(i);
-        LazyCSpaceMap after(before, ch.now, ch.changed);
+        LazyCSpaceMap after(std::move(before), ch.now, ch.changed);
+        LazyCSpaceMap fresh(sc.planning_arm, ch.now, mo);
         const CSpaceMap full = build_cspace_map(sc.planning_arm, ch.now, mo);
         size_t differ = 0;
-        for (size_t i = 0; i < g.size(); ++i) differ += after.free(i) != full.free(i);
-        const size_t carried = after.carried_nodes();
-        print_message("  %-22s %-13s %s: %7zu of %7zu nodes carried over, %zu differ\n", sc.name.c_str(),
-                      ch.what.c_str(), every_node ? "all decided " : "half decided", carried, g.size(), differ);
+        for (size_t i = g.size(); i-- > 0;) {
+            const bool f = after.free(i);
+            differ += f != full.free(i);
+            differ += fresh.free(i) != f;
+        }
+        print_message("  %-22s %-13s %s: %7zu of %7zu cells carried over, link-3 tests %7zu (fresh %7zu), %zu differ\n",
+                      sc.name.c_str(), ch.what.c_str(), every_node ? "all decided " : "half decided",
+                      after.carried_nodes(), g.size(), after.link3_evaluations(), fresh.link3_evaluations(), differ);
         assert_int_equal(differ, 0);
-        assert_true(carried < before.decided_nodes());  // the change forgot something
-        tot->carried += carried;
-        tot->nodes += before.decided_nodes();
+        tot->carried += after.carried_nodes();
+        tot->evals += after.link3_evaluations();
+        tot->fresh_evals += fresh.link3_evaluations();
         ++tot->cases;
     }
+}
+
+void report(const Totals& t) {
+    print_message("  %zu changes: %zu cells carried over; link-3 tests %zu, %.1f %% of a fresh map's\n", t.cases,
+                  t.carried, t.evals, 100.0 * t.evals / t.fresh_evals);
+    // It is incremental: answers were taken over, and less was certified again.
+    assert_true(t.carried > 0);
+    assert_true(t.evals < t.fresh_evals);
 }
 
 void test_incremental_map_equals_a_rebuild_on_every_shipped_scenario(void** state) {
@@ -124,8 +138,7 @@ void test_incremental_map_equals_a_rebuild_on_every_shipped_scenario(void** stat
         expect_incremental_equals_rebuild(load_scenario(planner_test::scenario_path(n)), 5.0, true, seed++, &t);
     for (const std::string& n : planner_test::ch8_names())
         expect_incremental_equals_rebuild(load_scenario(planner_test::scenario_path(n)), 5.0, true, seed++, &t);
-    print_message("  %zu changes: %.1f %% of the decided nodes carried over\n", t.cases, 100.0 * t.carried / t.nodes);
-    assert_true(t.carried > t.nodes / 10);  // it is incremental
+    report(t);
 }
 
 void test_incremental_map_equals_a_rebuild_on_seeded_random_scenes(void** state) {
@@ -136,8 +149,7 @@ void test_incremental_map_equals_a_rebuild_on_seeded_random_scenes(void** state)
         const Scenario sc = scenario_from_json(doc, doc["name"].get<std::string>() + ".json", ".");
         expect_incremental_equals_rebuild(sc, 5.0, i % 2 == 0, 100 + i, &t);
     }
-    print_message("  %zu changes: %.1f %% of the decided nodes carried over\n", t.cases, 100.0 * t.carried / t.nodes);
-    assert_true(t.carried > t.nodes / 10);
+    report(t);
 }
 
 // Twice in a row (a map carried over from a carried-over map), at 2 deg on
@@ -149,23 +161,25 @@ void test_incremental_map_chains_and_holds_at_two_degrees(void** state) {
     ObstacleSet sphere;
     sphere.spheres.push_back(Sphere{Vec3(0.67, 0.0, 0.58), 0.08});
     LazyCSpaceMap m0(sc.planning_arm, sc.obstacles, mo);
-    const JointGrid& g = m0.grid();
+    const JointGrid g = m0.grid();
     for (size_t i = 0; i < g.size(); i += 3) (void)m0.free(i);
-    LazyCSpaceMap m1(m0, sphere, sphere);
-    for (size_t i = 1; i < g.size(); i += 3) (void)m1.free(i);
-    LazyCSpaceMap m2(m1, sc.obstacles, sphere);
+    LazyCSpaceMap m1(std::move(m0), sphere, sphere);
     const CSpaceMap f1 = build_cspace_map(sc.planning_arm, sphere, mo);
-    const CSpaceMap f2 = build_cspace_map(sc.planning_arm, sc.obstacles, mo);
     size_t d1 = 0, d2 = 0;
-    for (size_t i = 0; i < g.size(); ++i) {
+    LazyCSpaceMap fresh1(sc.planning_arm, sphere, mo);
+    for (size_t i = 0; i < g.size(); i += 2) {
         d1 += m1.free(i) != f1.free(i);
-        d2 += m2.free(i) != f2.free(i);
+        (void)fresh1.free(i);
     }
-    print_message("  2 deg: added %zu carried, removed %zu carried, %zu + %zu differ\n", m1.carried_nodes(),
-                  m2.carried_nodes(), d1, d2);
+    const size_t e1 = m1.link3_evaluations();
+    LazyCSpaceMap m2(std::move(m1), sc.obstacles, sphere);
+    const CSpaceMap f2 = build_cspace_map(sc.planning_arm, sc.obstacles, mo);
+    for (size_t i = 0; i < g.size(); ++i) d2 += m2.free(i) != f2.free(i);
+    print_message("  2 deg: sphere added: %zu link-3 tests (fresh %zu); removed again: %zu; %zu + %zu nodes differ\n",
+                  e1, fresh1.link3_evaluations(), m2.link3_evaluations(), d1, d2);
     assert_int_equal(d1, 0);
     assert_int_equal(d2, 0);
-    assert_true(m1.carried_nodes() > 0 && m2.carried_nodes() > 0);
+    assert_true(e1 < fresh1.link3_evaluations());
 }
 
 }  // namespace

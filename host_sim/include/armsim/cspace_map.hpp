@@ -284,20 +284,21 @@ public:
     LazyCSpaceMap(const ArmModel& arm, const ObstacleSet& obs, const MapOptions& opt);
     /**
      * Incremental re-certification: the map for `now` (same arm and options
-     * as `before`), keeping every answer `before` made -- node bits,
-     * per-link grid entries, tested link-3 blocks -- that the shapes the two
+     * as `before`, whose answers it takes over; `before` is left empty).  A
+     * node asked here is answered from `before` -- per-link grid entries,
+     * tested link-3 blocks, the node's own cell -- wherever the shapes the two
      * sets differ by (`changed`: the shapes added plus the shapes removed)
-     * cannot affect.  That is decided with the certificate's own Lipschitz
-     * bound: the changed shapes alone must pass every test the answer rests
-     * on (the node's per-link boxes and its chain of link-3 blocks, or its
-     * cell and sub-cells), i.e. the certified clearance radius of each of
-     * those boxes does not reach them.  Every other node is certified again
-     * when asked, so every answer equals that of a fresh map for `now`
-     * (tests/host_sim/test_incremental_map).  `changed` must be exactly the
-     * difference; a superset only forgets more.
+     * cannot affect the answer, decided with the certificate's own Lipschitz
+     * bound: the changed shapes alone must pass the test (the box's
+     * certified clearance radius does not reach them; for a cell, in every
+     * sub-cell too).  Everything else is certified again, so every answer
+     * equals that of a fresh map for `now` (tests/host_sim/test_incremental_map).
+     * `changed` must hold at least the difference; more only forgets more.
+     * One step back: answers `before` took over from its own predecessor
+     * and never used are not carried further.
      */
-    LazyCSpaceMap(const LazyCSpaceMap& before, const ObstacleSet& now, const ObstacleSet& changed);
-    /** Nodes taken over from `before` (0 for a fresh map). */
+    LazyCSpaceMap(LazyCSpaceMap&& before, const ObstacleSet& now, const ObstacleSet& changed);
+    /** Node answers (own cells) taken over from `before` so far (0 for a fresh map). */
     size_t carried_nodes() const;
     ~LazyCSpaceMap();
     LazyCSpaceMap(const LazyCSpaceMap&) = delete;

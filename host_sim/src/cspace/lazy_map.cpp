@@ -34,8 +34,8 @@ struct LazyCSpaceMap::Impl {
     size_t slab_bits = 0;
     std::vector<unsigned char> l1, col, self;
     std::unordered_map<uint64_t, KeptBlock> blocks;
-    size_t decided = 0, nfree = 0, evals = 0, settled_blocks = 0, carried = 0;
-    ObstacleSet obs;  // what cert certifies against (for a later carry_over)
+    size_t decided = 0, nfree = 0, evals = 0, settled_blocks = 0, carried = 0, carried_blocks = 0;
+    ObstacleSet obs;  // what cert certifies against (for a later map's carry_from)
 
     Impl(const ArmModel& arm, const ObstacleSet& obs_in, const MapOptions& o)
         : g(JointGrid::make(arm, o.spacing_deg)), cert(arm, obs_in, o.clearance), opt(o), rules(cert, g, opt),
@@ -46,114 +46,100 @@ struct LazyCSpaceMap::Impl {
         obs = obs_in;
     }
 
-    // Every answer of `b` (a map of the same arm and options for another
-    // obstacle set) that the shapes the two sets differ by cannot change,
-    // taken over.  An answer is a chain of tests (per-link grids, then the
-    // link-3 blocks from the node's top block down to the one that decided
-    // it, or its own cell with refinement); each test compares the smallest
-    // distance over the shapes with a need that depends on its box alone, so
-    // when the differing shapes pass every test of the chain by themselves
-    // (`co`, a certifier of them alone), every test -- and so the answer --
-    // is the same for both sets.  Everything else is forgotten and decided
-    // again when asked.  Exact: the answers equal a fresh map's
-    // (test_incremental_map).
-    void carry_over(const Impl& b, const ObstacleSet& changed) {
-        const ClearanceCertifier co(cert.arm(), changed, opt.clearance);
-        const CellRules ro(co, g, opt);
-        for (size_t a = 0; a < l1.size(); ++a)
-            if (b.l1[a] != kUnknown && ro.link1_everywhere(static_cast<int>(a))) l1[a] = b.l1[a];
-        for (size_t i = 0; i < col.size(); ++i)
-            if (b.col[i] != kUnknown &&
-                ro.link2_everywhere(static_cast<int>(i / g.n[1]), static_cast<int>(i % g.n[1])))
-                col[i] = b.col[i];
-        self = b.self;  // no obstacle in it
-        // The spheres' indices in this set (kept sphere lists name them).
-        std::vector<int> to(b.obs.spheres.size(), -1);
+    // Incremental re-certification: answers of `prev` (the same arm and
+    // options, another obstacle set) are taken over when asked, if the
+    // shapes the two sets differ by cannot change them.  Every test of the
+    // certificate compares the smallest distance over the shapes with a need
+    // that depends on its box alone, so a test whose box the changed shapes
+    // pass by themselves (`co`, a certifier of them alone) has the same
+    // outcome -- and, for a link-3 block, the same kept spheres -- for both
+    // sets: a per-link entry, a link-3 block or a node's own cell (with its
+    // sub-cells) then keeps its answer; anything else is tested again.
+    struct Carry {
+        std::unique_ptr<Impl> prev;
+        std::unique_ptr<ClearanceCertifier> co;
+        std::unique_ptr<CellRules> ro;
+        std::vector<int> sphere_to;  // prev's sphere index -> this set's (-1: removed)
+    };
+    std::unique_ptr<Carry> carry;
+
+    void carry_from(std::unique_ptr<Impl> before, const ObstacleSet& changed) {
+        before->carry.reset();  // one step back only
+        carry = std::make_unique<Carry>();
+        carry->co = std::make_unique<ClearanceCertifier>(cert.arm(), changed, opt.clearance);
+        carry->ro = std::make_unique<CellRules>(*carry->co, g, opt);
+        carry->sphere_to.assign(before->obs.spheres.size(), -1);
         std::vector<bool> used(obs.spheres.size(), false);
-        for (size_t i = 0; i < to.size(); ++i)
+        for (size_t i = 0; i < carry->sphere_to.size(); ++i)
             for (size_t j = 0; j < obs.spheres.size(); ++j)
-                if (!used[j] && obs.spheres[j] == b.obs.spheres[i]) {
-                    to[i] = static_cast<int>(j);
+                if (!used[j] && obs.spheres[j] == before->obs.spheres[i]) {
+                    carry->sphere_to[i] = static_cast<int>(j);
                     used[j] = true;
                     break;
                 }
-        std::unordered_map<uint64_t, bool> block_ok;  // of b's tested blocks, met on the walks
-        auto same_block = [&](uint64_t k, const KeptBlock& kb, const IndexBlock& blk) {
-            auto it = block_ok.find(k);
-            if (it != block_ok.end()) return it->second;
-            JointVec c, hw;
-            cspace::block_box(rules, blk, &c, &hw);
-            bool ok = co.link3_test(c, hw) == 1;
-            if (ok && kb.result == 0 && kb.keep && kb.keep->n > 0) {
-                KeptBlock& mine = blocks[k];
-                mine.tested = true;
-                mine.result = 0;
-                mine.keep = std::make_unique<ClearanceCertifier::SphereSubset>(*kb.keep);
-                for (int i = 0; i < kb.keep->n && ok; ++i) {
-                    const int j = to[kb.keep->idx[i]];
-                    ok = j >= 0;
-                    mine.keep->idx[i] = static_cast<uint16_t>(std::max(j, 0));
-                }
-                if (!ok) blocks.erase(k);
-            } else if (ok) {
-                KeptBlock& mine = blocks[k];
-                mine.tested = true;
-                mine.result = kb.result;
-                if (kb.keep) mine.keep = std::make_unique<ClearanceCertifier::SphereSubset>(*kb.keep);
-                if (kb.result != 0) ++settled_blocks;
-            }
-            block_ok[k] = ok;
-            return ok;
-        };
-        // Walk every node b decided.
-        const size_t words = b.known.bytes() / sizeof(uint64_t);
-        for (size_t w = 0; w < words; ++w) {
-            for (uint64_t m = b.known.word(w); m != 0; m &= m - 1) {
-                const size_t bit = w * 64 + static_cast<size_t>(__builtin_ctzll(m));
-                const int a = static_cast<int>(bit / slab_bits);
-                const size_t r = bit - static_cast<size_t>(a) * slab_bits;
-                const int sg = static_cast<int>(r / static_cast<size_t>(g.n[2]));
-                const int e = static_cast<int>(r - static_cast<size_t>(sg) * g.n[2]);
-                // The per-link part, in decide()'s order; an entry forgotten
-                // above forgets the node.
-                const unsigned char v1 = l1[a];
-                const unsigned char v2 = col[static_cast<size_t>(a) * g.n[1] + sg];
-                const unsigned char v3 = self[static_cast<size_t>(sg) * g.n[2] + e];
-                bool keep = false;
-                if (v1 == kFail || (v1 == kPass && v2 == kFail) || (v1 == kPass && v2 == kPass && v3 == kFail)) {
-                    keep = true;  // blocked by a per-link test that still holds
-                } else if (v1 == kPass && v2 == kPass && v3 == kPass) {
-                    const int c[3] = {a, sg, e};
-                    IndexBlock blk = cspace::top_block(rules, c);
-                    for (int level = 0;; ++level) {
-                        if (blk.leaf()) {
-                            JointVec cc, hw;
-                            cspace::block_box(rules, blk, &cc, &hw);
-                            keep = co.link3_everywhere(cc, hw, rules.depth);
-                            break;
-                        }
-                        const uint64_t k = key(level, blk);
-                        const auto it = b.blocks.find(k);
-                        if (it == b.blocks.end() || !it->second.tested || !same_block(k, it->second, blk)) break;
-                        if (it->second.result != 0) {
-                            keep = true;
-                            break;
-                        }
-                        blk = cspace::child_block(blk, cspace::child_holding(blk, c));
-                    }
-                }
-                if (keep) {
-                    record(a, sg, e, b.freebits.free_bit(bit));
-                    ++carried;
-                }
-            }
-        }
+        carry->prev = std::move(before);
     }
 
-    template <class F>
-    static bool once(unsigned char& slot, const F& test) {
-        if (slot == kUnknown) slot = test() ? kPass : kFail;
+    // A per-link entry: prev's when the changed shapes pass all its boxes.
+    template <class Still, class F>
+    static bool entry(unsigned char& slot, const unsigned char* old, const Still& still, const F& test) {
+        if (slot == kUnknown) slot = old && *old != kUnknown && still() ? *old : static_cast<unsigned char>(test() ? kPass : kFail);
         return slot == kPass;
+    }
+
+    // prev's test of this block, when the changed shapes pass its box.
+    bool carry_block(uint64_t k, const IndexBlock& b, KeptBlock* mine) {
+        if (!carry) return false;
+        const auto it = carry->prev->blocks.find(k);
+        if (it == carry->prev->blocks.end() || !it->second.tested) return false;
+        JointVec c, hw;
+        cspace::block_box(rules, b, &c, &hw);
+        if (carry->co->link3_test(c, hw) != 1) return false;
+        const KeptBlock& old = it->second;
+        if (old.keep) {
+            auto keep = std::make_unique<ClearanceCertifier::SphereSubset>(*old.keep);
+            for (int i = 0; i < keep->n; ++i) {
+                const int j = carry->sphere_to[keep->idx[i]];
+                if (j < 0) return false;  // cannot be (a removed sphere passing is not kept); be safe
+                keep->idx[i] = static_cast<uint16_t>(j);
+            }
+            mine->keep = std::move(keep);
+        }
+        mine->result = old.result;
+        mine->tested = true;
+        return true;
+    }
+
+    // prev's answer for a node whose per-link tests all passed there and
+    // whose blocks above were undecided: its own cell's link-3 test, kept
+    // when the changed shapes pass the cell and every sub-cell.
+    bool carry_leaf(int a, int s, int e, const JointVec& c, const JointVec& hw, bool* f) {
+        if (!carry) return false;
+        const Impl& p = *carry->prev;
+        const size_t bit = p.known.bit_of(a, s, e);
+        if (!p.known.free_bit(bit)) return false;
+        if (p.l1[a] != kPass || p.col[static_cast<size_t>(a) * g.n[1] + s] != kPass ||
+            p.self[static_cast<size_t>(s) * g.n[2] + e] != kPass)
+            return false;
+        // Decided by a block of prev's chain, not by the cell: no leaf answer to take.
+        if (!p.leaf_decided(a, s, e)) return false;
+        if (!carry->co->link3_everywhere(c, hw, rules.depth)) return false;
+        *f = p.freebits.free_bit(bit);
+        ++carried;
+        return true;
+    }
+
+    // True when node (a, s, e), decided here, got its link-3 answer from its
+    // own cell (every block of its chain was tested and undecided).
+    bool leaf_decided(int a, int s, int e) const {
+        const int c[3] = {a, s, e};
+        IndexBlock b = cspace::top_block(rules, c);
+        for (int level = 0; !b.leaf(); ++level) {
+            const auto it = blocks.find(key(level, b));
+            if (it == blocks.end() || !it->second.tested || it->second.result != 0) return false;
+            b = cspace::child_block(b, cspace::child_holding(b, c));
+        }
+        return true;
     }
 
     // A block is named by its depth below its top block and its lower corner.
@@ -169,10 +155,14 @@ struct LazyCSpaceMap::Impl {
         for (int level = 0;; ++level) {
             cspace::block_box(rules, b, &centre, &hw);
             if (b.leaf()) {
+                bool f = false;
+                if (carry_leaf(c[0], c[1], c[2], centre, hw, &f)) return f;
                 ++evals;
                 return cert.link3_ok(centre, hw, rules.depth, in);
             }
-            KeptBlock& k = blocks[key(level, b)];
+            const uint64_t kk = key(level, b);
+            KeptBlock& k = blocks[kk];
+            if (!k.tested && carry_block(kk, b, &k)) ++carried_blocks;
             if (!k.tested) {
                 ++evals;
                 ClearanceCertifier::SphereSubset keep;
@@ -212,9 +202,17 @@ struct LazyCSpaceMap::Impl {
     }
 
     bool per_link(int a, int s, int e) {
-        if (!once(l1[a], [&] { return rules.link1(a); })) return false;
-        if (!once(col[static_cast<size_t>(a) * g.n[1] + s], [&] { return rules.link2(a, s); })) return false;
-        return once(self[static_cast<size_t>(s) * g.n[2] + e], [&] { return rules.self(s, e); });
+        const Impl* p = carry ? carry->prev.get() : nullptr;
+        const CellRules* ro = carry ? carry->ro.get() : nullptr;
+        const size_t ic = static_cast<size_t>(a) * g.n[1] + s, is = static_cast<size_t>(s) * g.n[2] + e;
+        if (!entry(l1[a], p ? &p->l1[a] : nullptr, [&] { return ro->link1_everywhere(a); },
+                   [&] { return rules.link1(a); }))
+            return false;
+        if (!entry(col[ic], p ? &p->col[ic] : nullptr, [&] { return ro->link2_everywhere(a, s); },
+                   [&] { return rules.link2(a, s); }))
+            return false;
+        // No obstacle in the self-collision test: prev's entry always holds.
+        return entry(self[is], p ? &p->self[is] : nullptr, [] { return true; }, [&] { return rules.self(s, e); });
     }
 
     bool decide(int a, int s, int e) {
@@ -233,9 +231,9 @@ struct LazyCSpaceMap::Impl {
 
 LazyCSpaceMap::LazyCSpaceMap(const ArmModel& arm, const ObstacleSet& obs, const MapOptions& opt)
     : impl_(std::make_unique<Impl>(arm, obs, opt)) {}
-LazyCSpaceMap::LazyCSpaceMap(const LazyCSpaceMap& before, const ObstacleSet& now, const ObstacleSet& changed)
+LazyCSpaceMap::LazyCSpaceMap(LazyCSpaceMap&& before, const ObstacleSet& now, const ObstacleSet& changed)
     : impl_(std::make_unique<Impl>(before.impl_->cert.arm(), now, before.impl_->opt)) {
-    impl_->carry_over(*before.impl_, changed);
+    impl_->carry_from(std::move(before.impl_), changed);
 }
 LazyCSpaceMap::~LazyCSpaceMap() = default;
 size_t LazyCSpaceMap::carried_nodes() const { return impl_->carried; }
