@@ -101,6 +101,16 @@ public:
     Planner(const ArmModel& arm, const ObstacleSet& obs, const PlannerConfig& cfg);
 
     /**
+     * Re-planning after the obstacles changed: the planner for `now` with the
+     * arm and configuration of `before`.  With a lazy certified map the new
+     * map takes over every answer of before's that the shapes added or
+     * removed cannot affect (LazyCSpaceMap's incremental constructor: exact,
+     * so every plan equals a fresh Planner's); otherwise it is a fresh
+     * Planner.  `before` is left unusable.
+     */
+    Planner(Planner&& before, const ObstacleSet& now);
+
+    /**
      * Plan from start to goal.  A position endpoint becomes all its IK
      * solutions; the ones that are certified free are paired, nearest pair
      * first (weighted joint distance), and the first pair that connects is
@@ -143,6 +153,12 @@ private:
     mutable bool map_built_ = false;
     mutable std::unique_ptr<LazyCSpaceMap> lazy_;
 };
+
+/**
+ * The shapes in which two obstacle sets differ (those of `a` not in `b` and
+ * those of `b` not in `a`, exact equality, counted with multiplicity).
+ */
+ObstacleSet obstacle_difference(const ObstacleSet& a, const ObstacleSet& b);
 
 /** Weighted joint-space distance, alpha the short way. */
 double joint_distance(const JointVec& a, const JointVec& b, const JointVec& w);

@@ -42,9 +42,11 @@ Scenario load_scenario_with_seed(const std::string& path, std::optional<uint64_t
 SilSetup sil_setup_from_scenario(const Scenario& sc, const SilOverrides& ov = {});
 
 /**
- * The planner as a PlanFn: each call builds the C-space map of the given
- * obstacles (timed as map_time_ms) and plans from the given joints to the
- * scenario's goal (plan_time_ms).
+ * The planner as a PlanFn: each call makes the C-space map of the given
+ * obstacles (timed as map_time_ms; with the lazy map, from the previous
+ * call's map by incremental re-certification, exact) and plans from the
+ * given joints to the given goal (plan_time_ms).  Copies share that state:
+ * call from one thread.
  */
 PlanFn scenario_plan_fn(const Scenario& sc);
 

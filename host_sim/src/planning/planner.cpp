@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -59,6 +60,53 @@ Planner::Planner(const ArmModel& arm, const ObstacleSet& obs, const PlannerConfi
         map_ = build_cspace_map_method2(arm, pts, mo, &stats_);
         stats_.build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         map_built_ = true;
+    }
+}
+
+namespace {
+// Elements of x not in y and of y not in x, with multiplicity (sorted copies).
+template <class T, class Less>
+void sym_diff(std::vector<T> x, std::vector<T> y, const Less& less, std::vector<T>* out) {
+    std::sort(x.begin(), x.end(), less);
+    std::sort(y.begin(), y.end(), less);
+    std::set_symmetric_difference(x.begin(), x.end(), y.begin(), y.end(), std::back_inserter(*out), less);
+}
+bool vec_less(const Vec3& a, const Vec3& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+}
+}  // namespace
+
+ObstacleSet obstacle_difference(const ObstacleSet& a, const ObstacleSet& b) {
+    ObstacleSet d;
+    sym_diff(a.spheres, b.spheres, [](const Sphere& x, const Sphere& y) {
+        return vec_less(x.centre, y.centre) || (x.centre == y.centre && x.radius < y.radius);
+    }, &d.spheres);
+    sym_diff(a.boxes, b.boxes, [](const Box& x, const Box& y) {
+        return vec_less(x.lo, y.lo) || (x.lo == y.lo && vec_less(x.hi, y.hi));
+    }, &d.boxes);
+    // Meshes as triangle soups: the distance is the smallest over triangles,
+    // however they are grouped (obstacles_t carries all of them in one mesh).
+    Mesh ta, tb, td;
+    for (const Mesh& m : a.meshes) ta.triangles.insert(ta.triangles.end(), m.triangles.begin(), m.triangles.end());
+    for (const Mesh& m : b.meshes) tb.triangles.insert(tb.triangles.end(), m.triangles.begin(), m.triangles.end());
+    sym_diff(ta.triangles, tb.triangles, [](const Triangle& x, const Triangle& y) {
+        if (!(x.a == y.a)) return vec_less(x.a, y.a);
+        if (!(x.b == y.b)) return vec_less(x.b, y.b);
+        return vec_less(x.c, y.c);
+    }, &td.triangles);
+    if (!td.triangles.empty()) d.meshes.push_back(std::move(td));
+    sym_diff(a.points, b.points, vec_less, &d.points);
+    return d;
+}
+
+Planner::Planner(Planner&& before, const ObstacleSet& now)
+    : arm_(before.arm_), cfg_(before.cfg_), obs_(now) {
+    cert_ = std::make_unique<ClearanceCertifier>(arm_, now, cfg_.clearance);
+    if (before.lazy_) {
+        lazy_ = std::make_unique<LazyCSpaceMap>(std::move(*before.lazy_), now, obstacle_difference(before.obs_, now));
+        before.lazy_.reset();
+    } else {
+        *this = Planner(arm_, now, cfg_);
     }
 }
 

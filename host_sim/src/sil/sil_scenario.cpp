@@ -283,12 +283,17 @@ PreparedRun prepare_sil_run(const Scenario& sc, const SilOverrides& ov) {
 PlanFn scenario_plan_fn(const Scenario& sc) {
     const ArmModel arm = sc.planning_arm;
     const PlannerConfig cfg = sc.planner;
-    return [arm, cfg](const ObstacleSet& obs, const JointVec& start, const Endpoint& goal) {
+    // The last planner is kept: after an obstacle change the next one takes
+    // over every certified answer the change cannot affect (incremental
+    // re-certification, Planner(Planner&&, now); exact, so the plans are
+    // those of a fresh planner).
+    auto last = std::make_shared<std::unique_ptr<Planner>>();
+    return [arm, cfg, last](const ObstacleSet& obs, const JointVec& start, const Endpoint& goal) {
         using clock = std::chrono::steady_clock;
         const auto t0 = clock::now();
-        const Planner planner(arm, obs, cfg);
+        *last = *last ? std::make_unique<Planner>(std::move(**last), obs) : std::make_unique<Planner>(arm, obs, cfg);
         const auto t1 = clock::now();
-        const PlanResult r = planner.plan(Endpoint::joints(start), goal);
+        const PlanResult r = (*last)->plan(Endpoint::joints(start), goal);
         const auto t2 = clock::now();
         return outcome_of(r, ms_between(t0, t1), ms_between(t1, t2));
     };
