@@ -36,8 +36,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }();
     PlannerNodeOptions opt;
     opt.heartbeat_period_ticks = 5;
+    opt.key = RunKey{1, 2, 3, 4, 5, 6, 7, 8};
     PlannerNode node(setup, straight_plan, opt);
     armsil_fuzz::NullTransport t;
-    armsil_fuzz::feed_node(node, t, data, size);
+    // The channel the planner authenticates (status_t is not signed).
+    armsil_fuzz::feed_node(node, t, data, size, opt.key, {kChObstacles});
     return 0;
 }

@@ -20,8 +20,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }();
     PlantNodeOptions opt;
     opt.heartbeat_period_ticks = 5;  // reach the heartbeat gate within a short input
+    opt.key = RunKey{1, 2, 3, 4, 5, 6, 7, 8};
     PlantNode node(setup, make_arm_plant(setup), opt);
     armsil_fuzz::NullTransport t;
-    armsil_fuzz::feed_node(node, t, data, size);
+    // The channels the plant authenticates (status_t is not signed).
+    armsil_fuzz::feed_node(node, t, data, size, opt.key, {kChActuator, kChPlan, kChPlanReply});
     return 0;
 }

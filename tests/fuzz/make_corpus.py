@@ -16,6 +16,17 @@ import struct
 import sys
 
 
+# The LCM channels of each message harness, by record channel number, and its
+# "deadline" channel number (keep in step with tests/fuzz/fuzz_*.c[pp];
+# check_corpora.py reads them too).
+HARNESSES = {
+    "hal_lcm": (["ARM_SENSOR", "ARM_PLAN", "ARM_PLAN_REPLY", "ARM_STATUS"], None),
+    "plant_node": (["ARM_ACTUATOR", "ARM_STATUS", "ARM_PLAN", "ARM_PLAN_REPLY"], 4),
+    "planner_node": (["ARM_STATUS", "ARM_OBSTACLES"], 2),
+    "pil_bridge": (["ARM_SENSOR", "ARM_PLAN", "ARM_PLAN_REPLY"], None),
+}
+
+
 def crc16(data):
     """CRC-16/CCITT-FALSE (armfw/proto/frame.h)."""
     crc = 0xFFFF
@@ -62,9 +73,10 @@ def pil_frames(events, types, framer):
             out += framer.frame(0x01, struct.pack("<qq3i", m.utime, m.tick, *m.encoder_counts))
         elif ch == "ARM_PLAN":
             m = types.plan_t.decode(data)
-            out += framer.frame(0x02, struct.pack("<qibi3i3iH", m.utime, m.plan_id, m.shaping,
-                                                  m.tolerance_q16, *m.max_velocity_q16,
-                                                  *m.max_accel_q16, m.count))
+            out += framer.frame(0x02, struct.pack("<qibi3i3i3iH", m.utime, m.plan_id, m.shaping,
+                                                  m.tolerance_q16, *m.tube_q16,
+                                                  *m.max_velocity_q16, *m.max_accel_q16,
+                                                  m.count))
             for first in range(0, m.count, 20):
                 pts = m.waypoints_q16[first:first + 20]
                 p = struct.pack("<iH", m.plan_id, first)
@@ -85,8 +97,8 @@ def status_frame(data, types, framer):
     for arr in (m.reference_q16, m.measured_q16, m.error_q16, m.voltage_q16, m.kp_q16,
                 m.ki_q16, m.kd_q16):
         p += struct.pack("<3i", *arr)
-    p += struct.pack("<5i", m.fault_flags, m.last_error, m.rejected_plans, m.rejected_messages,
-                     m.missed_ticks)
+    p += struct.pack("<7i", m.fault_flags, m.last_error, m.rejected_plans, m.rejected_messages,
+                     m.missed_ticks, m.tube_breaches, m.speed_scale_q16)
     return framer.frame(0x83, p)
 
 
@@ -106,14 +118,7 @@ def main():
     }
     root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "corpus")
     first_status = next(d for ch, d in events if ch == "ARM_STATUS")
-    # Channel lists: those of the harnesses (keep in step with tests/fuzz/fuzz_*.c[pp]).
-    harnesses = {
-        "hal_lcm": (["ARM_SENSOR", "ARM_PLAN", "ARM_PLAN_REPLY", "ARM_STATUS"], None),
-        "plant_node": (["ARM_ACTUATOR", "ARM_STATUS", "ARM_PLAN", "ARM_PLAN_REPLY"], 4),
-        "planner_node": (["ARM_STATUS", "ARM_OBSTACLES"], 2),
-        "pil_bridge": (["ARM_SENSOR", "ARM_PLAN", "ARM_PLAN_REPLY"], None),
-    }
-    for name, (channels, deadline) in harnesses.items():
+    for name, (channels, deadline) in HARNESSES.items():
         os.makedirs(os.path.join(root, name), exist_ok=True)
         for wname, evs in windows.items():
             body = records(evs, channels, deadline)

@@ -3,7 +3,8 @@
 # corpus (tests/fuzz/corpus/NAME) and its committed reproducers of defects
 # found by fuzzing (tests/fuzz/regressions/NAME, if any) without a crash, an
 # abort or (in make test-sanitize's build) a sanitizer report; the seed
-# corpora stay small.  TAP output, one test per harness.  Run from the repo
+# corpora stay small, and their messages are of today's format (a stale
+# seed stops at the first check and seeds nothing).  TAP output, one test per harness.  Run from the repo
 # root (make test does).
 set -uo pipefail
 B=${ARMSIL_BUILD:-build}
@@ -12,11 +13,7 @@ for src in tests/fuzz/fuzz_*.c tests/fuzz/fuzz_*.cpp; do
   [[ -f "$src" ]] || continue
   n=$(basename "$src"); n=${n%.*}; names+=("${n#fuzz_}")
 done
-# Reproducers of defects not fixed yet (tests/fuzz/pending/README.md):
-# skipped, and counted as skipped.
-pending=()
-for f in tests/fuzz/pending/*/*; do [[ -f "$f" ]] && pending+=("$f"); done
-echo "1..$((${#names[@]} + 1 + ${#pending[@]}))"
+echo "1..$((${#names[@]} + 2))"
 k=0
 for x in "${names[@]}"; do
   k=$((k + 1))
@@ -42,7 +39,10 @@ if ((kb < 200)); then
 else
   echo "not ok $k - seed corpora are small ($kb KB, limit 200 KB)"
 fi
-for f in "${pending[@]}"; do
-  k=$((k + 1))
-  echo "not ok $k # SKIP $f: defect not fixed yet (tests/fuzz/pending/README.md)"
-done
+k=$((k + 1))
+if out=$(python3 tests/fuzz/check_corpora.py "$B/gen/lcm/python" 2>&1); then
+  echo "ok $k - message seed corpora speak today's protocol (LCM fingerprints, PIL frame lengths)"
+else
+  echo "$out" | sed 's/^/# /'
+  echo "not ok $k - message seed corpora speak today's protocol (tests/fuzz/check_corpora.py)"
+fi
