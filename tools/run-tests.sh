@@ -28,6 +28,13 @@
 # A program that runs out of time is reported "TIMED OUT after N s"; one
 # killed by a signal "CRASHED: killed by signal N (SIGNAME)", each with the
 # number of its tests that had finished.
+#
+# Skip list.  ARMSIL_TEST_SKIP_LIST=FILE (make test-sanitize sets it; make
+# test does not) names programs this run does not run, one a line: the file
+# name, then why (lines starting with # are comments).  Each is shown as
+# "--- NAME: SKIPPED (why)" where it would have run and listed before the
+# closing line; it counts neither way.  A name in FILE that is no test
+# program of the run is an error (a stale list would hide nothing).
 set -uo pipefail
 B=${1:-build}; shift || true
 bins=("$@")
@@ -36,6 +43,26 @@ order=(firmware host_sim tools fuzz sil pil)
 default_limit=${ARMSIL_TEST_TIMEOUT:-600}
 kill_after=${ARMSIL_TEST_KILL_AFTER:-10}
 passed=0; failed=0; failures=()
+declare -A skip_why=()
+skipped=()
+if [[ -n "${ARMSIL_TEST_SKIP_LIST:-}" ]]; then
+  if [[ ! -r "$ARMSIL_TEST_SKIP_LIST" ]]; then
+    echo "run-tests: ARMSIL_TEST_SKIP_LIST: cannot read $ARMSIL_TEST_SKIP_LIST" >&2
+    exit 2
+  fi
+  while read -r name why; do
+    [[ -z "$name" || "$name" == \#* ]] && continue
+    skip_why[$name]=${why:-no reason given}
+  done <"$ARMSIL_TEST_SKIP_LIST"
+  for name in "${!skip_why[@]}"; do
+    found=0
+    for t in "${bins[@]}" tests/*/test_*.sh; do [[ "${t##*/}" == "$name" ]] && found=1; done
+    if ((!found)); then
+      echo "run-tests: $ARMSIL_TEST_SKIP_LIST names $name, which is no test program here" >&2
+      exit 2
+    fi
+  done
+fi
 log=$(mktemp); trap 'rm -f "$log"' EXIT
 
 # Stopping.  timeout(1) runs each program in a process group of its own,
@@ -106,6 +133,12 @@ run_one() {
   local t=$1 name limit rc start took plan seen p f s names why verdict
   stop_if_asked "before $t"
   name=${t##*/}
+  if [[ -n "${skip_why[$name]+set}" ]]; then
+    echo "=== $t"
+    echo "--- $name: SKIPPED (${skip_why[$name]})"
+    skipped+=("$t (${skip_why[$name]})")
+    return
+  fi
   limit=$(limit_of "$name") || exit 2
   echo "=== $t"
   start=$SECONDS
@@ -155,6 +188,9 @@ for d in "${order[@]}"; do
   done
 done
 echo
+if ((${#skipped[@]})); then
+  echo "skipped test programs (ARMSIL_TEST_SKIP_LIST):"; printf '  %s\n' "${skipped[@]}"
+fi
 if ((${#failures[@]})); then
   echo "failed test programs:"; printf '  %s\n' "${failures[@]}"
 fi

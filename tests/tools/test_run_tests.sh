@@ -5,7 +5,8 @@
 # one that is killed by a signal, counts their unfinished tests as failed,
 # counts a shell test or a program without TAP as one test (a shell test
 # with TAP by its cases), keeps the directory order, stops cleanly when the
-# run is interrupted, and ends with the line CI reads.  About 5 s.
+# run is interrupted, skips what a skip list names, and ends with the line
+# CI reads.  About 5 s.
 set -uo pipefail
 runner=$(cd "$(dirname "$0")/../.." && pwd)/tools/run-tests.sh
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
@@ -58,6 +59,20 @@ check "the summary lists the failed programs" \
 order=$(grep '^=== ' <<<"$out" | sed 's#.*/##' | tr '\n' ' ')
 check "order: firmware, host_sim, tools, sil, pil; programs before scripts" \
   "[[ '$order' == 'test_a_pass test_b_fail test_c_skip test_d_plain test_h_ok.sh test_h_tap.sh test_e_hang test_f_stubborn test_g_crash test_i_bad.sh ' ]]"
+
+# A skip list (ARMSIL_TEST_SKIP_LIST, make test-sanitize's): the programs it
+# names are shown as skipped with the reason, not run, not counted; a name
+# that is no program of the run is an error.
+printf '# comment\ntest_b_fail   fails on purpose\ntest_i_bad.sh  exits 3\n' >"$tmp/skip.txt"
+out=$(cd "$tmp" && ARMSIL_TEST_SKIP_LIST="$tmp/skip.txt" "$runner" fb \
+      fb/tests/firmware/test_{a_pass,b_fail} 2>&1); rc=$?
+echo "$out" | sed 's/^/  | /'
+check "skipped programs are named with their reason and not run" \
+  "grep -q '^--- test_b_fail: SKIPPED (fails on purpose)' <<<\"\$out\" && grep -q '^--- test_i_bad.sh: SKIPPED (exits 3)' <<<\"\$out\" && grep -q '^  fb/tests/firmware/test_b_fail (fails on purpose)' <<<\"\$out\""
+check "skipped programs count neither way" "((rc == 0)) && [[ \$(tail -n 1 <<<\"\$out\") == 'tests: 6 passed, 0 failed' ]]"
+printf 'test_nowhere  gone\n' >"$tmp/stale.txt"
+out=$(cd "$tmp" && ARMSIL_TEST_SKIP_LIST="$tmp/stale.txt" "$runner" fb fb/tests/firmware/test_a_pass 2>&1); rc=$?
+check "a skip list naming no program is an error" "((rc == 2)) && grep -q 'names test_nowhere, which is no test program' <<<\"\$out\""
 
 # Stopping the runner (Ctrl-C reaches the runner, not the program's own
 # process group): the program and its children stop, the runner exits 130.
