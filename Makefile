@@ -383,8 +383,12 @@ test: all lcm-route
 # normal build proves the firmware integer-only); fw-purity is skipped.
 SAN_B     ?= build/sanitize
 SAN_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+# tests/sanitize_skip.txt names the test programs with no host code of the
+# build under test (the Cortex-M image, shell tools): make test runs them,
+# this one says SKIPPED with the reason.
 SAN_ENV   := ASAN_OPTIONS=abort_on_error=0:detect_leaks=1:strict_string_checks=1:check_initialization_order=1 \
-             UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+             UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+             ARMSIL_TEST_SKIP_LIST=tests/sanitize_skip.txt
 .PHONY: test-sanitize fuzz fuzz-build
 test-sanitize:
 	$(SAN_ENV) $(MAKE) B=$(SAN_B) SANITIZE="$(SAN_FLAGS)" test
