@@ -36,7 +36,15 @@ echo "ok: stopped after 5 cells and resumed on 1 thread: identical bytes"
 rm -f "$d/x.c" "$d/x.json" "$d/x.ckpt.json"
 
 "$T" "${A[@]}" --out "$d/x.c" 2>>"$d/log" & pid=$!
-sleep 1; kill -INT $pid; wait $pid; rc=$?
+# SIGINT once the first cell is checkpointed (not after a fixed delay: on a
+# loaded machine or under the sanitizers no cell may be done after 1 s, and
+# with none done there is no checkpoint to keep).
+for ((i = 0; i < 3000; i++)); do
+  [[ -f "$d/x.ckpt.json" ]] && break
+  kill -0 $pid 2>/dev/null || break
+  sleep 0.1
+done
+kill -INT $pid 2>/dev/null; wait $pid; rc=$?
 if [[ $rc -eq 130 ]]; then
   [[ -f "$d/x.ckpt.json" && ! -f "$d/x.c" ]] || fail "interrupted run must keep the checkpoint and write no table"
   echo "ok: SIGINT stopped the run (exit 130) and kept the checkpoint"
