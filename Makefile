@@ -401,9 +401,12 @@ FUZZ_B       ?= build/fuzz
 FUZZ_SECONDS ?= 30
 FUZZ_FLAGS   := -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer \
                 -fno-sanitize-recover=undefined
+# Through ccache where there is one (config.mk's is for gcc; a clean CI
+# machine may have none).
+FUZZ_CCACHE  := $(shell command -v ccache >/dev/null 2>&1 && echo ccache)
 fuzz:
 	@tools/install-fuzz-deps.sh >/dev/null
-	$(MAKE) B=$(FUZZ_B) CC="ccache clang" CXX="ccache clang++" SANITIZE="$(FUZZ_FLAGS)" fuzz-build
+	$(MAKE) B=$(FUZZ_B) CC="$(strip $(FUZZ_CCACHE) clang)" CXX="$(strip $(FUZZ_CCACHE) clang++)" SANITIZE="$(FUZZ_FLAGS)" fuzz-build
 	@tools/run-fuzz.sh $(FUZZ_B) $(FUZZ_SECONDS) $(FUZZ_NAMES)
 fuzz-build: $(FUZZ_BIN)
 
