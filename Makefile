@@ -386,7 +386,10 @@ SAN_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-
 # tests/sanitize_skip.txt names the test programs with no host code of the
 # build under test (the Cortex-M image, shell tools): make test runs them,
 # this one says SKIPPED with the reason.
-SAN_ENV   := ASAN_OPTIONS=abort_on_error=0:detect_leaks=1:strict_string_checks=1:check_initialization_order=1 \
+# verify_asan_link_order=0: tools/run-tests.sh runs each program under
+# stdbuf, whose LD_PRELOAD library comes before the ASan runtime (it only
+# sets the stdout buffering); without it every CMocka program refuses to start.
+SAN_ENV   := ASAN_OPTIONS=abort_on_error=0:detect_leaks=1:strict_string_checks=1:check_initialization_order=1:verify_asan_link_order=0 \
              UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
              ARMSIL_TEST_SKIP_LIST=tests/sanitize_skip.txt
 .PHONY: test-sanitize fuzz fuzz-build

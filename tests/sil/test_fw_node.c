@@ -22,7 +22,10 @@ static fw_sensor_msg_t sensor(int64_t tick, int32_t sigma_counts)
 {
     fw_sensor_msg_t s;
     s.tick = tick;
-    s.utime = tick * 1000;
+    /* The sim time of the tick (1 ms ticks); a forged tick too large for
+     * that (INT64_MIN, INT64_MAX) carries the extreme time too, without
+     * overflowing here (UBSan, make test-sanitize). */
+    s.utime = tick > INT64_MAX / 1000 ? INT64_MAX : tick < INT64_MIN / 1000 ? INT64_MIN : tick * 1000;
     s.encoder_counts[0] = 0;
     s.encoder_counts[1] = sigma_counts;
     s.encoder_counts[2] = 0;
