@@ -390,8 +390,15 @@ test: all lcm-route
 # normal build proves the firmware integer-only); fw-purity is skipped.
 SAN_B     ?= build/sanitize
 SAN_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
-SAN_ENV   := ASAN_OPTIONS=abort_on_error=0:detect_leaks=1:strict_string_checks=1:check_initialization_order=1 \
-             UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# tests/sanitize_skip.txt names the test programs with no host code of the
+# build under test (the Cortex-M image, shell tools): make test runs them,
+# this one says SKIPPED with the reason.
+# verify_asan_link_order=0: tools/run-tests.sh runs each program under
+# stdbuf, whose LD_PRELOAD library comes before the ASan runtime (it only
+# sets the stdout buffering); without it every CMocka program refuses to start.
+SAN_ENV   := ASAN_OPTIONS=abort_on_error=0:detect_leaks=1:strict_string_checks=1:check_initialization_order=1:verify_asan_link_order=0 \
+             UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+             ARMSIL_TEST_SKIP_LIST=tests/sanitize_skip.txt
 .PHONY: test-sanitize fuzz fuzz-build
 test-sanitize:
 	$(SAN_ENV) $(MAKE) B=$(SAN_B) SANITIZE="$(SAN_FLAGS)" test
@@ -404,9 +411,12 @@ FUZZ_B       ?= build/fuzz
 FUZZ_SECONDS ?= 30
 FUZZ_FLAGS   := -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer \
                 -fno-sanitize-recover=undefined
+# Through ccache where there is one (config.mk's is for gcc; a clean CI
+# machine may have none).
+FUZZ_CCACHE  := $(shell command -v ccache >/dev/null 2>&1 && echo ccache)
 fuzz:
 	@tools/install-fuzz-deps.sh >/dev/null
-	$(MAKE) B=$(FUZZ_B) CC="ccache clang" CXX="ccache clang++" SANITIZE="$(FUZZ_FLAGS)" fuzz-build
+	$(MAKE) B=$(FUZZ_B) CC="$(strip $(FUZZ_CCACHE) clang)" CXX="$(strip $(FUZZ_CCACHE) clang++)" SANITIZE="$(FUZZ_FLAGS)" fuzz-build
 	@tools/run-fuzz.sh $(FUZZ_B) $(FUZZ_SECONDS) $(FUZZ_NAMES)
 fuzz-build: $(FUZZ_BIN)
 
