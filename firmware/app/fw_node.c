@@ -143,6 +143,26 @@ int fw_node_on_sensor(fw_node_t *n, const fw_sensor_msg_t *in, fw_actuator_msg_t
     return FW_SENSOR_STEPPED;
 }
 
+int fw_node_on_own_tick(fw_node_t *n, const fw_sensor_msg_t *in, int fresh,
+                        fw_actuator_msg_t *act, fw_status_msg_t *st)
+{
+    if (fresh) {
+        n->sample_tick = in->tick;
+    }
+    if (in->tick - n->sample_tick > (int64_t)FW_NODE_SAMPLE_AGE_MAX_TICKS) {
+        if (n->late_sample_ticks < INT32_MAX) {
+            ++n->late_sample_ticks;
+        }
+        servo_fault(&n->servo, ARMFW_FAULT_SAMPLE_LATE); /* adds the flag once */
+    }
+    return fw_node_on_sensor(n, in, act, st);
+}
+
+int32_t fw_node_late_sample_ticks(const fw_node_t *n)
+{
+    return n->late_sample_ticks;
+}
+
 static int load(fw_node_t *n, const fw_plan_msg_t *p, fw_status_msg_t *ack)
 {
     tracker_plan_t tp;

@@ -146,6 +146,7 @@ static int32_t on_sensor(pil_link_t *l, const frame_t *f)
         for (int j = 0; j < ARM_NUM_JOINTS; j++)
             l->sample[j] = m.encoder_counts[j];
         l->have_sample = 1u;
+        l->sample_fresh = 1u;
         l->stepped = 1u;
         return PIL_LINK_SAMPLED;
     }
@@ -248,7 +249,8 @@ int pil_link_tick(pil_link_t *l, uint32_t elapsed)
     in.utime = l->own_tick * (int64_t)l->cfg.servo.tick_us;
     for (int j = 0; j < ARM_NUM_JOINTS; j++)
         in.encoder_counts[j] = l->sample[j];
-    const int r = fw_node_on_sensor(&l->node, &in, &act, &st);
+    const int r = fw_node_on_own_tick(&l->node, &in, l->sample_fresh, &act, &st);
+    l->sample_fresh = 0u;
     if (r != FW_SENSOR_STEPPED)
         return 0;
     (void)answer_tick(l, -1, r, 1, &act, &st); /* no request to answer: never a DONE */

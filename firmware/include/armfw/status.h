@@ -68,6 +68,10 @@ enum armfw_status {
                                              reference is held where it is (tracker.h).  Live,
                                              not latching: set at every tick the arm is outside,
                                              clear once it is back; no fault mode */
+#define ARMFW_FAULT_SAMPLE_LATE (1u << 5) /**< own-clock (SysTick) mode: the servo stepped on
+                                               an encoder sample older than
+                                               FW_NODE_SAMPLE_AGE_MAX_TICKS (fw_node.h): the
+                                               loop's timing assumption is broken */
 #define ARMFW_FAULT_USER (1u << 31)     /**< reserved for integrators */
 /** @} */
 

@@ -55,6 +55,16 @@ extern "C" {
  *  it with the time of a status the firmware sent. */
 #define FW_NODE_HEARTBEAT_LEAD_TICKS 1
 
+/** Own-clock mode (fw_node_on_own_tick()): the oldest encoder sample the
+ *  servo may step on, in own ticks since it arrived.  The gains are tuned
+ *  for a 1 ms zero-order-hold loop with one tick of delay; every own tick on
+ *  the same sample adds one more.  0 and 1 are the jitter of a healthy line
+ *  (a sample landing just after a SysTick edge); at 2 the delay is 3 ticks,
+ *  and the free-running QEMU runs (a sample every 2.3 ms, 4.7 ms to the
+ *  target and back) went bang-bang at the supply limit and left the tube.
+ *  Older than this, the servo faults (ARMFW_FAULT_SAMPLE_LATE) and holds. */
+#define FW_NODE_SAMPLE_AGE_MAX_TICKS 2
+
 /** sensor_t */
 typedef struct {
     int64_t utime;
@@ -103,6 +113,8 @@ typedef struct {
     int64_t last_utime;
     int64_t heartbeat_tick;  /* sim tick of the newest heartbeat */
     int32_t missed_ticks;
+    int64_t sample_tick;     /* own-clock mode: the tick the newest sample arrived by */
+    int32_t late_sample_ticks; /* own-clock mode: ticks stepped on a too-old sample */
     uint8_t have_pending;
     fw_plan_msg_t pending;
     fw_actuator_msg_t last_act;
@@ -123,6 +135,22 @@ enum fw_plan_result {
     FW_PLAN_DEFERRED = 1,  /**< kept until the first sensor message; nothing to send */
     FW_PLAN_DUPLICATE = 2  /**< already running; *ack to be sent */
 };
+
+/**
+ * Own-clock (SysTick) mode: step tick @p in->tick on the encoder counts of
+ * @p in, @p fresh if they arrived since the last call (the first call must
+ * be fresh).  As fw_node_on_sensor(), plus the sample-freshness guard: when
+ * the sample is more than FW_NODE_SAMPLE_AGE_MAX_TICKS ticks old, the servo
+ * faults (ARMFW_FAULT_SAMPLE_LATE, latching: it holds the measured pose and
+ * refuses plans until cleared) before the step, so that step already holds;
+ * every such tick is counted (fw_node_late_sample_ticks()).  Lockstep never
+ * calls this, so lockstep runs are unchanged.
+ */
+int fw_node_on_own_tick(fw_node_t *n, const fw_sensor_msg_t *in, int fresh,
+                        fw_actuator_msg_t *act, fw_status_msg_t *st);
+
+/** Ticks fw_node_on_own_tick() stepped on a too-old sample (saturating). */
+int32_t fw_node_late_sample_ticks(const fw_node_t *n);
 
 /** Defaults: servo_default_cfg() and FW_NODE_HEARTBEAT_TIMEOUT_TICKS_DEFAULT. */
 void fw_node_default_cfg(fw_node_cfg_t *cfg);

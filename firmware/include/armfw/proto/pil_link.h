@@ -79,6 +79,7 @@ typedef struct {
     uint8_t stepped;          /* a sensor frame has been handled */
     uint8_t tick_source;      /* enum pil_tick_source */
     uint8_t have_sample;      /* SysTick mode: a SENSOR sample has arrived */
+    uint8_t sample_fresh;     /* SysTick mode: it arrived since the last own tick */
     int32_t sample[ARM_NUM_JOINTS]; /* SysTick mode: the latest encoder counts */
     int64_t own_tick;         /* SysTick mode: the target's tick number */
     uint32_t plan_received;   /* waypoints of the plan being assembled so far */
@@ -113,6 +114,8 @@ void pil_link_rx(pil_link_t *l, const uint8_t *bytes, size_t n);
  * call (more than 1 if the loop fell behind; fw_node counts the skipped
  * ticks as missed).  Steps once on the latest sample and sends STATUS and
  * ACTUATOR.  Does nothing in lockstep mode or before the first sample.
+ * A sample older than FW_NODE_SAMPLE_AGE_MAX_TICKS faults the servo
+ * (fw_node_on_own_tick(), ARMFW_FAULT_SAMPLE_LATE).
  * @return 1 if a tick was stepped, else 0.
  */
 int pil_link_tick(pil_link_t *l, uint32_t elapsed);
