@@ -129,7 +129,14 @@ print(f"free-running ch8_1: status {r.get('status')}, reached_goal {r.get('reach
       f"sample to target and back {f.get('sample_latency_mean_ms', 0):.2f} ms mean, "
       f"{f.get('sample_latency_max_ms', 0):.2f} max; tube breaches {r.get('tube_breaches')}")
 n = f.get("ticks", 0)
+SAMPLE_LATE = 1 << 5  # ARMFW_FAULT_SAMPLE_LATE (armfw/status.h)
+held = r.get("status") == "fault" and (r.get("fault_flags", 0) & SAMPLE_LATE) != 0
+print(f"  fault_flags {r.get('fault_flags')} ({'held: sample late' if held else 'no sample-late fault'})")
 checks = [
+    # The first rule: whatever the line does, the arm never collides; it reaches the goal
+    # or the firmware's sample-freshness guard holds it (fw_node.h).
+    (r.get("collision") is False, "no collision (the plant's independent check)"),
+    (r.get("reached_goal") is True or held, "goal reached, or held by ARMFW_FAULT_SAMPLE_LATE"),
     (r.get("status") in ("reached_goal", "timeout", "fault"), "the run ended normally (goal, sim timeout or fault)"),
     (n > 1000 and n <= r.get("ticks", 0), "free-running ticks counted"),
     (0 <= f.get("late_actuator_ticks", -1) <= n, "late actuator ticks within [0, ticks]"),

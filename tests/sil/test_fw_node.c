@@ -151,6 +151,69 @@ static void test_watchdog_faults_when_heartbeats_stop_for_longer_than_the_timeou
     }
 }
 
+static void test_own_clock_sample_older_than_the_bound_faults_at_the_bound_not_before(void **state)
+{
+    fw_actuator_msg_t a;
+    fw_status_msg_t st;
+    int64_t t;
+    (void)state;
+    init(0);
+    /* A fresh sample every tick, then every 3rd tick (ages 0, 1, 2): healthy. */
+    for (t = 0; t < 100; ++t) {
+        fw_sensor_msg_t s = sensor(t, 0);
+        assert_int_equal(fw_node_on_own_tick(&node, &s, 1, &a, &st), FW_SENSOR_STEPPED);
+    }
+    for (; t < 200; ++t) {
+        fw_sensor_msg_t s = sensor(t, 0);
+        (void)fw_node_on_own_tick(&node, &s, t % (FW_NODE_SAMPLE_AGE_MAX_TICKS + 1) == 0, &a, &st);
+        assert_int_not_equal(st.mode, TRACKER_MODE_FAULT);
+        assert_int_equal(st.fault_flags, 0);
+    }
+    /* The last sample came with tick 198: ticks 199 and 200 may use it, 201 may not. */
+    for (; t <= 198 + FW_NODE_SAMPLE_AGE_MAX_TICKS; ++t) {
+        fw_sensor_msg_t s = sensor(t, 0);
+        (void)fw_node_on_own_tick(&node, &s, 0, &a, &st);
+        assert_int_not_equal(st.mode, TRACKER_MODE_FAULT);
+    }
+    assert_int_equal(fw_node_late_sample_ticks(&node), 0);
+    {
+        fw_sensor_msg_t s = sensor(t++, 0);
+        (void)fw_node_on_own_tick(&node, &s, 0, &a, &st);
+        assert_int_equal(st.mode, TRACKER_MODE_FAULT);
+        assert_int_equal(a.mode, TRACKER_MODE_FAULT);
+        assert_int_equal((uint32_t)st.fault_flags, ARMFW_FAULT_SAMPLE_LATE);
+        assert_int_equal(fw_node_late_sample_ticks(&node), 1);
+    }
+    /* Latching: fresh samples again do not clear it; old ones keep being counted. */
+    for (; t < 300; ++t) {
+        fw_sensor_msg_t s = sensor(t, 0);
+        (void)fw_node_on_own_tick(&node, &s, 1, &a, &st);
+        assert_int_equal(st.mode, TRACKER_MODE_FAULT);
+    }
+    {
+        fw_sensor_msg_t s = sensor(t + FW_NODE_SAMPLE_AGE_MAX_TICKS + 1, 0); /* a skipped period */
+        (void)fw_node_on_own_tick(&node, &s, 0, &a, &st);
+        assert_int_equal(fw_node_late_sample_ticks(&node), 2);
+    }
+}
+
+static void test_lockstep_sensor_ticks_never_trip_the_sample_guard(void **state)
+{
+    fw_actuator_msg_t a;
+    fw_status_msg_t st;
+    int64_t t;
+    (void)state;
+    init(0);
+    /* Lockstep has no own clock: even a gap of many ticks only counts missed ticks. */
+    for (t = 0; t < 1000; t += 1 + 10 * (t % 7 == 0)) {
+        fw_sensor_msg_t s = sensor(t, 0);
+        (void)fw_node_on_sensor(&node, &s, &a, &st);
+        assert_int_equal(st.fault_flags, 0);
+    }
+    assert_int_equal(fw_node_late_sample_ticks(&node), 0);
+    assert_true(st.missed_ticks > 0);
+}
+
 static void test_sensor_tick_far_ahead_is_refused_and_real_ticks_still_step(void **state)
 {
     fw_sensor_msg_t s = sensor(0, 0);
@@ -255,6 +318,8 @@ int main(void)
         cmocka_unit_test(test_negative_or_far_first_tick_is_refused_without_overflow),
         cmocka_unit_test(test_heartbeat_from_the_future_is_refused_so_the_watchdog_still_fires),
         cmocka_unit_test(test_rejection_after_a_step_shows_in_the_repeated_reply),
+        cmocka_unit_test(test_own_clock_sample_older_than_the_bound_faults_at_the_bound_not_before),
+        cmocka_unit_test(test_lockstep_sensor_ticks_never_trip_the_sample_guard),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
