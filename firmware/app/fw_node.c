@@ -149,7 +149,10 @@ int fw_node_on_own_tick(fw_node_t *n, const fw_sensor_msg_t *in, int fresh,
     if (fresh) {
         n->sample_tick = in->tick;
     }
-    if (in->tick - n->sample_tick > (int64_t)FW_NODE_SAMPLE_AGE_MAX_TICKS) {
+    /* Idle (no plan yet) the servo only holds the first pose; a host still
+     * starting up must not latch a fault that refuses every plan. */
+    if (n->last_tick >= 0 && n->last_status.mode != TRACKER_MODE_IDLE &&
+        in->tick - n->sample_tick > (int64_t)FW_NODE_SAMPLE_AGE_MAX_TICKS) {
         if (n->late_sample_ticks < INT32_MAX) {
             ++n->late_sample_ticks;
         }

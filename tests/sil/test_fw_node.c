@@ -153,13 +153,22 @@ static void test_watchdog_faults_when_heartbeats_stop_for_longer_than_the_timeou
 
 static void test_own_clock_sample_older_than_the_bound_faults_at_the_bound_not_before(void **state)
 {
+    static fw_plan_msg_t p;
     fw_actuator_msg_t a;
-    fw_status_msg_t st;
+    fw_status_msg_t st, ack;
     int64_t t;
     (void)state;
     init(0);
+    /* Idle (no plan yet), even a long-stale sample is the host starting up. */
+    for (t = 0; t < 50; ++t) {
+        fw_sensor_msg_t s = sensor(t, 0);
+        (void)fw_node_on_own_tick(&node, &s, t == 0, &a, &st);
+        assert_int_equal(st.fault_flags, 0);
+    }
+    plan(&p, 3, 20000);
+    assert_int_equal(fw_node_on_plan(&node, &p, &ack), FW_PLAN_LOADED);
     /* A fresh sample every tick, then every 3rd tick (ages 0, 1, 2): healthy. */
-    for (t = 0; t < 100; ++t) {
+    for (; t < 100; ++t) {
         fw_sensor_msg_t s = sensor(t, 0);
         assert_int_equal(fw_node_on_own_tick(&node, &s, 1, &a, &st), FW_SENSOR_STEPPED);
     }

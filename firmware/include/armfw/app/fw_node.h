@@ -140,7 +140,8 @@ enum fw_plan_result {
  * Own-clock (SysTick) mode: step tick @p in->tick on the encoder counts of
  * @p in, @p fresh if they arrived since the last call (the first call must
  * be fresh).  As fw_node_on_sensor(), plus the sample-freshness guard: when
- * the sample is more than FW_NODE_SAMPLE_AGE_MAX_TICKS ticks old, the servo
+ * the sample is more than FW_NODE_SAMPLE_AGE_MAX_TICKS ticks old and a plan
+ * has run (idle, before the first plan, the host is still starting), the servo
  * faults (ARMFW_FAULT_SAMPLE_LATE, latching: it holds the measured pose and
  * refuses plans until cleared) before the step, so that step already holds;
  * every such tick is counted (fw_node_late_sample_ticks()).  Lockstep never
