@@ -127,7 +127,7 @@ print(f"free-running ch8_1: status {r.get('status')}, reached_goal {r.get('reach
       f"new actuator {f.get('late_actuator_ticks')}, plant late ticks {f.get('plant_late_ticks')} (max lag "
       f"{f.get('max_plant_lag_ms', 0):.2f} ms); samples late {f.get('samples_late')} of {f.get('samples')}, "
       f"sample to target and back {f.get('sample_latency_mean_ms', 0):.2f} ms mean, "
-      f"{f.get('sample_latency_max_ms', 0):.2f} max; tube breaches {r.get('tube_breaches')}")
+      f"{f.get('sample_latency_max_ms', 0):.2f} max; tube breaches {r.get('tube_breaches')}, tube_max_ratio {r.get('tube_max_ratio')}, sim {r.get('sim_time_s')} s")
 n = f.get("ticks", 0)
 SAMPLE_LATE = 1 << 5  # ARMFW_FAULT_SAMPLE_LATE (armfw/status.h)
 held = r.get("status") == "fault" and (r.get("fault_flags", 0) & SAMPLE_LATE) != 0
