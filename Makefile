@@ -267,6 +267,12 @@ $(B)/bin/arm_render: LDLIBS_ARM += $(OSMESA_LIBS) $(PNG_LIBS)
 MPI_APPS := arm_campaign arm_tune
 $(foreach a,$(MPI_APPS),$(B)/obj/tools/apps/$(a).o): CXXFLAGS_ARM += $(SYS_MPI)
 $(foreach a,$(MPI_APPS),$(B)/bin/$(a)): LDLIBS_ARM += $(MPI_LIBS)
+# The programs that run OpenMPI or OSMesa, whose leaks at exit LeakSanitizer
+# reports in the sanitizer build: tools/sanitize/no_leak_check.cpp turns leak
+# detection off in these processes only (ASan and UBSan stay on; why: that
+# file and docs/ci.md).  In the normal build it compiles to nothing.
+NO_LEAK_CHECK_APPS := $(MPI_APPS) arm_render
+$(foreach a,$(NO_LEAK_CHECK_APPS),$(B)/bin/$(a)): $(B)/obj/tools/sanitize/no_leak_check.o
 
 # Scripts (Python tools) are installed next to the binaries.
 SCRIPT_SRC := $(wildcard tools/bin/*)
@@ -396,12 +402,19 @@ SAN_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-
 # verify_asan_link_order=0: tools/run-tests.sh runs each program under
 # stdbuf, whose LD_PRELOAD library comes before the ASan runtime (it only
 # sets the stdout buffering); without it every CMocka program refuses to start.
-SAN_ENV   := ASAN_OPTIONS=abort_on_error=0:detect_leaks=1:strict_string_checks=1:check_initialization_order=1:verify_asan_link_order=0 \
+# No detect_leaks here: LeakSanitizer is on by default (x86-64 Linux), and
+# the programs of NO_LEAK_CHECK_APPS turn it off for themselves, which a
+# detect_leaks in ASAN_OPTIONS would override.
+SAN_ENV   := ASAN_OPTIONS=abort_on_error=0:strict_string_checks=1:check_initialization_order=1:verify_asan_link_order=0 \
              UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
              ARMSIL_TEST_SKIP_LIST=tests/sanitize_skip.txt
 .PHONY: test-sanitize fuzz fuzz-build
+# SAN_OPT: the sanitizer tree is built at -O1 (ASan's recommended level):
+# gcc compiles it in far less time than at -O2, which is most of the
+# target's cost (docs/ci.md, stage 3).
+SAN_OPT   ?= -O1 -g
 test-sanitize:
-	$(SAN_ENV) $(MAKE) B=$(SAN_B) SANITIZE="$(SAN_FLAGS)" test
+	$(SAN_ENV) $(MAKE) B=$(SAN_B) SANITIZE="$(SAN_FLAGS)" OPT="$(SAN_OPT)" test
 
 # make fuzz: every harness of tests/fuzz/ built with Debian's clang and
 # libFuzzer (installed by tools/install-fuzz-deps.sh, for this target only)
