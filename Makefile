@@ -402,12 +402,16 @@ SAN_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-
 # verify_asan_link_order=0: tools/run-tests.sh runs each program under
 # stdbuf, whose LD_PRELOAD library comes before the ASan runtime (it only
 # sets the stdout buffering); without it every CMocka program refuses to start.
+# ARMSIL_ROOT: the Python tools (arm_report, arm_campaign_report) look for
+# the repository two directories above their own, which from
+# $(SAN_B)/bin/ is build/, not the root.
 # No detect_leaks here: LeakSanitizer is on by default (x86-64 Linux), and
 # the programs of NO_LEAK_CHECK_APPS turn it off for themselves, which a
 # detect_leaks in ASAN_OPTIONS would override.
 SAN_ENV   := ASAN_OPTIONS=abort_on_error=0:strict_string_checks=1:check_initialization_order=1:verify_asan_link_order=0 \
              UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-             ARMSIL_TEST_SKIP_LIST=tests/sanitize_skip.txt
+             ARMSIL_TEST_SKIP_LIST=tests/sanitize_skip.txt \
+             ARMSIL_ROOT=$(CURDIR)
 .PHONY: test-sanitize fuzz fuzz-build
 # SAN_OPT: the sanitizer tree is built at -O1 (ASan's recommended level):
 # gcc compiles it in far less time than at -O2, which is most of the

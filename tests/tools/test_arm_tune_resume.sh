@@ -14,7 +14,9 @@ A=(--horizon 0.3 --population 10 --first-restarts 1 --first-generations 2 --gene
 
 "$T" "${A[@]}" --out "$d/x.c" 2>>"$d/log" || fail "whole run"
 cp "$d/x.c" "$d/whole.c"; cp "$d/x.json" "$d/whole.json"; rm -f "$d/x.c" "$d/x.json" "$d/x.ckpt.json"
-grep -q "Command: $T --horizon 0.3" "$d/whole.c" || fail "header does not record the command"
+# The reproducing command names the normal build's program whatever the
+# build directory (the table's bytes do not depend on it).
+grep -q "Command: build/bin/arm_tune --horizon 0.3" "$d/whole.c" || fail "header does not record the command"
 grep -q "Seed: 1" "$d/whole.c" || fail "header does not record the seed"
 echo "ok: whole run wrote the table and its header"
 G=$B/bin/arm_gain_table
