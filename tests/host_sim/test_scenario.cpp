@@ -1,7 +1,10 @@
 // Scenario files: every shipped file loads; malformed ones are rejected with
 // the file, the field and the reason; defaults are the documented ones.
 #include <cmath>
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 
@@ -125,22 +128,28 @@ static void test_malformed_scenarios_name_file_field_and_reason(void** state) {
 
 static void test_an_obj_that_does_not_parse_is_rejected_with_its_line(void** state) {
     (void)state;
-    const char* obj = "build/tests/host_sim/bad_scenario_mesh.obj";
+    // In a directory of its own: the test must not depend on a build dir
+    // (make test-sanitize runs it from build/sanitize/, with no build/).
+    char dir[] = "/tmp/armsil_scenario_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    const std::string obj = std::string(dir) + "/bad_scenario_mesh.obj";
     {
         std::ofstream f(obj);
         f << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n";
+        assert_true(f.good());
     }
     json d = base_doc();
     d["obstacles"][0] = {{"type", "mesh"}, {"obj", "bad_scenario_mesh.obj"}};
     try {
-        (void)scenario_from_json(d, "bad.json", "build/tests/host_sim");
+        (void)scenario_from_json(d, "bad.json", dir);
         fail();
     } catch (const std::runtime_error& e) {
         const std::string m = e.what();
         assert_true(m.find("bad_scenario_mesh.obj") != std::string::npos);
         assert_true(m.find(":4") != std::string::npos);  // the face line
     }
-    std::remove(obj);
+    std::remove(obj.c_str());
+    rmdir(dir);
 }
 
 static void test_sil_events_are_parsed_and_sorted_by_time(void** state) {
