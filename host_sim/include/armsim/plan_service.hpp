@@ -64,7 +64,7 @@ private:
 
     const SilSetup& setup_;
     PlanFn plan_;
-    RunKey key_;
+    MacKey key_;
     std::function<void()> ready_;
     ChannelGuard guard_;
     ChannelSigner plan_signer_, reply_signer_;

@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include <sodium.h>
+
 #include "armfw/msg_auth.h"
 
 namespace armsim::sil {
@@ -61,12 +63,41 @@ void sign_message(const RunKey& key, uint8_t* msg, size_t size, int64_t seq);
 /** True if the tag at the end of the message is right under `key` (false if too short). */
 bool message_tag_ok(const RunKey& key, const uint8_t* msg, size_t size);
 
+/**
+ * A run key made ready for many tags: libsodium's HMAC-SHA256 state after the
+ * key's inner and outer pad blocks, computed once and copied for each message
+ * (as the firmware's hmac_sha256_key_t does).  The tags are those of
+ * sign_message() / message_tag_ok() under the same key, for two SHA-256
+ * compressions fewer per message (of 4-6 for the SIL's messages).  A node that
+ * signs or checks every tick holds one; the state is wiped on destruction.
+ */
+class MacKey {
+public:
+    /** @throws std::runtime_error if libsodium cannot be initialised. */
+    explicit MacKey(const RunKey& key);
+    MacKey(const MacKey&) = default;
+    MacKey& operator=(const MacKey&) = default;
+    ~MacKey();
+
+    /** sign_message() under this key. */
+    void sign(uint8_t* msg, size_t size, int64_t seq) const;
+    /** message_tag_ok() under this key. */
+    bool tag_ok(const uint8_t* msg, size_t size) const;
+
+private:
+    crypto_auth_hmacsha256_state keyed_;
+};
+
 /** The sender side of one channel: numbers its messages 1, 2, 3, ... */
 class ChannelSigner {
 public:
     /** Sign `bytes` (an encoded message) with the next number. */
     void sign(const RunKey& key, std::vector<uint8_t>& bytes) {
         sign_message(key, bytes.data(), bytes.size(), ++seq_);
+    }
+    /** The same, with the keyed state made once. */
+    void sign(const MacKey& key, std::vector<uint8_t>& bytes) {
+        key.sign(bytes.data(), bytes.size(), ++seq_);
     }
     int64_t last_seq() const { return seq_; }
 
@@ -79,12 +110,16 @@ class ChannelGuard {
 public:
     /** Accept a message with a right tag and a newer number; count anything else. */
     bool accept(const RunKey& key, const uint8_t* msg, size_t size);
+    /** The same, with the keyed state made once. */
+    bool accept(const MacKey& key, const uint8_t* msg, size_t size);
     int64_t last_seq() const { return last_seq_; }
     uint64_t forged() const { return forged_; }      ///< wrong tag, or too short for one
     uint64_t replayed() const { return replayed_; }  ///< right tag, number not newer
     uint64_t rejected() const { return forged_ + replayed_; }
 
 private:
+    bool admit(bool tag_ok, const uint8_t* msg, size_t size);
+
     int64_t last_seq_ = 0;
     uint64_t forged_ = 0, replayed_ = 0;
 };

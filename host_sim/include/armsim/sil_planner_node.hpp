@@ -110,6 +110,7 @@ private:
     const SilSetup& setup_;
     PlanFn plan_;
     PlannerNodeOptions opt_;
+    MacKey mac_;                     // opt_.key, made ready once
 
     int32_t next_plan_id_ = 1;
     Endpoint goal_;                  // the scenario's, then each plan_request_t's

@@ -117,6 +117,7 @@ private:
     const SilSetup& setup_;
     std::unique_ptr<PlantModel> plant_;
     PlantNodeOptions opt_;
+    MacKey mac_;                         // opt_.key, made ready once
     RunRecord rec_;
 
     Phase phase_ = Phase::kStartup;

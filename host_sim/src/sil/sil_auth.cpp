@@ -102,12 +102,18 @@ void write_new_key_file(const std::string& path) {
     sodium_memzero(hex, sizeof hex);
 }
 
-void sign_message(const RunKey& key, uint8_t* msg, size_t size, int64_t seq) {
-    if (size < MSG_AUTH_TAIL_BYTES) throw std::invalid_argument("sign_message: message too short");
-    need_sodium();
+namespace {
+void write_seq(uint8_t* msg, size_t size, int64_t seq) {
     uint8_t* p = msg + size - MSG_AUTH_TAIL_BYTES;
     const auto u = static_cast<uint64_t>(seq);
     for (int i = 0; i < 8; ++i) p[i] = static_cast<uint8_t>(u >> (56 - 8 * i));
+}
+}  // namespace
+
+void sign_message(const RunKey& key, uint8_t* msg, size_t size, int64_t seq) {
+    if (size < MSG_AUTH_TAIL_BYTES) throw std::invalid_argument("sign_message: message too short");
+    need_sodium();
+    write_seq(msg, size, seq);
     crypto_auth_hmacsha256(msg + size - MSG_AUTH_MAC_BYTES, msg, size - MSG_AUTH_MAC_BYTES,
                            key.data());
 }
@@ -119,8 +125,33 @@ bool message_tag_ok(const RunKey& key, const uint8_t* msg, size_t size) {
                                          size - MSG_AUTH_MAC_BYTES, key.data()) == 0;
 }
 
-bool ChannelGuard::accept(const RunKey& key, const uint8_t* msg, size_t size) {
-    if (!message_tag_ok(key, msg, size)) {
+MacKey::MacKey(const RunKey& key) {
+    need_sodium();
+    crypto_auth_hmacsha256_init(&keyed_, key.data(), key.size());
+}
+
+MacKey::~MacKey() { sodium_memzero(&keyed_, sizeof keyed_); }
+
+void MacKey::sign(uint8_t* msg, size_t size, int64_t seq) const {
+    if (size < MSG_AUTH_TAIL_BYTES) throw std::invalid_argument("sign_message: message too short");
+    write_seq(msg, size, seq);
+    crypto_auth_hmacsha256_state st = keyed_;
+    crypto_auth_hmacsha256_update(&st, msg, size - MSG_AUTH_MAC_BYTES);
+    crypto_auth_hmacsha256_final(&st, msg + size - MSG_AUTH_MAC_BYTES);
+}
+
+bool MacKey::tag_ok(const uint8_t* msg, size_t size) const {
+    if (msg == nullptr || size < MSG_AUTH_TAIL_BYTES) return false;
+    uint8_t mine[MSG_AUTH_MAC_BYTES];
+    crypto_auth_hmacsha256_state st = keyed_;
+    crypto_auth_hmacsha256_update(&st, msg, size - MSG_AUTH_MAC_BYTES);
+    crypto_auth_hmacsha256_final(&st, mine);
+    // Constant time, as crypto_auth_hmacsha256_verify compares.
+    return crypto_verify_32(mine, msg + size - MSG_AUTH_MAC_BYTES) == 0;
+}
+
+bool ChannelGuard::admit(bool tag_ok, const uint8_t* msg, size_t size) {
+    if (!tag_ok) {
         ++forged_;
         return false;
     }
@@ -131,6 +162,14 @@ bool ChannelGuard::accept(const RunKey& key, const uint8_t* msg, size_t size) {
     }
     last_seq_ = seq;
     return true;
+}
+
+bool ChannelGuard::accept(const RunKey& key, const uint8_t* msg, size_t size) {
+    return admit(message_tag_ok(key, msg, size), msg, size);
+}
+
+bool ChannelGuard::accept(const MacKey& key, const uint8_t* msg, size_t size) {
+    return admit(key.tag_ok(msg, size), msg, size);
 }
 
 }  // namespace armsim::sil

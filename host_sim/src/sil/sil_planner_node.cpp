@@ -18,7 +18,7 @@ constexpr int32_t kMaxRevisionStep = 16;
 }  // namespace
 
 PlannerNode::PlannerNode(const SilSetup& setup, PlanFn plan, PlannerNodeOptions opt)
-    : setup_(setup), plan_(std::move(plan)), opt_(opt), goal_(setup.goal), deadline_(kInf) {
+    : setup_(setup), plan_(std::move(plan)), opt_(opt), mac_(opt_.key), goal_(setup.goal), deadline_(kInf) {
     if (!plan_) throw std::invalid_argument("PlannerNode: no planning function");
 }
 
@@ -91,13 +91,13 @@ void PlannerNode::plan_and_send(Transport& t, const ObstacleSet& obs, const Join
 }
 
 void PlannerNode::publish_plan(Transport& t) {
-    plan_signer_.sign(opt_.key, plan_bytes_);
+    plan_signer_.sign(mac_, plan_bytes_);
     t.publish(kChPlan, plan_bytes_);
 }
 
 void PlannerNode::publish_reply(Transport& t) {
     std::vector<uint8_t> b = encode(reply_);
-    reply_signer_.sign(opt_.key, b);
+    reply_signer_.sign(mac_, b);
     t.publish(kChPlanReply, b);
 }
 
@@ -136,7 +136,7 @@ void PlannerNode::on_message(Transport& t, const std::string& channel, const uin
         // would stamp the heartbeats and replies with its sim time, which this
         // run's firmware and plant refuse (the run faults or stalls), ack a
         // plan this firmware never loaded, and move the re-plan pose.
-        if (!status_guard_.accept(opt_.key, data, size)) return;
+        if (!status_guard_.accept(mac_, data, size)) return;
         // Only utime and tick now, without a full decode (the wire layer
         // knows where they are): the planner stays cheap on the every-tick
         // status stream, and decodes the rest when it needs it.
@@ -185,7 +185,7 @@ void PlannerNode::on_message(Transport& t, const std::string& channel, const uin
         }
     } else if (channel == kChObstacles) {
         armsil::obstacles_t m;
-        if (!obstacles_guard_.accept(opt_.key, data, size)) return;
+        if (!obstacles_guard_.accept(mac_, data, size)) return;
         // Revisions go up by one per change: a jump of more than
         // kMaxRevisionStep is forged, and taken it would make every real
         // update after it look old.
@@ -199,7 +199,7 @@ void PlannerNode::on_message(Transport& t, const std::string& channel, const uin
     } else if (channel == kChPlanRequest) {
         // A new goal (a set_goal event of the run); its request_id is a
         // revision like an obstacle change's, by the same rules.
-        if (!request_guard_.accept(opt_.key, data, size)) return;
+        if (!request_guard_.accept(mac_, data, size)) return;
         armsil::plan_request_t m{};
         if (!decode_plan_request(data, size, &m).empty() ||
             static_cast<int64_t>(m.request_id) > static_cast<int64_t>(revision_) + kMaxRevisionStep) {

@@ -67,7 +67,7 @@ bool disturbances_over(const SilSetup& setup, double t_s) {
 
 PlantNode::PlantNode(const SilSetup& setup, std::unique_ptr<PlantModel> plant,
                      PlantNodeOptions opt)
-    : setup_(setup), plant_(std::move(plant)), opt_(opt), deadline_(kInf) {
+    : setup_(setup), plant_(std::move(plant)), opt_(opt), mac_(opt_.key), deadline_(kInf) {
     if (!plant_) throw std::invalid_argument("PlantNode: no plant model");
     planner_view_ = setup_.planner_obstacles;
     gate_enabled_ = opt_.lockstep && opt_.heartbeat_period_ticks > 0;
@@ -94,7 +94,7 @@ void PlantNode::publish_sensor(Transport& t) {
     const auto c = plant_->encoder_counts();
     for (int j = 0; j < 3; ++j) s.encoder_counts[j] = c[static_cast<size_t>(j)];
     sensor_bytes_ = encode(s);
-    sensor_signer_.sign(opt_.key, sensor_bytes_);
+    sensor_signer_.sign(mac_, sensor_bytes_);
     t.publish(kChSensor, sensor_bytes_);
     sends_ = 1;
     sent_at_ = first_sent_at_ = t.now();
@@ -102,12 +102,12 @@ void PlantNode::publish_sensor(Transport& t) {
 }
 
 void PlantNode::resend_sensor(Transport& t) {
-    sensor_signer_.sign(opt_.key, sensor_bytes_);
+    sensor_signer_.sign(mac_, sensor_bytes_);
     t.publish(kChSensor, sensor_bytes_);
 }
 
 bool PlantNode::authentic(ChannelGuard& g, const uint8_t* data, size_t size) {
-    if (g.accept(opt_.key, data, size)) return true;
+    if (g.accept(mac_, data, size)) return true;
     ++rec_.rejected_auth["arm_plant"];
     return false;
 }
@@ -368,14 +368,14 @@ void PlantNode::advance(Transport& t) {
                     armsil::plan_request_t rq = plan_request_msg(std::nullopt, ev.goal, planner_view_, revision_,
                                                                  tick_ * setup_.tick_us);
                     std::vector<uint8_t> b = encode(rq);
-                    request_signer_.sign(opt_.key, b);
+                    request_signer_.sign(mac_, b);
                     t.publish(kChPlanRequest, b);
                 } else {
                     append_obstacles(planner_view_, ev.add);
                     remove_obstacles(planner_view_, ev.remove);  // present: checked by sil_setup_from_scenario
                     std::vector<uint8_t> ob =
                         encode(obstacles_to_msg(planner_view_, revision_, tick_ * setup_.tick_us));
-                    obstacles_signer_.sign(opt_.key, ob);
+                    obstacles_signer_.sign(mac_, ob);
                     t.publish(kChObstacles, ob);
                 }
                 rec_.events.push_back(EventLog{revision_, tick_, ev.description});
@@ -470,7 +470,7 @@ void PlantNode::free_run_tick(Transport& t) {
         const auto c = plant_->encoder_counts();
         for (int j = 0; j < 3; ++j) s.encoder_counts[j] = c[static_cast<size_t>(j)];
         std::vector<uint8_t> b = encode(s);
-        sensor_signer_.sign(opt_.key, b);
+        sensor_signer_.sign(mac_, b);
         t.publish(kChSensor, b);
     }
 }
