@@ -95,7 +95,7 @@ Result run(DynamicsModel model, bool friction, double sim_seconds, Integrator in
 
 void print(const char* name, const char* integrator, const Result& best, double ratio) {
     std::printf("plant %-30s %-13s %7.0fx real time (CPU time), %6.1f ns/RK4 step;"
-                " wall clock %7.0fx (checksum %.6g)",
+                " wall clock %7.0fx (checksum %.17g)",
                 name, integrator, best.rtf_cpu, best.ns_per_substep, best.rtf_wall, best.checksum);
     if (ratio > 0) std::printf("; %.2fx the reference", ratio);
     std::printf("\n");

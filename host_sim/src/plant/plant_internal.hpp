@@ -89,5 +89,69 @@ template <bool kThesis, bool kFriction>
     eom::evaluate<kThesis, kFriction, eom::Order::kAsWritten>(k, tr, v, cur, c, fst, stuck, xdd, di, hold);
 }
 
+/** Stages 2-4 of one classical RK4 step and the step's end (rk4_fast_stages()). */
+struct Rk4Stages {
+    double v2[3], v3[3], v4[3];             ///< the stage rates
+    double a2[3], a3[3], a4[3];             ///< the stage accelerations
+    double d2[3], d3[3], d4[3];             ///< the stage current rates
+    double dx[3], dv[3];                    ///< the step's increments of x and xd
+    double x1[3], xd1[3], i1[3];            ///< the state at the end of the step
+};
+
+/**
+ * One classical RK4 step of length @p h of the fast evaluation
+ * (eom::Order::kFast) from (x0, xd0, i0), whose stage 1 (a1, d1) the caller
+ * has evaluated (it decides stick and release there): stages 2-4 and the
+ * weighted sum.  The one definition of the stages, for the reference
+ * substep (Plant::substep_free) and the long step (Plant::long_step).
+ *
+ * Static friction at a stage of rate v = v0 + c a: fs dir exp(-|v|) =
+ * fsd exp(-(|v| - |v0|)), with fsd = fs dir exp(-|v0|) and fsv = fs dir
+ * (both 0 for stuck joints); while v keeps the sign dir the exponent's
+ * argument is dir c a exactly: no rounding of v, and a shorter chain.
+ * kSignKept: the caller refuses the step unless every sliding joint's stage
+ * rates keep the sign dir (the long step), so the exponent is taken as
+ * dir c a without looking; otherwise (the reference) |v| - |v0| where the
+ * sign changes.
+ * @p hold2..hold4: the stages' holding torques of the stuck joints, or null.
+ */
+template <bool kThesis, bool kFriction, bool kSignKept>
+[[gnu::always_inline]] inline void rk4_fast_stages(const eom::Coeffs& k, const eom::Trig& trig, const eom::Drive& cmd,
+                                                   const double x0[3], const double xd0[3], const double i0[3],
+                                                   const double a1[3], const double d1[3], const double fsd[3],
+                                                   const double fsv[3], const double dir[3], unsigned stuck, double h,
+                                                   double* hold2, double* hold3, double* hold4, Rk4Stages* s) {
+    const double hh = 0.5 * h;
+    auto static_friction = [&](int i, double v, double dca) {
+        const double d = kSignKept || v * dir[i] > 0.0 ? dca : std::fabs(v) - std::fabs(xd0[i]);
+        return std::fabs(d) <= kSmall ? fsd[i] * small_expm(d) : fsv[i] * std::exp(-std::fabs(v));
+    };
+    // The stage at y0 + c (xrate, a, d): rates v, accelerations an, current rates dn.
+    auto stage = [&](double c, const double xrate[3], const double a[3], const double d[3], double v[3],
+                     double an[3], double dn[3], double* hold) {
+        double cur[3], fst[3] = {0, 0, 0};
+        for (int i = 0; i < 3; ++i) {
+            v[i] = xd0[i] + c * a[i];
+            cur[i] = i0[i] + c * d[i];
+            if (kFriction) fst[i] = static_friction(i, v[i], (c * dir[i]) * a[i]);
+        }
+        const double xs = x0[1] + c * xrate[1], xe = x0[2] + c * xrate[2];
+        const eom::Trig t = advance(trig, c * xrate[1], c * (kThesis ? xrate[2] : xrate[1] + xrate[2]), xs,
+                                    kThesis ? xe : xs + xe);
+        eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k, t, v, cur, cmd, fst, stuck, an, dn, hold);
+    };
+    stage(hh, xd0, a1, d1, s->v2, s->a2, s->d2, hold2);
+    stage(hh, s->v2, s->a2, s->d2, s->v3, s->a3, s->d3, hold3);
+    stage(h, s->v3, s->a3, s->d3, s->v4, s->a4, s->d4, hold4);
+    const double h6 = h / 6.0;
+    for (int i = 0; i < 3; ++i) {
+        s->dx[i] = h6 * (xd0[i] + 2.0 * (s->v2[i] + s->v3[i]) + s->v4[i]);
+        s->dv[i] = h6 * (a1[i] + 2.0 * (s->a2[i] + s->a3[i]) + s->a4[i]);
+        s->x1[i] = x0[i] + s->dx[i];
+        s->xd1[i] = xd0[i] + s->dv[i];
+        s->i1[i] = i0[i] + h6 * (d1[i] + 2.0 * (s->d2[i] + s->d3[i]) + s->d4[i]);
+    }
+}
+
 }  // namespace plant_detail
 }  // namespace armsim

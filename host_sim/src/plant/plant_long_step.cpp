@@ -31,6 +31,8 @@ namespace armsim {
 using plant_detail::advance;
 using plant_detail::kResync;
 using plant_detail::kSmall;
+using plant_detail::rk4_fast_stages;
+using plant_detail::Rk4Stages;
 using plant_detail::sgn;
 using plant_detail::small_expm;
 
@@ -63,7 +65,7 @@ bool Plant::long_step(double h, double* err_ratio) {
             fsv[i] = k_.fs * dir[i];
             fsd[i] = fsv[i] * ex_[i];
         }
-    double a1[3], a2[3], a3[3], a4[3], a5[3], d1[3], d2[3], d3[3], d4[3], d5[3];
+    double a1[3], a5[3], d1[3], d5[3];
     double h1[3], h2[3], h3[3], h4[3], h5[3];
     double* const hold1 = stuck ? h1 : nullptr;
     eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, trig_, y_.xd, y_.i, cmd_, fsd, stuck, a1, d1, hold1);
@@ -71,50 +73,20 @@ bool Plant::long_step(double h, double* err_ratio) {
         for (int i = 0; i < 3; ++i)
             if ((stuck & (1u << i)) && std::fabs(h1[i]) - k_.fs > 0.0) return false;  // breaks free now
     const Y& y0 = y_;
-    const double hh = 0.5 * h;
-    // As in substep_free(): static friction fs dir exp(-|v|) from the start's
-    // exp(-|v0|) and dir (v - v0), valid while v keeps the sign dir (checked
-    // below before the step is accepted).
-    auto static_friction = [&](int i, double v, double dca) {
-        return std::fabs(dca) <= kSmall ? fsd[i] * small_expm(dca) : fsv[i] * std::exp(-std::fabs(v));
-    };
-    double v2[3], v3[3], v4[3], cur[3], fst[3] = {0, 0, 0};
-    for (int i = 0; i < 3; ++i) {
-        v2[i] = y0.xd[i] + hh * a1[i];
-        cur[i] = y0.i[i] + hh * d1[i];
-        if (kFriction) fst[i] = static_friction(i, v2[i], (hh * dir[i]) * a1[i]);
-    }
-    const double x2s = y0.x[1] + hh * y0.xd[1], x2e = y0.x[2] + hh * y0.xd[2];
-    eom::Trig t = advance(trig_, hh * y0.xd[1], hh * (y0.xd[1] + y0.xd[2]), x2s, x2s + x2e);
-    eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, t, v2, cur, cmd_, fst, stuck, a2, d2,
-                                                         stuck ? h2 : nullptr);
-    for (int i = 0; i < 3; ++i) {
-        v3[i] = y0.xd[i] + hh * a2[i];
-        cur[i] = y0.i[i] + hh * d2[i];
-        if (kFriction) fst[i] = static_friction(i, v3[i], (hh * dir[i]) * a2[i]);
-    }
-    const double x3s = y0.x[1] + hh * v2[1], x3e = y0.x[2] + hh * v2[2];
-    t = advance(trig_, hh * v2[1], hh * (v2[1] + v2[2]), x3s, x3s + x3e);
-    eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, t, v3, cur, cmd_, fst, stuck, a3, d3,
-                                                         stuck ? h3 : nullptr);
-    for (int i = 0; i < 3; ++i) {
-        v4[i] = y0.xd[i] + h * a3[i];
-        cur[i] = y0.i[i] + h * d3[i];
-        if (kFriction) fst[i] = static_friction(i, v4[i], (h * dir[i]) * a3[i]);
-    }
-    const double x4s = y0.x[1] + h * v3[1], x4e = y0.x[2] + h * v3[2];
-    t = advance(trig_, h * v3[1], h * (v3[1] + v3[2]), x4s, x4s + x4e);
-    eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, t, v4, cur, cmd_, fst, stuck, a4, d4,
-                                                         stuck ? h4 : nullptr);
+    // The reference substep's stages over the whole step.  Their static
+    // friction is that of a rate keeping its sign dir, which is checked
+    // below before the step is accepted.
+    Rk4Stages st;
+    rk4_fast_stages<kThesis, kFriction, true>(k_, trig_, cmd_, y0.x, y0.xd, y0.i, a1, d1, fsd, fsv, dir, stuck, h,
+                                        stuck ? h2 : nullptr, stuck ? h3 : nullptr, stuck ? h4 : nullptr, &st);
+    const double *const v2 = st.v2, *const v3 = st.v3, *const v4 = st.v4;
+    const double *const a4 = st.a4, *const d4 = st.d4, *const dx = st.dx, *const dv = st.dv;
     const double h6 = h / 6.0;
     Y y1;
-    double dx[3], dv[3];
     for (int i = 0; i < 3; ++i) {
-        dx[i] = h6 * (y0.xd[i] + 2.0 * (v2[i] + v3[i]) + v4[i]);
-        dv[i] = h6 * (a1[i] + 2.0 * (a2[i] + a3[i]) + a4[i]);
-        y1.x[i] = y0.x[i] + dx[i];
-        y1.xd[i] = y0.xd[i] + dv[i];
-        y1.i[i] = y0.i[i] + h6 * (d1[i] + 2.0 * (d2[i] + d3[i]) + d4[i]);
+        y1.x[i] = st.x1[i];
+        y1.xd[i] = st.xd1[i];
+        y1.i[i] = st.i1[i];
     }
     // The end: sign checks first (cheap), then k5 = f(y1).
     if (kFriction)
@@ -123,7 +95,7 @@ bool Plant::long_step(double h, double* err_ratio) {
             if (!(bound_min(dir[i], y0.xd[i], v2[i], v3[i], v4[i], y1.xd[i]) > 0.0)) return false;
         }
     const eom::Trig t1 = advance(trig_, dx[1], dx[1] + dx[2], y1.x[1], y1.x[1] + y1.x[2]);
-    double ex1[3] = {1, 1, 1};
+    double ex1[3] = {1, 1, 1}, fst[3] = {0, 0, 0};
     for (int i = 0; i < 3; ++i) {
         if (!kFriction) break;
         const double dca = dir[i] * dv[i];

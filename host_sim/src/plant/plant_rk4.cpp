@@ -13,6 +13,8 @@ using plant_detail::advance_exp;
 using plant_detail::eval_as_written;
 using plant_detail::kResync;
 using plant_detail::kSmall;
+using plant_detail::rk4_fast_stages;
+using plant_detail::Rk4Stages;
 using plant_detail::sgn;
 using plant_detail::small_expm;
 using plant_detail::small_sincos;
@@ -20,7 +22,7 @@ using plant_detail::small_sincos;
 
 template <bool kThesis, bool kFriction>
 void Plant::substep_free(double h) {
-    double a1[3], a2[3], a3[3], a4[3], d1[3], d2[3], d3[3], d4[3], hold[3];
+    double a1[3], d1[3], hold[3];
     double fsd[3] = {0, 0, 0}, fsv[3] = {0, 0, 0};
     // Stage 1 is evaluated where release_stuck_joints() would evaluate
     // first, so its holding torques tell whether a stuck joint breaks free;
@@ -46,50 +48,15 @@ void Plant::substep_free(double h) {
     }
     stuck = kFriction ? stuck_ : 0u;
     const Y y0 = y_;
-    const double hh = 0.5 * h;
-    // Static friction at a stage of rate v = v0 + c a: fs dir exp(-|v|) =
-    // fsd exp(-(|v| - |v0|)), and while v keeps the sign dir the exponent's
-    // argument is dir c a exactly: no rounding of v, and a shorter chain.
-    auto static_friction = [&](int i, double v, double dca) {
-        const double d = v * dir_[i] > 0.0 ? dca : std::fabs(v) - std::fabs(y0.xd[i]);
-        return std::fabs(d) <= kSmall ? fsd[i] * small_expm(d) : fsv[i] * std::exp(-std::fabs(v));
-    };
-    double v2[3], v3[3], v4[3], cur[3], fst[3];
+    Rk4Stages st;
+    rk4_fast_stages<kThesis, kFriction, false>(k_, trig_, cmd_, y0.x, y0.xd, y0.i, a1, d1, fsd, fsv, dir_, stuck, h,
+                                        nullptr, nullptr, nullptr, &st);
+    const double* const dx = st.dx;
+    const double* const dv = st.dv;
     for (int i = 0; i < 3; ++i) {
-        v2[i] = y0.xd[i] + hh * a1[i];
-        cur[i] = y0.i[i] + hh * d1[i];
-        if (kFriction) fst[i] = static_friction(i, v2[i], (hh * dir_[i]) * a1[i]);
-    }
-    const double x2s = y0.x[1] + hh * y0.xd[1], x2e = y0.x[2] + hh * y0.xd[2];
-    eom::Trig t = advance(trig_, hh * y0.xd[1], hh * (kThesis ? y0.xd[2] : y0.xd[1] + y0.xd[2]), x2s,
-                     kThesis ? x2e : x2s + x2e);
-    eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, t, v2, cur, cmd_, fst, stuck, a2, d2, nullptr);
-    for (int i = 0; i < 3; ++i) {
-        v3[i] = y0.xd[i] + hh * a2[i];
-        cur[i] = y0.i[i] + hh * d2[i];
-        if (kFriction) fst[i] = static_friction(i, v3[i], (hh * dir_[i]) * a2[i]);
-    }
-    const double x3s = y0.x[1] + hh * v2[1], x3e = y0.x[2] + hh * v2[2];
-    t = advance(trig_, hh * v2[1], hh * (kThesis ? v2[2] : v2[1] + v2[2]), x3s,
-                kThesis ? x3e : x3s + x3e);
-    eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, t, v3, cur, cmd_, fst, stuck, a3, d3, nullptr);
-    for (int i = 0; i < 3; ++i) {
-        v4[i] = y0.xd[i] + h * a3[i];
-        cur[i] = y0.i[i] + h * d3[i];
-        if (kFriction) fst[i] = static_friction(i, v4[i], (h * dir_[i]) * a3[i]);
-    }
-    const double x4s = y0.x[1] + h * v3[1], x4e = y0.x[2] + h * v3[2];
-    t = advance(trig_, h * v3[1], h * (kThesis ? v3[2] : v3[1] + v3[2]), x4s,
-                kThesis ? x4e : x4s + x4e);
-    eom::evaluate<kThesis, kFriction, eom::Order::kFast>(k_, t, v4, cur, cmd_, fst, stuck, a4, d4, nullptr);
-    const double h6 = h / 6.0;
-    double dx[3], dv[3];
-    for (int i = 0; i < 3; ++i) {
-        dx[i] = h6 * (y0.xd[i] + 2.0 * (v2[i] + v3[i]) + v4[i]);
-        dv[i] = h6 * (a1[i] + 2.0 * (a2[i] + a3[i]) + a4[i]);
-        y_.x[i] = y0.x[i] + dx[i];
-        y_.xd[i] = y0.xd[i] + dv[i];
-        y_.i[i] = y0.i[i] + h6 * (d1[i] + 2.0 * (d2[i] + d3[i]) + d4[i]);
+        y_.x[i] = st.x1[i];
+        y_.xd[i] = st.xd1[i];
+        y_.i[i] = st.i1[i];
     }
     ++substeps_;
     t_ += h;
