@@ -133,7 +133,7 @@ MacKey::MacKey(const RunKey& key) {
 MacKey::~MacKey() { sodium_memzero(&keyed_, sizeof keyed_); }
 
 void MacKey::sign(uint8_t* msg, size_t size, int64_t seq) const {
-    if (size < MSG_AUTH_TAIL_BYTES) throw std::invalid_argument("sign_message: message too short");
+    if (size < MSG_AUTH_TAIL_BYTES) throw std::invalid_argument("MacKey::sign: message too short");
     write_seq(msg, size, seq);
     crypto_auth_hmacsha256_state st = keyed_;
     crypto_auth_hmacsha256_update(&st, msg, size - MSG_AUTH_MAC_BYTES);
