@@ -29,6 +29,17 @@
 # killed by a signal "CRASHED: killed by signal N (SIGNAME)", each with the
 # number of its tests that had finished.
 #
+# Parallel.  ARMSIL_TEST_JOBS programs (default: the number of cores) run
+# at once, started in the order above.  Each one's output is kept in a file
+# and printed whole with its verdict once it and every program before it
+# have finished, so the output reads as a run one at a time (only the
+# seconds differ).  ARMSIL_TEST_JOBS=1 runs one at a time.
+#
+# Running alone.  ARMSIL_TEST_ALONE_LIST=FILE (default tests/run_alone.txt
+# where it exists; empty: none) names programs that run with no other test
+# program beside them, because what they check depends on wall-clock time;
+# same format and checks as the skip list below.
+#
 # Skip list.  ARMSIL_TEST_SKIP_LIST=FILE (make test-sanitize sets it; make
 # test does not) names programs this run does not run, one a line: the file
 # name, then why (lines starting with # are comments).  Each is shown as
@@ -43,41 +54,44 @@ order=(firmware host_sim tools fuzz sil pil)
 default_limit=${ARMSIL_TEST_TIMEOUT:-600}
 kill_after=${ARMSIL_TEST_KILL_AFTER:-10}
 passed=0; failed=0; failures=()
-declare -A skip_why=()
-skipped=()
-if [[ -n "${ARMSIL_TEST_SKIP_LIST:-}" ]]; then
-  if [[ ! -r "$ARMSIL_TEST_SKIP_LIST" ]]; then
-    echo "run-tests: ARMSIL_TEST_SKIP_LIST: cannot read $ARMSIL_TEST_SKIP_LIST" >&2
+# read_list VAR FILE ARRAY: the "name why" lines of FILE (named by the
+# environment variable VAR) into the associative ARRAY; a name that is no
+# test program of the run is an error (a stale list would hide nothing).
+read_list() {
+  local var=$1 file=$2 name why t found
+  local -n list=$3
+  if [[ ! -r "$file" ]]; then
+    echo "run-tests: $var: cannot read $file" >&2
     exit 2
   fi
   while read -r name why; do
     [[ -z "$name" || "$name" == \#* ]] && continue
-    skip_why[$name]=${why:-no reason given}
-  done <"$ARMSIL_TEST_SKIP_LIST"
-  for name in "${!skip_why[@]}"; do
+    list[$name]=${why:-no reason given}
+  done <"$file"
+  for name in "${!list[@]}"; do
     found=0
     for t in "${bins[@]}" tests/*/test_*.sh; do [[ "${t##*/}" == "$name" ]] && found=1; done
     if ((!found)); then
-      echo "run-tests: $ARMSIL_TEST_SKIP_LIST names $name, which is no test program here" >&2
+      echo "run-tests: $file names $name, which is no test program here" >&2
       exit 2
     fi
   done
-fi
-log=$(mktemp); trap 'rm -f "$log"' EXIT
-
-# Stopping.  timeout(1) runs each program in a process group of its own,
-# out of reach of the terminal's Ctrl-C, so the runner passes a stop on as
-# SIGTERM (which timeout sends to the whole group; background children of a
-# script ignore SIGINT), lets the program clean up, and stops after it.
-# stop_signal is the number of the signal that stopped the run.
-stop_signal=0
-child=
-stop() {
-  stop_signal=$1
-  [[ -n "$child" ]] && kill -TERM "$child" 2>/dev/null
 }
-trap 'stop 2' INT
-trap 'stop 15' TERM
+declare -A skip_why=() alone_why=()
+skipped=()
+[[ -n "${ARMSIL_TEST_SKIP_LIST:-}" ]] && read_list ARMSIL_TEST_SKIP_LIST "$ARMSIL_TEST_SKIP_LIST" skip_why
+alone_list=${ARMSIL_TEST_ALONE_LIST-tests/run_alone.txt}
+if [[ -n "${ARMSIL_TEST_ALONE_LIST:-}" || ( -n "$alone_list" && -e "$alone_list" ) ]]; then
+  read_list ARMSIL_TEST_ALONE_LIST "$alone_list" alone_why
+fi
+
+# Parallel runs (see the file comment): each program's output in $logs/I.log.
+jobs=${ARMSIL_TEST_JOBS:-$(nproc 2>/dev/null || echo 1)}
+if ! [[ "$jobs" =~ ^[1-9][0-9]*$ ]]; then
+  echo "run-tests: ARMSIL_TEST_JOBS must be a whole number > 0, got \"$jobs\"" >&2
+  exit 2
+fi
+logs=$(mktemp -d); trap 'rm -rf "$logs"' EXIT
 
 # The program's limit in seconds (see the file comment).
 limit_of() {
@@ -91,25 +105,88 @@ limit_of() {
   echo "$limit"
 }
 
-# Run "$@" under its limit with its output in $log, shown as it comes;
-# returns the program's exit status (timeout's 124 or 137 when it ran out).
-run_limited() {
-  local limit=$1 rc; shift
-  : >"$log"
-  timeout --kill-after="$kill_after" "$limit" "$@" >"$log" 2>&1 </dev/null &
-  child=$!
-  tail -n +1 -s 0.1 -f --pid="$child" "$log" &
-  local shower=$!
-  while :; do
-    wait "$child" 2>/dev/null; rc=$?  # no "Killed" job notice: the verdict says it
-    kill -0 "$child" 2>/dev/null || break
+# The run, in order: unit tests first, programs before scripts.
+progs=()
+for d in "${order[@]}"; do
+  for t in "${bins[@]}"; do
+    [[ "$t" == "$B/tests/$d/"* && -x "$t" ]] && progs+=("$t")
   done
-  child=
-  wait "$shower" 2>/dev/null
-  return "$rc"
+  for t in tests/"$d"/test_*.sh; do
+    [[ -f "$t" ]] && progs+=("$t")
+  done
+done
+n=${#progs[@]}
+# Per program i: limit[i], state[i] (empty: not started, run, done),
+# start[i] and took[i] (seconds), rc[i]; pid_idx maps a running pid to i.
+declare -a limit=() state=() start=() took=() rc=()
+declare -A pid_idx=()
+for ((i = 0; i < n; i++)); do
+  limit[i]=$(limit_of "${progs[i]##*/}") || exit 2
+done
+
+# Stopping.  timeout(1) runs each program in a process group of its own,
+# out of reach of the terminal's Ctrl-C, so the runner passes a stop on as
+# SIGTERM (which timeout sends to the whole group; background children of a
+# script ignore SIGINT) to every running program, lets them clean up, and
+# stops after them.  stop_signal is the number of the signal that stopped
+# the run.
+# stopped_during names the programs that were running then.
+stop_signal=0 stopped_during=
+stop() {
+  stop_signal=$1
+  local pid i
+  for pid in "${!pid_idx[@]}"; do kill -TERM "$pid" 2>/dev/null; done
+  for ((i = 0; i < ${#progs[@]}; i++)); do
+    [[ "${state[i]:-}" == run ]] && stopped_during+="${stopped_during:+, }${progs[i]}"
+  done
+}
+trap 'stop 2' INT
+trap 'stop 15' TERM
+
+# Start program i in the background under its limit, its output in
+# $logs/i.log.
+start_one() {
+  local i=$1 t=${progs[$1]}
+  if [[ "$t" == *.sh ]]; then
+    timeout --kill-after="$kill_after" "${limit[i]}" env CMOCKA_MESSAGE_OUTPUT=TAP "$t" \
+      >"$logs/$i.log" 2>&1 </dev/null &
+  else
+    # Line-buffered stdout, so that the results of a program that hangs or
+    # dies are in the log up to that point.
+    timeout --kill-after="$kill_after" "${limit[i]}" env CMOCKA_MESSAGE_OUTPUT=TAP stdbuf -oL "$t" \
+      >"$logs/$i.log" 2>&1 </dev/null &
+  fi
+  pid_idx[$!]=$i
+  state[i]=run
+  start[i]=$SECONDS
 }
 
-# "plan finished passed failed skipped first_failures" of the TAP in $log.
+# Wait until at least one running program has ended and record the exit
+# status of each that has (timeout's 124 or 137 when it ran out).  It polls:
+# bash's wait -n misses a job that ended while the runner was busy printing.
+# The pause is read's timeout on a pipe no one writes, so no process is
+# started for it.
+exec {pause_fd}<> <(:)
+reap_ended() {
+  local pid i status ended=0
+  while :; do
+    for pid in "${!pid_idx[@]}"; do
+      kill -0 "$pid" 2>/dev/null && continue
+      wait "$pid"; status=$?
+      i=${pid_idx[$pid]}
+      unset "pid_idx[$pid]"
+      rc[i]=$status
+      took[i]=$((SECONDS - start[i]))
+      state[i]=done
+      [[ -n "${alone_why[${progs[i]##*/}]+set}" ]] && alone=0
+      ended=1
+    done
+    ((ended || ${#pid_idx[@]} == 0)) && return 0
+    read -r -t 0.1 -u "$pause_fd"
+  done
+}
+
+# "plan finished passed failed skipped first_failures" of the TAP in file $1.
 tap_counts() {
   awk '
     !plan && /^1\.\.[0-9]+[[:space:]]*$/ { plan = substr($0, 4) + 0; next }
@@ -119,74 +196,94 @@ tap_counts() {
       else if ($0 ~ /^not ok [0-9]+ # SKIP/) s++
       else { f++; if (f <= 3) { sub(/^not ok [0-9]+ (- )?/, ""); names = names (f > 1 ? ", " : "") $0 } }
     }
-    END { printf "%d %d %d %d %d %s\n", plan, seen, p, f, s, names }' "$log"
+    END { printf "%d %d %d %d %d %s\n", plan, seen, p, f, s, names }' "$1"
 }
 
-stop_if_asked() {
-  if ((stop_signal)); then
-    echo "run-tests: stopped by SIG$(kill -l "$stop_signal") $1" >&2
-    exit $((128 + stop_signal))
-  fi
-}
-
-run_one() {
-  local t=$1 name limit rc start took plan seen p f s names why verdict
-  stop_if_asked "before $t"
+# Print program i (finished) whole: its name, its output, its verdict; count it.
+report_one() {
+  local i=$1 t=${progs[$1]} name plan seen p f s names why verdict
   name=${t##*/}
+  echo "=== $t"
   if [[ -n "${skip_why[$name]+set}" ]]; then
-    echo "=== $t"
     echo "--- $name: SKIPPED (${skip_why[$name]})"
     skipped+=("$t (${skip_why[$name]})")
     return
   fi
-  limit=$(limit_of "$name") || exit 2
-  echo "=== $t"
-  start=$SECONDS
-  if [[ "$t" == *.sh ]]; then
-    run_limited "$limit" env CMOCKA_MESSAGE_OUTPUT=TAP "$t"; rc=$?
-  else
-    # Line-buffered stdout, so that the results of a program that hangs or
-    # dies are in the log up to that point.
-    run_limited "$limit" env CMOCKA_MESSAGE_OUTPUT=TAP stdbuf -oL "$t"; rc=$?
-  fi
-  read -r plan seen p f s names < <(tap_counts)
-  took=$((SECONDS - start))
+  cat "$logs/$i.log"
+  read -r plan seen p f s names < <(tap_counts "$logs/$i.log")
+  local code=${rc[i]} lim=${limit[i]}
   why=
-  if ((stop_signal)); then
+  if ((stop_signal && code != 0)); then
     why="stopped: the run was interrupted"
-  elif (( (rc == 124 || rc == 137) && took >= limit )); then
-    why="TIMED OUT after $limit s"
-  elif ((rc > 128)); then
-    why="CRASHED: killed by signal $((rc - 128)) (SIG$(kill -l $((rc - 128)) 2>/dev/null || echo '?'))"
-  elif ((rc != 0)); then
-    why="exit status $rc"
+  elif (( (code == 124 || code == 137) && took[i] >= lim )); then
+    why="TIMED OUT after $lim s"
+  elif ((code > 128)); then
+    why="CRASHED: killed by signal $((code - 128)) (SIG$(kill -l $((code - 128)) 2>/dev/null || echo '?'))"
+  elif ((code != 0)); then
+    why="exit status $code"
   fi
   if ((plan == 0)); then
-    if ((rc == 0)); then p=1; f=0; else p=0; f=1; fi
+    if ((code == 0)); then p=1; f=0; else p=0; f=1; fi
     verdict=$([[ -z "$why" ]] && echo "passed" || echo "FAILED ($why)")
   else
     f=$((f + plan - seen))
-    ((rc != 0 && f == 0)) && f=1
+    ((code != 0 && f == 0)) && f=1
     verdict="$p passed, $f failed"
     ((s)) && verdict+=", $s skipped"
     [[ -n "$names" ]] && verdict+=" (failed: $names)"
     ((seen < plan)) && verdict+="; only $seen of $plan tests finished"
     [[ -n "$why" ]] && verdict+="; $why"
   fi
-  echo "--- $name: $verdict [${took} s]"
+  echo "--- $name: $verdict [${took[i]} s]"
   passed=$((passed + p)); failed=$((failed + f))
-  ((rc != 0 || f > 0)) && failures+=("$t (${why:-$f failed})")
-  stop_if_asked "during $t"
+  ((code != 0 || f > 0)) && failures+=("$t (${why:-$f failed})")
 }
 
-for d in "${order[@]}"; do
-  for t in "${bins[@]}"; do
-    [[ "$t" == "$B/tests/$d/"* && -x "$t" ]] && run_one "$t"
+# Start programs in order while there is room: at most $jobs at once, and a
+# program of the alone list only when nothing else runs (and nothing beside
+# it).  Print the finished ones in order.  What was running when a stop came
+# is named in the runner's last message.
+# bash reports a background program killed by a signal ("Segmentation
+# fault", "Killed") on its own stderr whenever it notices, not only in wait;
+# the verdict says it, so the loop runs with the runner's stderr on
+# /dev/null and its own messages go to runner_err.
+exec {runner_err}>&2 2>/dev/null
+next=0 shown=0 alone=0
+while ((shown < n)); do
+  while ((!stop_signal && next < n)); do
+    name=${progs[next]##*/}
+    if [[ -n "${skip_why[$name]+set}" ]]; then
+      state[next]=done; next=$((next + 1)); continue
+    fi
+    running=${#pid_idx[@]}
+    ((running >= jobs || alone)) && break
+    if [[ -n "${alone_why[$name]+set}" ]]; then
+      ((running > 0)) && break
+      alone=1
+    fi
+    start_one "$next"; next=$((next + 1))
   done
-  for t in tests/"$d"/test_*.sh; do
-    [[ -f "$t" ]] && run_one "$t"
+  while ((shown < n)) && [[ "${state[shown]:-}" == done ]]; do
+    report_one "$shown"
+    shown=$((shown + 1))
   done
+  ((shown < n)) || break
+  if ((stop_signal)); then
+    if ((${#pid_idx[@]} == 0)); then
+      # Nothing left running: the run ends here.
+      [[ -n "$stopped_during" ]] && where="during $stopped_during" || where="before ${progs[next]}"
+      echo "run-tests: stopped by SIG$(kill -l "$stop_signal") $where" >&"$runner_err"
+      exit $((128 + stop_signal))
+    fi
+  fi
+  reap_ended
 done
+exec 2>&"$runner_err" {runner_err}>&-
+if ((stop_signal)); then
+  [[ -n "$stopped_during" ]] && where="during $stopped_during" || where="after the last program"
+  echo "run-tests: stopped by SIG$(kill -l "$stop_signal") $where" >&2
+  exit $((128 + stop_signal))
+fi
 echo
 if ((${#skipped[@]})); then
   echo "skipped test programs (ARMSIL_TEST_SKIP_LIST):"; printf '  %s\n' "${skipped[@]}"

@@ -37,9 +37,15 @@ fake tests/host_sim/test_h_ok.sh 'echo fine'
 fake tests/host_sim/test_h_tap.sh 'printf "1..3\nok 1 - one\nok 2 - two\nok 3 - three\n"'
 fake tests/pil/test_i_bad.sh 'exit 3'
 
-out=$(cd "$tmp" && env -u ARMSIL_TEST_TIMEOUT ARMSIL_TEST_TIMEOUT_test_e_hang=1 ARMSIL_TEST_TIMEOUT_test_f_stubborn=1 \
-      ARMSIL_TEST_KILL_AFTER=1 "$runner" fb fb/tests/firmware/test_{a_pass,b_fail,c_skip,d_plain} \
-      fb/tests/sil/test_{e_hang,f_stubborn,g_crash} 2>&1); rc=$?
+# The same run with 3 programs at a time and with one at a time.
+unset ARMSIL_TEST_TIMEOUT ARMSIL_TEST_SKIP_LIST ARMSIL_TEST_ALONE_LIST
+run_fakes() {
+  (cd "$tmp" && env ARMSIL_TEST_JOBS="$1" ARMSIL_TEST_TIMEOUT_test_e_hang=1 ARMSIL_TEST_TIMEOUT_test_f_stubborn=1 \
+     ARMSIL_TEST_KILL_AFTER=1 "$runner" fb fb/tests/firmware/test_{a_pass,b_fail,c_skip,d_plain} \
+     fb/tests/sil/test_{e_hang,f_stubborn,g_crash} 2>&1)
+}
+out1=$(run_fakes 1)
+out=$(run_fakes 3); rc=$?
 echo "$out" | sed 's/^/  | /'
 # passed+failed: a 2, b 2+2, c 1 (+1 skipped), d 1, e 1+1 unfinished, f 0+1, g 1+2, h 1, h_tap 3, i 0+1
 check "last line counts every case" "[[ \$(tail -n 1 <<<\"\$out\") == 'tests: 12 passed, 7 failed' ]]"
@@ -59,6 +65,43 @@ check "the summary lists the failed programs" \
 order=$(grep '^=== ' <<<"$out" | sed 's#.*/##' | tr '\n' ' ')
 check "order: firmware, host_sim, tools, sil, pil; programs before scripts" \
   "[[ '$order' == 'test_a_pass test_b_fail test_c_skip test_d_plain test_h_ok.sh test_h_tap.sh test_e_hang test_f_stubborn test_g_crash test_i_bad.sh ' ]]"
+# Only the seconds in brackets may differ (the hangs' timers ran side by side).
+check "3 at a time prints what 1 at a time prints, in the same order" \
+  "diff <(sed 's/ \[[0-9]* s\]\$//' <<<\"\$out1\") <(sed 's/ \[[0-9]* s\]\$//' <<<\"\$out\") >&2"
+
+# Programs run at once (ARMSIL_TEST_JOBS), except those of the alone list:
+# each fake logs when it starts and ends; p and q pass only if they run at
+# the same time (each waits for the other's start), and r, listed to run
+# alone, must start after p and q ended and end before s starts.
+mkdir -p "$tmp/par/fb/tests/firmware" "$tmp/par/tests"
+events=$tmp/par/events
+par() {  # par NAME BODY
+  printf '#!/usr/bin/env bash\necho "start %s" >>"%s"\n%s || exit 1\necho "end %s" >>"%s"\n' \
+    "$1" "$events" "$2" "$1" "$events" >"$tmp/par/fb/tests/firmware/test_$1"
+  chmod +x "$tmp/par/fb/tests/firmware/test_$1"
+}
+await() {  # the shell code that waits up to 5 s for the start of $1
+  echo "for i in \$(seq 50); do grep -q 'start $1' '$events' && exit 0; sleep 0.1; done; exit 1"
+}
+par p "( $(await q) )"
+par q "( $(await p) )"
+par r "sleep 0.3"
+par s "sleep 0.3"
+printf 'test_r  checks that it runs alone\n' >"$tmp/par/tests/alone.txt"
+out=$(cd "$tmp/par" && ARMSIL_TEST_JOBS=4 ARMSIL_TEST_ALONE_LIST=tests/alone.txt "$runner" fb \
+      fb/tests/firmware/test_{p,q,r,s} 2>&1); rc=$?
+echo "$out" | sed 's/^/  | /'; sed 's/^/  | events: /' "$events"
+check "two programs run at the same time" "((rc == 0)) && [[ \$(tail -n 1 <<<\"\$out\") == 'tests: 4 passed, 0 failed' ]]"
+check "a program of the alone list runs with nothing beside it" \
+  "[[ \$(grep -n 'start r' '$events' | cut -d: -f1) == 5 && \$(sed -n 6p '$events') == 'end r' ]]"
+: >"$events"
+out=$(cd "$tmp/par" && ARMSIL_TEST_JOBS=1 "$runner" fb fb/tests/firmware/test_{p,q} 2>&1); rc=$?
+check "one at a time, they do not (ARMSIL_TEST_JOBS=1)" "((rc != 0)) && grep -q '^--- test_p: FAILED (exit status 1)' <<<\"\$out\""
+printf 'test_gone  stale\n' >"$tmp/par/tests/stale.txt"
+out=$(cd "$tmp/par" && ARMSIL_TEST_ALONE_LIST=tests/stale.txt "$runner" fb fb/tests/firmware/test_r 2>&1); rc=$?
+check "an alone list naming no program is an error" "((rc == 2)) && grep -q 'names test_gone, which is no test program' <<<\"\$out\""
+out=$(cd "$tmp/par" && ARMSIL_TEST_JOBS=two "$runner" fb fb/tests/firmware/test_r 2>&1); rc=$?
+check "a bad ARMSIL_TEST_JOBS is an error" "((rc == 2)) && grep -q 'ARMSIL_TEST_JOBS must be a whole number' <<<\"\$out\""
 
 # A skip list (ARMSIL_TEST_SKIP_LIST, make test-sanitize's): the programs it
 # names are shown as skipped with the reason, not run, not counted; a name
