@@ -387,7 +387,17 @@ lcm: $(LCM_STAMP)
 lcm-route:
 	@tools/lcm-route.sh
 
-test: all lcm-route
+# The programs the tests run besides their own: every app and script but
+# the ones only the benchmarks run (tools/bench/bench_tube.sh), and the
+# target images (the PIL tests boot them on QEMU).
+BENCH_ONLY_APPS := arm_scenes arm_stepseq arm_tubecheck
+TEST_RUNS_BIN   := $(filter-out $(patsubst %,$(B)/bin/%,$(BENCH_ONLY_APPS)) $(FW_HOST_BIN) $(B)/bin/arm_plot_gains,$(ALL_BIN))
+# What the tests need, built and no more: the test programs, the corpus
+# replayers and what the tests run.  A SANITIZE build (make test-sanitize)
+# builds just that; the normal build's `make test` builds and checks
+# everything first (`all`: benches, fw-purity, hdr-check and the rest).
+TEST_NEEDS := $(TEST_BIN) $(FUZZ_REPLAY_BIN) $(TEST_RUNS_BIN) firmware-arm firmware-stm32
+test: $(if $(strip $(SANITIZE)),$(TEST_NEEDS),all) lcm-route
 	@tools/run-tests.sh $(B) $(sort $(TEST_BIN))
 
 # ---- sanitizers and fuzzing (docs/fuzzing.md) ----------------------------
