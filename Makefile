@@ -57,6 +57,13 @@ $(B)/deps.mk: tools/install-deps.sh
 # ---- flags ---------------------------------------------------------------
 WARN      := -Wall -Wextra -Werror
 OPT       ?= -O2 -g
+# MAIN_OPT, when set, replaces OPT for the objects of the programs' own
+# sources (tests/, host_sim/apps/, tools/apps/: their mains, test cases,
+# command lines), the libraries keeping OPT.  make test-sanitize sets it
+# (SAN_MAIN_OPT, below).
+ifneq ($(strip $(MAIN_OPT)),)
+$(B)/obj/tests/%.o $(B)/obj/host_sim/apps/%.o $(B)/obj/tools/apps/%.o: override OPT = $(MAIN_OPT)
+endif
 DEPFLAGS   = -MMD -MP
 SYS_EIGEN  = $(patsubst -I%,-isystem %,$(EIGEN_CFLAGS))
 SYS_LCM    = $(patsubst -I%,-isystem %,$(LCM_CFLAGS))
@@ -423,12 +430,16 @@ SAN_ENV   := ASAN_OPTIONS=abort_on_error=0:strict_string_checks=1:check_initiali
              ARMSIL_TEST_SKIP_LIST=tests/sanitize_skip.txt \
              ARMSIL_ROOT=$(CURDIR)
 .PHONY: test-sanitize fuzz fuzz-build
-# SAN_OPT: the sanitizer tree is built at -O1 (ASan's recommended level):
-# gcc compiles it in far less time than at -O2, which is most of the
-# target's cost (docs/ci.md, stage 3).
-SAN_OPT   ?= -O1 -g
+# SAN_OPT: the sanitizer tree's libraries are built at -O1 (ASan's
+# recommended level): gcc compiles them in far less time than at -O2, which
+# is most of the target's cost (docs/ci.md, stage 3).  SAN_MAIN_OPT: the
+# programs' own objects (MAIN_OPT) at -O0, which gcc compiles in about half
+# the time of -O1; their run time does not change, the work being done in
+# the libraries (docs/ci.md: test_lazy_map 100 s of CPU either way).
+SAN_OPT      ?= -O1 -g
+SAN_MAIN_OPT ?= -O0 -g
 test-sanitize:
-	$(SAN_ENV) $(MAKE) B=$(SAN_B) SANITIZE="$(SAN_FLAGS)" OPT="$(SAN_OPT)" test
+	$(SAN_ENV) $(MAKE) B=$(SAN_B) SANITIZE="$(SAN_FLAGS)" OPT="$(SAN_OPT)" MAIN_OPT="$(SAN_MAIN_OPT)" test
 
 # make fuzz: every harness of tests/fuzz/ built with Debian's clang and
 # libFuzzer (installed by tools/install-fuzz-deps.sh, for this target only)
