@@ -41,11 +41,14 @@ class ToolError(Exception):
 
 def find_tool(name, bin_dirs):
     """A built program: next to arm_report (build/bin when installed), then
-    $ARMSIL_BUILD/bin, then ROOT/build/bin."""
+    $ARMSIL_BUILD/bin, or ROOT/build/bin when ARMSIL_BUILD is unset.  Never
+    the normal build's when ARMSIL_BUILD names another tree: a program
+    missing from the sanitizer tree must fail, not run unsanitized."""
     dirs = list(bin_dirs)
     if os.environ.get("ARMSIL_BUILD"):
         dirs.append(os.path.join(os.environ["ARMSIL_BUILD"], "bin"))
-    dirs.append(os.path.join(repo_root(), "build", "bin"))
+    else:
+        dirs.append(os.path.join(repo_root(), "build", "bin"))
     for d in dirs:
         p = os.path.join(d, name)
         if os.path.isfile(p) and os.access(p, os.X_OK):
