@@ -12,7 +12,8 @@
 // then SIGKILL), and completes DIR/result.json.  Ctrl-C stops the run
 // cleanly (the plant still writes what it recorded).  --single-process runs
 // the same nodes in this process (sil_batch.hpp).
-// --inject FAULT@S (tests): FAULT is kill-planner, kill-firmware, or one of
+// --inject FAULT@S (tests): FAULT is kill-planner, kill-firmware,
+// stall-planner (stopped 200 ms of every 300 ms for 3 s: alive but late), or one of
 // arm_inject's forged messages (plan-range, plan-fingerprint, plan-truncated,
 // plan-too-long, obstacles-forged, reply-empty-string, reply-utime-max,
 // sensor-tick-max, sensor-tick-min), applied at sim time S.
@@ -127,7 +128,7 @@ void print_summary(const nlohmann::json& r, const std::string& dir, const std::s
                 dir.c_str());
 }
 
-const char* const kFaults[] = {"kill-planner",      "kill-firmware",      "plan-range",      "plan-fingerprint",
+const char* const kFaults[] = {"kill-planner",      "kill-firmware",      "stall-planner",      "plan-range",      "plan-fingerprint",
                                "plan-truncated",    "plan-too-long",      "obstacles-forged", "reply-empty-string",
                                "reply-utime-max",   "sensor-tick-max",    "sensor-tick-min",
                                // forgeries (docs/security.md): refused by authentication
@@ -194,7 +195,8 @@ int main(int argc, char** argv) {
     cli::number(app, "--wall-timeout", &wall_timeout,
                 "stop a run that takes longer than S of wall time (default 120 + 2 x the timeout)", "S",
                 cli::at_least(1e-3));
-    app.add_option("--inject", "fault injection (tests), repeatable: FAULT is kill-planner, kill-firmware or "
+    app.add_option("--inject", "fault injection (tests), repeatable: FAULT is kill-planner, kill-firmware, "
+                               "stall-planner (SIGSTOP 200 ms of every 300 ms, for 3 s) or "
                                "one of arm_inject's forged messages (plan-range, plan-fingerprint, "
                                "plan-truncated, plan-too-long, obstacles-forged, reply-empty-string, "
                                "reply-utime-max, sensor-tick-max, sensor-tick-min) or a forgery "
@@ -393,6 +395,8 @@ int main(int argc, char** argv) {
             if (inj.kind == "kill-planner" || inj.kind == "kill-firmware") {
                 ia.insert(ia.end(), {"kill", "--pid",
                                      std::to_string(inj.kind == "kill-planner" ? planner : firmware)});
+            } else if (inj.kind == "stall-planner") {
+                ia.insert(ia.end(), {"stall", "--pid", std::to_string(planner), "--count", "10"});
             } else {
                 ia.push_back(inj.kind);
             }

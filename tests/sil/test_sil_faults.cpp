@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -249,6 +250,96 @@ void test_planner_death_makes_firmware_hold_its_pose_and_report_the_fault(void**
     }
     std::printf("    fault at tick %zu, largest joint motion over 2 s: %.4f deg\n", onset, worst * kDegPerRad);
     assert_true(worst * kDegPerRad < 1.0);
+}
+
+// The planner of a loaded machine: its socket overflows and it loses the
+// first copy of every status with a tick in [lose_from, lose_to) (a copy
+// sent again gets through); and from the status of tick mute_from to that
+// of tick mute_to it is not scheduled at all, hearing and sending nothing.
+class LossyPlanner : public SilNode {
+public:
+    LossyPlanner(SilNode* inner, int64_t lose_from, int64_t lose_to, int64_t mute_from = -1,
+                 int64_t mute_to = -1)
+        : inner_(inner), lose_from_(lose_from), lose_to_(lose_to), mute_from_(mute_from), mute_to_(mute_to) {}
+    std::vector<std::string> channels() const override { return inner_->channels(); }
+    void start(Transport& t) override { inner_->start(t); }
+    void on_message(Transport& t, const std::string& ch, const uint8_t* d, size_t n) override {
+        armsil::status_t st;
+        if (ch == kChStatus && decode(d, n, &st)) {
+            if (st.tick >= mute_from_ && st.tick < mute_to_) muted_ = true;
+            if (st.tick >= mute_to_) muted_ = false;
+            if (st.tick >= lose_from_ && st.tick < lose_to_ && lost_.insert(st.tick).second) return;
+        }
+        if (!muted_) inner_->on_message(t, ch, d, n);
+    }
+    double next_deadline() const override { return muted_ ? 1e300 : inner_->next_deadline(); }
+    void on_deadline(Transport& t) override {
+        if (!muted_) inner_->on_deadline(t);
+    }
+    bool finished() const override { return inner_->finished(); }
+
+private:
+    SilNode* inner_;
+    int64_t lose_from_, lose_to_, mute_from_, mute_to_;
+    bool muted_ = false;
+    std::set<int64_t> lost_;
+};
+
+bool any_note_has(const RunRecord& rec, const char* what) {
+    for (const auto& n : rec.notes)
+        if (n.find(what) != std::string::npos) return true;
+    return false;
+}
+
+// Lost statuses are not a dead planner.  The planner heartbeats on the
+// statuses it sees; it lost all of ticks 1000..1799, so it had nothing to
+// heartbeat on at the gates of ticks 1250, 1500 and 1750, and (the plant
+// making no new status while it waits) never would have: the gate used to
+// give up after 2 s, the plant ran on and the firmware faulted at tick
+// 1751.  The plant now repeats its last sensor_t while it waits, the
+// repeated status reaches the planner, and the run is the clean run.
+void test_planner_that_lost_a_window_of_statuses_is_waited_for_not_faulted(void** state) {
+    (void)state;
+    static const std::string clean = clean_trajectory();
+    World w;
+    LossyPlanner planner(w.planner.get(), 1000, 1800);
+    w.bus.attach(w.plant.get());
+    w.bus.attach(w.fw.get(), false);
+    w.bus.attach(&planner, false);
+    w.bus.run();
+    const RunRecord& rec = w.plant->record();
+    std::printf("    %s after %lld gate waits; notes %zu\n", rec.status.c_str(),
+                static_cast<long long>(rec.heartbeat_gate_waits), rec.notes.size());
+    assert_string_equal(rec.status.c_str(), "reached_goal");
+    assert_int_equal(rec.ticks.back().status.fault_flags, 0);
+    assert_true(rec.heartbeat_gate_waits >= 3);
+    assert_false(any_note_has(rec, "gate dropped"));
+    assert_true(trajectory_csv(w.setup, rec) == clean);
+}
+
+// A planner silent for longer than heartbeat_wait_s is taken for dead (the
+// gate is dropped, noted); heard again, the gate is back.  Here it is not
+// scheduled from status 1000 to status 1260: the plant gives up on it after
+// 2 s at the gate of tick 1250 and runs on under the firmware's own timeout
+// (1000 ticks past the newest heartbeat, 750); the planner heartbeats on
+// status 1260, in time, and the gate is restored, which the run needs: the
+// planner later loses the statuses of ticks 3000..3799, which a dropped
+// gate would have let the firmware fault on (at tick 3751).
+void test_gate_dropped_for_a_silent_planner_comes_back_when_it_is_heard(void** state) {
+    (void)state;
+    static const std::string clean = clean_trajectory();
+    World w;
+    LossyPlanner planner(w.planner.get(), 3000, 3800, 1000, 1260);
+    w.bus.attach(w.plant.get());
+    w.bus.attach(w.fw.get(), false);
+    w.bus.attach(&planner, false);
+    w.bus.run();
+    const RunRecord& rec = w.plant->record();
+    for (const auto& n : rec.notes) std::printf("    note: %s\n", n.c_str());
+    assert_string_equal(rec.status.c_str(), "reached_goal");
+    assert_true(any_note_has(rec, "heartbeat gate dropped at tick 1250: planner silent for 2.0 s"));
+    assert_true(any_note_has(rec, "heartbeat gate restored"));
+    assert_true(trajectory_csv(w.setup, rec) == clean);
 }
 
 void test_firmware_death_ends_the_run_with_an_error_naming_the_missing_tick(void** state) {
@@ -576,6 +667,8 @@ int main() {
         cmocka_unit_test(test_truncated_plan_is_rejected_and_motion_kept),
         cmocka_unit_test(test_plan_longer_than_the_queue_is_rejected_and_motion_kept),
         cmocka_unit_test(test_planner_death_makes_firmware_hold_its_pose_and_report_the_fault),
+        cmocka_unit_test(test_planner_that_lost_a_window_of_statuses_is_waited_for_not_faulted),
+        cmocka_unit_test(test_gate_dropped_for_a_silent_planner_comes_back_when_it_is_heard),
         cmocka_unit_test(test_firmware_death_ends_the_run_with_an_error_naming_the_missing_tick),
         cmocka_unit_test(test_plan_reply_with_string_length_zero_is_dropped_not_thrown),
         cmocka_unit_test(test_replies_to_revisions_never_published_are_dropped_so_memory_stays_bounded),

@@ -248,6 +248,26 @@ void test_killed_planner_makes_the_firmware_hold_its_pose_and_report_the_fault(v
     expect_no_survivors(r);
 }
 
+// A planner the machine does not schedule (stopped 200 ms of every 300 ms
+// for 3 s) is alive but late: its socket overflows and it loses the
+// statuses it would heartbeat on.  Sim time waits for it (the plant repeats
+// its last sensor_t at the gate); nothing faults and the bytes are the
+// single-process run's.  (The gate used to give up after 2 s and the
+// firmware's heartbeat watchdog faulted the run.)
+void test_stalled_planner_is_waited_for_and_the_run_keeps_the_single_process_bytes(void** state) {
+    (void)state;
+    const std::string a = tmpdir() + "/two_planner_stalled", b = tmpdir() + "/two_stall_clean";
+    assert_int_equal(arm_sil({kTwo, "--out", a, "--quiet", "--inject", "stall-planner@1.0"}), 0);
+    assert_int_equal(arm_sil({kTwo, "--out", b, "--quiet", "--single-process"}), 0);
+    const nlohmann::json r = result(a);
+    std::printf("    %s, fault_flags %u, %.2f s wall at the heartbeat gate\n", r["status"].get<std::string>().c_str(),
+                r["fault_flags"].get<unsigned>(), r["heartbeat_gate_wall_s"].get<double>());
+    assert_string_equal(r["status"].get<std::string>().c_str(), "reached_goal");
+    assert_int_equal(r["fault_flags"].get<unsigned>(), 0);
+    assert_true(slurp(a + "/trajectory.csv") == slurp(b + "/trajectory.csv"));
+    expect_no_survivors(r);
+}
+
 void test_killed_firmware_ends_the_run_with_an_error_naming_the_missing_tick(void** state) {
     (void)state;
     const std::string a = tmpdir() + "/two_firmware_killed";
@@ -347,6 +367,7 @@ int main() {
         cmocka_unit_test(test_every_shipped_scenario_three_process_stays_in_the_tube_with_the_single_process_bytes),
         cmocka_unit_test(test_bad_messages_on_the_wire_are_rejected_counted_and_the_motion_is_kept),
         cmocka_unit_test(test_killed_planner_makes_the_firmware_hold_its_pose_and_report_the_fault),
+        cmocka_unit_test(test_stalled_planner_is_waited_for_and_the_run_keeps_the_single_process_bytes),
         cmocka_unit_test(test_killed_firmware_ends_the_run_with_an_error_naming_the_missing_tick),
         cmocka_unit_test(test_interrupt_stops_every_process_and_still_writes_the_run),
         cmocka_unit_test(test_forged_messages_are_dropped_counted_and_the_run_is_unchanged),

@@ -17,6 +17,9 @@
 //   sensor-tick-max   publishes a sensor_t of tick INT64_MAX
 //   sensor-tick-min   publishes a sensor_t of tick INT64_MIN
 //   kill              sends SIGKILL to --pid (a planner or firmware process)
+//   stall             stops --pid (SIGSTOP) for 200 ms of every 300 ms, --count
+//                     times, then lets it run (SIGCONT): a process a loaded
+//                     machine does not schedule, alive but late
 // The plan-* messages are signed with the run key (a trusted but faulty
 // sender, numbered after the last authentic plan seen), so they reach the
 // firmware's own checks.  The forgeries (docs/security.md) are not:
@@ -34,6 +37,7 @@
 #include <lcm/lcm.h>
 #include <signal.h>
 #include <sys/select.h>
+#include <time.h>
 
 #include <algorithm>
 #include <cmath>
@@ -203,8 +207,8 @@ int main(int argc, char** argv) {
     cli::setup(app);
     app.add_option("KIND", kind,
                    "plan-range (a plan_t with sigma = 200 deg), plan-fingerprint (a sensor_t on ARM_PLAN), "
-                   "plan-truncated (a plan_t cut short by 5 bytes), plan-too-long (300 waypoints) or kill "
-                   "(SIGKILL to --pid), or forge-CH-wrong-key, forge-CH-flipped, forge-CH-replay with CH "
+                   "plan-truncated (a plan_t cut short by 5 bytes), plan-too-long (300 waypoints), kill "
+                   "(SIGKILL to --pid) or stall (--pid stopped 200 ms of every 300 ms, --count times), or forge-CH-wrong-key, forge-CH-flipped, forge-CH-replay with CH "
                    "plan, obstacles, actuator, sensor or status")
         ->required();
     app.add_option("--lcm-url", url, "the run's LCM bus")->type_name("URL")->required();
@@ -215,14 +219,14 @@ int main(int argc, char** argv) {
     cli::number(app, "--count", [&](double x) { count = std::max(1, static_cast<int>(x)); },
                 "messages to publish (default 1)", "N", cli::at_least(0));
     cli::parse(app, argc, argv);
-    if (kind == "kill" && pid <= 0) {
-        std::fprintf(stderr, "arm_inject: kill needs --pid\n");
+    if ((kind == "kill" || kind == "stall") && pid <= 0) {
+        std::fprintf(stderr, "arm_inject: %s needs --pid\n", kind.c_str());
         return 2;
     }
     const char* forge_ch = nullptr;
     std::string forge_how;
     const bool forgery = parse_forgery(kind, &forge_ch, &forge_how);
-    const char* const kinds[] = {"kill", "plan-range", "plan-fingerprint", "plan-truncated", "plan-too-long",
+    const char* const kinds[] = {"kill", "stall", "plan-range", "plan-fingerprint", "plan-truncated", "plan-too-long",
                                  "obstacles-forged", "reply-empty-string", "reply-utime-max",
                                  "sensor-tick-max", "sensor-tick-min"};
     if (!forgery && std::none_of(std::begin(kinds), std::end(kinds), [&](const char* k) { return kind == k; })) {
@@ -301,6 +305,17 @@ int main(int argc, char** argv) {
         if (kind == "kill") {
             kill(static_cast<pid_t>(pid), SIGKILL);
             std::fprintf(stderr, "arm_inject: t >= %.3f s: SIGKILL to pid %ld\n", at, pid);
+            break;
+        } else if (kind == "stall") {
+            const timespec stopped{0, 200000000}, running{0, 100000000};
+            for (int k = 0; k < count; ++k) {
+                kill(static_cast<pid_t>(pid), SIGSTOP);
+                nanosleep(&stopped, nullptr);
+                kill(static_cast<pid_t>(pid), SIGCONT);
+                nanosleep(&running, nullptr);
+            }
+            std::fprintf(stderr, "arm_inject: t >= %.3f s: pid %ld stopped 200 ms of every 300 ms, %d times\n",
+                         at, pid, count);
             break;
         } else if (kind == "plan-range") {
             bytes = sil::encode(make_plan(id, 2, 200.0));

@@ -19,9 +19,17 @@
  *  - heartbeat gate: before every tick T that is a multiple of K =
  *    heartbeat_period_ticks, the plant waits until it has seen a planner
  *    heartbeat stamped with a sim time >= (T - K) ticks, so the firmware's
- *    sim-time heartbeat timeout can only fire when the planner is really gone
- *    (after heartbeat_wait_s of wall time the gate is dropped for the rest of
- *    the run and the firmware's own timeout takes over).
+ *    sim-time heartbeat timeout can only fire when the planner is really gone.
+ *    The planner heartbeats on the statuses it sees, and while the plant
+ *    waits no new status is made: so the plant repeats its last sensor_t
+ *    every plan_nudge_s (the firmware answers from its cache), and a planner
+ *    that lost every status of the window (a socket overflowing on a loaded
+ *    machine) gets one and answers.  The gate waits as long as the planner
+ *    is heard (any authentic reply, its 100 ms repeats included): it is
+ *    dropped only when the planner has said nothing for heartbeat_wait_s of
+ *    wall time (a dead planner) or sent no heartbeat recent enough for
+ *    heartbeat_wait_max_s; the firmware's own timeout then decides, and the
+ *    gate comes back as soon as the planner is heard again.
  * Authentication (docs/security.md): every sensor_t and obstacles_t it
  * sends is signed with the run key; an actuator_t, status_t, plan_t or
  * plan_reply_t without a right tag and a newer sequence number is refused and counted
@@ -70,7 +78,8 @@ struct PlantNodeOptions {
     int reply_max_resends = 4;          ///< then the run fails (1.25 s without an answer)
     double plan_timeout_s = 300.0;      ///< planner answer to an obstacle revision
     double plan_nudge_s = 0.1;          ///< while waiting for it, the last sensor_t is repeated this often
-    double heartbeat_wait_s = 2.0;      ///< wall time the gate waits for the planner
+    double heartbeat_wait_s = 2.0;      ///< wall time of planner silence after which the gate is dropped
+    double heartbeat_wait_max_s = 30.0; ///< wall time one gate waits for a planner that talks but never heartbeats
     double fault_hold_s = 2.5;          ///< sim time recorded in FAULT mode before the run ends
     double settle_s = 0.0;              ///< sim time recorded after the goal is held
     RunKey key{};                       ///< the run key (docs/security.md)
@@ -108,6 +117,7 @@ private:
     void finish(const std::string& status, const std::string& error);
     void on_reply(Transport& t, const uint8_t* data, size_t size);
     void free_run_tick(Transport& t);
+    void gate_deadline(Transport& t);    // nudge the planner, or drop the gate
     void take_plan_reply(Transport& t, const armsil::plan_reply_t& r);
     bool goal_held(const armsil::status_t& st) const;
     bool answers_tick(int64_t tick) const;  // a message stamped @p tick answers the sensor_t sent
@@ -145,7 +155,10 @@ private:
     int32_t revision_ = 0;               // latest revision published (obstacle change or new goal)
     int32_t current_plan_id_ = 0;        // plan the firmware should be running
     int64_t latest_heartbeat_utime_ = -1;
-    bool gate_enabled_ = true;
+    bool gate_configured_ = true;        // lockstep with K > 0
+    bool gate_enabled_ = true;           // configured, and not dropped for a silent planner
+    double planner_heard_at_ = -1e300;   // Transport::now() of the newest authentic, valid reply
+    double gate_started_ = 0.0;          // Transport::now() when the present gate wait began
     size_t next_event_ = 0;
     ObstacleSet planner_view_;
     int64_t fault_since_ = -1;

@@ -70,7 +70,7 @@ PlantNode::PlantNode(const SilSetup& setup, std::unique_ptr<PlantModel> plant,
     : setup_(setup), plant_(std::move(plant)), opt_(opt), deadline_(kInf) {
     if (!plant_) throw std::invalid_argument("PlantNode: no plant model");
     planner_view_ = setup_.planner_obstacles;
-    gate_enabled_ = opt_.lockstep && opt_.heartbeat_period_ticks > 0;
+    gate_configured_ = gate_enabled_ = opt_.lockstep && opt_.heartbeat_period_ticks > 0;
     rec_.rejected_auth["arm_plant"] = 0;
 }
 
@@ -227,6 +227,15 @@ void PlantNode::on_reply(Transport& t, const uint8_t* data, size_t size) {
         return;
     }
     latest_heartbeat_utime_ = std::max(latest_heartbeat_utime_, r.utime);
+    // The planner is alive: a gate dropped while it was silent comes back.
+    planner_heard_at_ = t.now();
+    if (gate_configured_ && !gate_enabled_) {
+        gate_enabled_ = true;
+        if (rec_.notes.size() < kMaxNotes) {
+            rec_.notes.push_back("planner heard again at tick " + std::to_string(tick_) +
+                                 ": heartbeat gate restored");
+        }
+    }
     // Only the revision awaited (or one still to come) can be taken: older
     // answers are history, so the map holds at most the revisions in flight.
     if (r.request_id >= awaited_revision_ && replies_.find(r.request_id) == replies_.end()) {
@@ -404,8 +413,9 @@ void PlantNode::advance(Transport& t) {
             if (phase_ != Phase::kAwaitHeartbeat) {
                 phase_ = Phase::kAwaitHeartbeat;
                 gate_since_ = real_now();
+                gate_started_ = t.now();
                 ++rec_.heartbeat_gate_waits;
-                deadline_ = t.now() + opt_.heartbeat_wait_s;
+                deadline_ = t.now() + opt_.plan_nudge_s;
             }
             return;
         }
@@ -529,18 +539,7 @@ void PlantNode::on_deadline(Transport& t) {
                        std::to_string(tick_) + ")");
             return;
         case Phase::kAwaitHeartbeat:
-            gate_enabled_ = false;
-            if (rec_.notes.size() < kMaxNotes) {
-                rec_.notes.push_back(
-                    "planner heartbeat missing at tick " + std::to_string(tick_) +
-                    " (newest stamped t = " +
-                    fmt("%.3f", static_cast<double>(latest_heartbeat_utime_) * 1e-6) +
-                    " s) after " + fmt("%.1f", opt_.heartbeat_wait_s) +
-                    " s wall: heartbeat gate dropped, the firmware's own timeout applies");
-            }
-            rec_.heartbeat_gate_wall_s += real_now() - gate_since_;
-            phase_ = Phase::kAwaitReply;  // any phase but kAwaitHeartbeat
-            advance(t);
+            gate_deadline(t);
             return;
         case Phase::kFreeRun:
             free_run_tick(t);
@@ -548,6 +547,38 @@ void PlantNode::on_deadline(Transport& t) {
         case Phase::kDone:
             return;
     }
+}
+
+void PlantNode::gate_deadline(Transport& t) {
+    // Silence is counted from the later of the gate's start and the last
+    // reply heard: a planner that talks is alive, however slowly it runs.
+    const double now = t.now();
+    const double silent_s = now - std::max(gate_started_, planner_heard_at_);
+    const double waited_s = now - gate_started_;
+    if (silent_s < opt_.heartbeat_wait_s && waited_s < opt_.heartbeat_wait_max_s) {
+        // The planner heartbeats on a status; none is made while the plant
+        // waits, and it may have lost the window's.  The last sensor_t
+        // again makes the firmware repeat its cached status (no step).
+        resend_sensor(t);
+        deadline_ = std::min({now + opt_.plan_nudge_s,
+                              std::max(gate_started_, planner_heard_at_) + opt_.heartbeat_wait_s,
+                              gate_started_ + opt_.heartbeat_wait_max_s});
+        return;
+    }
+    gate_enabled_ = false;
+    if (rec_.notes.size() < kMaxNotes) {
+        const std::string why =
+            silent_s >= opt_.heartbeat_wait_s
+                ? "planner silent for " + fmt("%.1f", silent_s) + " s wall"
+                : "no heartbeat recent enough after " + fmt("%.1f", waited_s) + " s wall";
+        rec_.notes.push_back("heartbeat gate dropped at tick " + std::to_string(tick_) + ": " + why +
+                             " (newest stamped t = " +
+                             fmt("%.3f", static_cast<double>(latest_heartbeat_utime_) * 1e-6) +
+                             " s); the firmware's own timeout applies until the planner is heard again");
+    }
+    rec_.heartbeat_gate_wall_s += real_now() - gate_since_;
+    phase_ = Phase::kAwaitReply;  // any phase but kAwaitHeartbeat
+    advance(t);
 }
 
 bool PlantNode::goal_held(const armsil::status_t& st) const {
