@@ -233,6 +233,102 @@ void test_a_frame_lost_on_the_line_costs_one_request_not_the_run(void**) {
     assert_int_equal(actuators, 2);
 }
 
+/** A bridge's publish callback that keeps every message, in order. */
+pil::PilBridge::Publish keep_in(std::vector<Msg>& out) {
+    return [&out](const char* ch, const void* d, size_t n) {
+        const auto* b = static_cast<const uint8_t*>(d);
+        out.emplace_back(ch, std::vector<uint8_t>(b, b + n));
+    };
+}
+
+/** Connect @p bridge in lockstep, compact format, giving requests up after 50 ms. */
+void connect_lockstep(pil::PilBridge& bridge, const fw_node_cfg_t& cfg, int32_t heartbeat_timeout_ticks) {
+    bridge.set_reply_timeout(0.05);
+    bridge.connect(pil_config_t{cfg.servo.tick_us, heartbeat_timeout_ticks, PIL_TICK_LOCKSTEP, PIL_FORMAT_COMPACT},
+                   1.0);
+}
+
+/** A port whose target answers late: what the target sends is held back
+ *  until the host writes again (a host too slow to be scheduled in time). */
+class LatePort : public pil::TargetPort {
+public:
+    explicit LatePort(pil::HostTarget& t) : t_(t) {}
+    void write(const uint8_t* d, size_t n) override {
+        hold_ = hold_next_;
+        hold_next_ = false;
+        t_.write(d, n);
+    }
+    size_t read(uint8_t* b, size_t cap, double to) override { return hold_ ? 0 : t_.read(b, cap, to); }
+    bool hold_next_ = false;
+
+private:
+    pil::HostTarget& t_;
+    bool hold_ = false;
+};
+
+fw_status_msg_t last_status_of(const std::vector<Msg>& out) {
+    armsil::status_t st{};
+    for (const auto& [ch, b] : out)
+        if (ch == "ARM_STATUS") assert_true(sil::decode(b.data(), b.size(), &st));
+    fw_status_msg_t r{};
+    r.tick = st.tick;
+    r.fault_flags = st.fault_flags;
+    return r;
+}
+
+// A HEARTBEAT lost on the line is sent again before the next request: the
+// plant's gate saw that heartbeat, so the target must have it before it
+// steps on (here the planner's only one for 1100 ticks: lost, the target's
+// watchdog would fire at tick 1001 and the arm hold, a trajectory SIL never
+// had).  A reply that comes after the bridge gave its request up is still
+// taken, and counted as late, not lost.
+void test_a_heartbeat_lost_on_the_line_is_sent_again_and_a_late_reply_is_taken(void**) {
+    fw_node_cfg_t cfg;
+    fw_node_default_cfg(&cfg);
+    pil::HostTarget target(cfg);
+    LossyPort port(target);
+    std::vector<Msg> out;
+    pil::PilBridge bridge(port, keep_in(out), kKey);
+    connect_lockstep(bridge, cfg, cfg.heartbeat_timeout_ticks);
+    for (int64_t t = 0; t < 500; ++t) {
+        const auto b = sensor(t);
+        bridge.on_lcm("ARM_SENSOR", b.data(), b.size());
+    }
+    const auto hb = heartbeat(499);
+    port.drop_next_ = true;
+    bridge.on_lcm("ARM_PLAN_REPLY", hb.data(), hb.size());
+    assert_int_equal(bridge.counters().timeouts, 1);
+    for (int64_t t = 500; t <= 1100; ++t) {
+        const auto b = sensor(t);
+        bridge.on_lcm("ARM_SENSOR", b.data(), b.size());
+    }
+    const fw_status_msg_t st = last_status_of(out);
+    std::printf("    tick %lld: fault_flags 0x%x, heartbeats sent again %llu\n", static_cast<long long>(st.tick),
+                static_cast<unsigned>(st.fault_flags),
+                static_cast<unsigned long long>(bridge.counters().heartbeat_resends));
+    assert_int_equal(st.tick, 1100);
+    assert_int_equal(st.fault_flags & ARMFW_FAULT_HEARTBEAT, 0);
+    assert_int_equal(bridge.counters().heartbeat_resends, 1);
+    assert_int_equal(bridge.counters().late_replies, 0);  // it was lost, not late
+
+    pil::HostTarget target2(cfg);
+    LatePort late(target2);
+    std::vector<Msg> out2;
+    pil::PilBridge b2(late, keep_in(out2), kKey);
+    connect_lockstep(b2, cfg, 0);
+    auto s0 = sensor(0), s1 = sensor(1);
+    b2.on_lcm("ARM_SENSOR", s0.data(), s0.size());
+    late.hold_next_ = true;
+    b2.on_lcm("ARM_SENSOR", s1.data(), s1.size());  // given up: its answer is held back
+    assert_int_equal(b2.counters().timeouts, 1);
+    assert_int_equal(last_status_of(out2).tick, 0);
+    s1 = sensor(1);  // the plant re-sends it
+    b2.on_lcm("ARM_SENSOR", s1.data(), s1.size());
+    assert_int_equal(b2.counters().late_replies, 1);
+    assert_int_equal(b2.counters().unanswered_in_a_row, 0);
+    assert_int_equal(last_status_of(out2).tick, 1);
+}
+
 // Free-running (the target on its own SysTick): samples are streamed, at
 // most two in flight; a newer one while two are is counted late, not
 // queued; the DONEs free the slots; a slot whose DONE never comes is freed
@@ -288,6 +384,7 @@ int main() {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_bridge_publishes_what_the_sil_firmware_publishes),
         cmocka_unit_test(test_a_frame_lost_on_the_line_costs_one_request_not_the_run),
+        cmocka_unit_test(test_a_heartbeat_lost_on_the_line_is_sent_again_and_a_late_reply_is_taken),
         cmocka_unit_test(test_streamed_samples_keep_at_most_two_in_flight_and_count_the_rest_late),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);

@@ -57,18 +57,24 @@ if [[ "$prog" == arm_pil ]]; then
     fail "arm_pil did not start QEMU -M $ARMSIL_PIL_MACHINE with $ARMSIL_PIL_ELF"
 fi
 grep -q "$prog: target up" "$log" || fail "the target never said HELLO to $prog"
-# A clean link loses nothing; on a heavily loaded machine QEMU may stall long
-# enough for the odd request to time out, which the lockstep protocol
-# recovers from (the plant re-sends) without changing a byte of the
-# trajectory, so a few are tolerated and reported, not more.
+# A clean link loses nothing.  On a loaded machine QEMU may stall past the
+# bridge's reply timeout: such a reply comes late (counted apart, "answered
+# late"), and the lockstep protocol takes it as it comes (the plant re-sends,
+# the target answers from its cache) without changing a byte, so late
+# replies are reported, not limited.  A frame truly lost (a stall that cuts a
+# frame on the target's idle timer) costs one re-sent request: a few are
+# tolerated and reported, not more.
 link=$(grep -E "target link: [0-9]+ frames" "$log" || true)
 [[ -n "$link" ]] || fail "the target's link counters are missing (no LINK_STATS at the end)"
 drops=$(sed -nE 's/.*dropped crc ([0-9]+) length ([0-9]+) truncated ([0-9]+) id ([0-9]+).*/\1 \2 \3 \4/p' <<< "$link" |
   awk '{print $1 + $2 + $3 + $4}')
-timeouts=$(sed -nE 's/.* ([0-9]+) timeouts.*/\1/p' "$log" | head -1)
-[[ "${drops:-x}" =~ ^[0-9]+$ && "${timeouts:-x}" =~ ^[0-9]+$ ]] || fail "cannot read drops/timeouts from $log"
-((${drops:-99} <= 3 && ${timeouts:-99} <= 3)) || fail "link trouble: $drops dropped frames, $timeouts timeouts"
-echo "link: $drops dropped frames, $timeouts request timeouts"
+timeouts=$(sed -nE 's/.* ([0-9]+) timeouts \(([0-9]+) answered late.*/\1/p' "$log" | head -1)
+late=$(sed -nE 's/.* ([0-9]+) timeouts \(([0-9]+) answered late.*/\2/p' "$log" | head -1)
+[[ "${drops:-x}" =~ ^[0-9]+$ && "${timeouts:-x}" =~ ^[0-9]+$ && "${late:-x}" =~ ^[0-9]+$ ]] ||
+  fail "cannot read drops/timeouts from $log"
+lost=$((${timeouts:-99} - ${late:-0}))
+((${drops:-99} <= 3 && lost <= 3)) || fail "link trouble: $drops dropped frames, $lost requests unanswered"
+echo "link: $drops dropped frames, $timeouts request timeouts ($late answered late, $lost unanswered)"
 
 # Bytes per tick in both directions, every frame of the run counted (plans,
 # heartbeats, acknowledgements): within a 921,600-baud 8N1 line (10 bits a

@@ -21,8 +21,6 @@
 // ARMSIL_HIL_PORT and ARMSIL_HIL_BAUD (default 921600, the board's rate).
 // Runs until SIGINT/SIGTERM (exit 0; the link counters are printed to
 // stderr), exit 2 on bad arguments, 1 if the device, the link or the bus fails.
-#include <signal.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -32,14 +30,7 @@
 #include "armpil/serve.hpp"
 #include "armsim/cli.hpp"
 
-namespace {
-
 using namespace armsim::pil;
-
-volatile sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
-
-}  // namespace
 
 int main(int argc, char** argv) {
     namespace cli = armsim::cli;
@@ -85,20 +76,10 @@ int main(int argc, char** argv) {
         return 1;
     }
     armsim::sil::RunKey key{};
-    try {
-        key = armsim::sil::take_run_key();
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "arm_hil: %s\n", e.what());
-        return 2;
-    }
-    struct sigaction sa {};
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
+    if (!serve_start(opt, &key)) return 2;
     std::fprintf(stderr,
                  "arm_hil: %s open at %ld baud 8N1 (raw, exclusive); waiting up to %.0f s for the target's "
                  "HELLO (reset the board now if it is already running)\n",
                  port_path.c_str(), baud, opt.hello_timeout_s);
-    return serve(*port, port->fd(), opt, key, g_stop);
+    return serve(*port, port->fd(), opt, key);
 }

@@ -51,9 +51,6 @@ namespace {
 
 using namespace armsim::pil;
 
-volatile sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
-
 std::string exe_dir() {
     char buf[PATH_MAX];
     const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
@@ -247,18 +244,7 @@ int main(int argc, char** argv) {
         return 2;
     }
     armsim::sil::RunKey key{};
-    try {
-        key = armsim::sil::take_run_key();
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "arm_pil: %s\n", e.what());
-        return 2;
-    }
-
-    struct sigaction sa {};
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
+    if (!serve_start(opt, &key)) return 2;
 
     std::unique_ptr<Qemu> vm;
     std::unique_ptr<TargetPort> port;
@@ -273,7 +259,7 @@ int main(int argc, char** argv) {
         } else {
             port = std::make_unique<HostTarget>(opt.cfg);
         }
-        rc = serve(*port, port_fd, opt, key, g_stop);
+        rc = serve(*port, port_fd, opt, key);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "arm_pil: %s\n", e.what());
         rc = 1;

@@ -76,7 +76,7 @@ void PilBridge::on_frame(const frame_t& f) {
             if ((f.payload[2] & (PIL_TICK_DONE_FOLLOWS | PIL_TICK_OWN)) == 0) {
                 done_.seq = f.payload[0];
                 done_.result = static_cast<int8_t>(f.payload[1]);
-                have_done_ = true;
+                on_done(done_.seq);
             }
             break;
         }
@@ -95,14 +95,14 @@ void PilBridge::on_frame(const frame_t& f) {
         if ((h.flags & (PIL_TICK_DONE_FOLLOWS | PIL_TICK_OWN)) == 0) {
             done_.seq = h.seq;
             done_.result = h.result;
-            have_done_ = true;
+            on_done(done_.seq);
         }
         if (h.flags & PIL_TICK_OWN) ++counters_.own_ticks;
         break;
     }
     case PIL_MSG_DONE:
         pil_unpack_done(f.payload, f.len, &done_);
-        have_done_ = true;
+        on_done(done_.seq);
         if (done_.result == PIL_LINK_SAMPLED && samples_done_ < samples_sent_) {
             const double dt = monotonic_s() - in_flight_at_[0];
             in_flight_at_[0] = in_flight_at_[1];
@@ -122,6 +122,19 @@ void PilBridge::on_frame(const frame_t& f) {
         break;
     default:
         break;
+    }
+}
+
+void PilBridge::on_done(uint8_t seq) {
+    have_done_ = true;
+    // Any answer shows the target alive; one to a request given up was late.
+    counters_.unanswered_in_a_row = 0;
+    for (size_t i = 0; i < gave_up_n_; ++i) {
+        if (gave_up_[i] == seq) {
+            ++counters_.late_replies;
+            gave_up_[i] = gave_up_[--gave_up_n_];
+            break;
+        }
     }
 }
 
@@ -177,6 +190,10 @@ uint8_t PilBridge::send(uint8_t id, const uint8_t* payload, size_t len) {
         need_resync_ = false;
         if (request(PIL_MSG_RESYNC, nullptr, 0) == kTimedOut) need_resync_ = true;
     }
+    if (heartbeat_pending_ && id != PIL_MSG_HEARTBEAT && id != PIL_MSG_RESYNC) {
+        ++counters_.heartbeat_resends;
+        send_heartbeat();
+    }
     const uint8_t seq = tx_seq_++;
     const int n = frame_encode(tx_.data(), tx_.size(), seq, id, payload, len);
     if (n <= 0) throw std::logic_error("pil bridge: frame_encode failed for id " + std::to_string(id));
@@ -194,7 +211,9 @@ int32_t PilBridge::request(uint8_t id, const uint8_t* payload, size_t len) {
     for (;;) {
         // A DONE for an older request (one that timed out) is skipped.
         if (have_done_ && done_.seq == seq) {
-            counters_.unanswered_in_a_row = 0;
+            // The target answers in order: no request before this one can
+            // be answered now (and their SEQs come round again).
+            gave_up_n_ = 0;
             return done_.result;
         }
         have_done_ = false;
@@ -202,6 +221,11 @@ int32_t PilBridge::request(uint8_t id, const uint8_t* payload, size_t len) {
         if (left <= 0) {
             ++counters_.timeouts;
             ++counters_.unanswered_in_a_row;
+            if (gave_up_n_ == sizeof gave_up_) {
+                std::memmove(gave_up_, gave_up_ + 1, sizeof gave_up_ - 1);
+                --gave_up_n_;
+            }
+            gave_up_[gave_up_n_++] = seq;
             return kTimedOut;
         }
         pump(left);
@@ -243,6 +267,7 @@ pil_hello_t PilBridge::connect(const pil_config_t& cfg, double timeout_s) {
     int32_t r = request(PIL_MSG_CONFIG, p, len);
     while (r == kTimedOut && monotonic_s() < deadline) {
         --counters_.timeouts;  // counted as a re-sent CONFIG, not as a lost reply of the run
+        --gave_up_n_;          // nor its answer, should it come, as a late one
         ++counters_.config_resends;
         r = request(PIL_MSG_CONFIG, p, len);
     }
@@ -385,9 +410,16 @@ void PilBridge::on_plan_reply(const uint8_t* b, size_t usize) {
         reject(ARMFW_E_MESSAGE);  // bytes after the message
         return;
     }
+    if (!heartbeat_pending_ || utime > heartbeat_utime_) heartbeat_utime_ = utime;
+    send_heartbeat();
+}
+
+int32_t PilBridge::send_heartbeat() {
     uint8_t p[PIL_LEN_HEARTBEAT];
-    const size_t plen = pil_pack_heartbeat(p, utime);
-    request(PIL_MSG_HEARTBEAT, p, plen);
+    const size_t plen = pil_pack_heartbeat(p, heartbeat_utime_);
+    const int32_t r = request(PIL_MSG_HEARTBEAT, p, plen);
+    heartbeat_pending_ = r == kTimedOut;
+    return r;
 }
 
 }  // namespace armsim::pil

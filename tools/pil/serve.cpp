@@ -11,6 +11,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "armsim/sil_lcm.hpp"
+
 namespace armsim::pil {
 
 namespace {
@@ -40,10 +42,12 @@ void on_message(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
 void print_counters(const char* prog, PilBridge& bridge) {
     const BridgeCounters& c = bridge.counters();
     std::fprintf(stderr,
-                 "%s: %llu LCM messages (%llu refused on the host), %llu requests, %llu timeouts, "
+                 "%s: %llu LCM messages (%llu refused on the host), %llu requests, %llu timeouts "
+                 "(%llu answered late, %llu heartbeats sent again), "
                  "%llu frames in, %llu published; sensor round trip mean %.0f us, max %.0f us\n",
                  prog, (unsigned long long)c.lcm_messages, (unsigned long long)c.host_rejects,
                  (unsigned long long)c.requests, (unsigned long long)c.timeouts,
+                 (unsigned long long)c.late_replies, (unsigned long long)c.heartbeat_resends,
                  (unsigned long long)c.frames_in, (unsigned long long)c.published,
                  c.sensor_requests ? 1e6 * c.sensor_time_s / double(c.sensor_requests) : 0.0,
                  1e6 * c.sensor_max_s);
@@ -104,8 +108,18 @@ void add_serve_options(CLI::App& app, ServeOptions& o) {
         ->check(CLI::IsMember({"lockstep", "systick"}));
 }
 
-int serve(TargetPort& port, int port_fd, const ServeOptions& o, const sil::RunKey& key,
-          const volatile sig_atomic_t& stop) {
+bool serve_start(const ServeOptions& o, sil::RunKey* key) {
+    try {
+        *key = sil::take_run_key();
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s: %s\n", o.program.c_str(), e.what());
+        return false;
+    }
+    sil::install_stop_signal_handlers();
+    return true;
+}
+
+int serve(TargetPort& port, int port_fd, const ServeOptions& o, const sil::RunKey& key) {
     const char* prog = o.program.c_str();
     lcm_t* lcm = nullptr;
     int rc = 0;
@@ -135,7 +149,7 @@ int serve(TargetPort& port, int port_fd, const ServeOptions& o, const sil::RunKe
         ctx.lcm = lcm;
         for (const char* ch : {"ARM_SENSOR", "ARM_PLAN", "ARM_PLAN_REPLY"}) lcm_subscribe(lcm, ch, on_message, &ctx);
         const int lcm_fd = lcm_get_fileno(lcm);
-        while (!stop && ctx.error.empty()) {
+        while (!sil::LcmTransport::stop_requested() && ctx.error.empty()) {
             if (bridge.counters().unanswered_in_a_row >= static_cast<uint64_t>(o.max_unanswered)) {
                 throw std::runtime_error("the target stopped answering: " +
                                          std::to_string(bridge.counters().unanswered_in_a_row) +

@@ -8,8 +8,11 @@
  * (docs/runs.md, "Lockstep protocol"):
  *  - start-up: tick 0 is re-sent every startup_resend_s until the firmware
  *    answers, at most startup_max_sends times;
- *  - lost reply: sensor T is re-sent after reply_timeout_s, at most
- *    reply_max_resends times, then the run fails naming tick T;
+ *  - lost reply: sensor T is re-sent every reply_timeout_s, at most
+ *    reply_max_resends times, then the run fails naming tick T.  The
+ *    whole wait (5 s) is generous against a slow host's scheduling: a late
+ *    reply only costs re-sends (the firmware answers a repeat from its
+ *    cache), and only a reply that never comes fails the run;
  *  - plan handshake: after tick 0, and after every obstacle event it
  *    publishes, the plant waits for the planner's plan_reply_t for that
  *    obstacle revision (sent only once the firmware acknowledged the plan), so
@@ -75,7 +78,10 @@ struct PlantNodeOptions {
     double startup_resend_s = 0.05;
     int startup_max_sends = 200;        ///< tick 0 sent at most this often (10 s)
     double reply_timeout_s = 0.25;
-    int reply_max_resends = 4;          ///< then the run fails (1.25 s without an answer)
+    /** Then the run fails: 5 s without an answer.  A PIL reply on a loaded
+     *  2-core machine took up to 1.13 s (QEMU not scheduled), and the
+     *  bridge's own give-up (25 requests unanswered) comes later still. */
+    int reply_max_resends = 20;
     double plan_timeout_s = 300.0;      ///< planner answer to an obstacle revision
     double plan_nudge_s = 0.1;          ///< while waiting for it, the last sensor_t is repeated this often
     double heartbeat_wait_s = 2.0;      ///< wall time of planner silence after which the gate is dropped

@@ -54,7 +54,9 @@ struct BridgeCounters {
     uint64_t host_rejects = 0;     ///< of which refused on the host and sent as REJECT
     uint64_t requests = 0;         ///< request frames sent
     uint64_t timeouts = 0;         ///< requests whose DONE did not come in time
-    uint64_t unanswered_in_a_row = 0;  ///< timeouts since the last DONE
+    uint64_t late_replies = 0;     ///< of those, answered later after all (a slow host, not a lost frame)
+    uint64_t unanswered_in_a_row = 0;  ///< timeouts since the last DONE (late ones count as answers)
+    uint64_t heartbeat_resends = 0;    ///< HEARTBEATs sent again because their DONE did not come
     uint64_t config_resends = 0;   ///< CONFIG sent again at connect (not in timeouts)
     uint64_t own_ticks = 0;        ///< TICK frames of the target's own (SysTick) ticks received (not
                                    ///< its first tick nor plan acknowledgements: full frames)
@@ -113,8 +115,14 @@ public:
     pil_link_stats_t link_stats();
 
     /** Seconds to wait for a DONE before giving a request up (default 0.2 s:
-     *  less than the plant's 0.25 s reply timeout, so that a frame lost on
-     *  the line costs one re-sent sensor message, not the run). */
+     *  less than the plant's 0.25 s re-send period, so that a frame lost on
+     *  the line costs one re-sent sensor message, not the run).  Giving up
+     *  loses nothing in lockstep: an answer that comes late is still
+     *  published (and counted in late_replies), a SENSOR the plant re-sends
+     *  is answered from the target's cache, and a HEARTBEAT not
+     *  acknowledged is sent again before the next request, so the target
+     *  has every heartbeat the plant's gate saw before it steps the next
+     *  tick (its watchdog must not fire on a frame lost on the line). */
     void set_reply_timeout(double s) { reply_timeout_s_ = s; }
 
     /** With the target on its own SysTick (CONFIG tick source 1), sensor
@@ -158,6 +166,16 @@ private:
     uint8_t tx_seq_ = 0;
     bool have_done_ = false;
     pil_done_t done_{};
+    // The SEQs of the requests given up since the last one answered, to tell
+    // a late answer (counted late_replies) from a lost one.
+    uint8_t gave_up_[8] = {};
+    size_t gave_up_n_ = 0;
+    void on_done(uint8_t seq);
+    // The newest heartbeat whose DONE did not come: sent again before the
+    // next request (the target keeps the largest, so a repeat is harmless).
+    bool heartbeat_pending_ = false;
+    int64_t heartbeat_utime_ = 0;
+    int32_t send_heartbeat();
     bool have_hello_ = false;
     pil_hello_t hello_{};
     bool have_stats_ = false;

@@ -21,8 +21,6 @@
  */
 #pragma once
 
-#include <signal.h>
-
 #include <cstdint>
 #include <string>
 
@@ -53,14 +51,24 @@ ServeOptions default_serve_options(const std::string& program);
 void add_serve_options(CLI::App& app, ServeOptions& o);
 
 /**
- * Run the node: HELLO, CONFIG, then the bus until @p stop is set.
- * @p port_fd is a descriptor that becomes readable when the target sends
- * (-1: none, the port is polled).  Prints the lines above to stderr.
+ * What both programs do before they reach the target: take the run key
+ * that arm_sil hands its children (sil::take_run_key(), docs/security.md),
+ * and make SIGINT and SIGTERM end serve() (sil::install_stop_signal_handlers(),
+ * the stop every node of a run obeys).
+ * @return false, after printing "PROG: reason", if there is no usable key
+ *         (the program then exits 2).
+ */
+bool serve_start(const ServeOptions& o, sil::RunKey* key);
+
+/**
+ * Run the node: HELLO, CONFIG, then the bus until SIGINT/SIGTERM (after
+ * serve_start()).  @p port_fd is a descriptor that becomes readable when
+ * the target sends (-1: none, the port is polled).  Prints the lines above
+ * to stderr.
  * @return 0 after a stop, 1 when the target, the link or the bus fails
  *         (the reason is printed: no HELLO, a hang-up, a target that stopped
  *         answering, ...).
  */
-int serve(TargetPort& port, int port_fd, const ServeOptions& o, const sil::RunKey& key,
-          const volatile sig_atomic_t& stop);
+int serve(TargetPort& port, int port_fd, const ServeOptions& o, const sil::RunKey& key);
 
 }  // namespace armsim::pil
