@@ -10,7 +10,7 @@
  *    answers, at most startup_max_sends times;
  *  - lost reply: sensor T is re-sent every reply_timeout_s, at most
  *    reply_max_resends times, then the run fails naming tick T.  The
- *    whole wait (5 s) is generous against a slow host's scheduling: a late
+ *    whole wait (10 s) is generous against a slow host's scheduling: a late
  *    reply only costs re-sends (the firmware answers a repeat from its
  *    cache), and only a reply that never comes fails the run;
  *  - plan handshake: after tick 0, and after every obstacle event it
@@ -78,10 +78,11 @@ struct PlantNodeOptions {
     double startup_resend_s = 0.05;
     int startup_max_sends = 200;        ///< tick 0 sent at most this often (10 s)
     double reply_timeout_s = 0.25;
-    /** Then the run fails: 5 s without an answer.  A PIL reply on a loaded
-     *  2-core machine took up to 1.13 s (QEMU not scheduled), and the
-     *  bridge's own give-up (25 requests unanswered) comes later still. */
-    int reply_max_resends = 20;
+    /** Then the run fails: 10 s without an answer.  A PIL reply on the
+     *  loaded 2-core machine took up to 2.8 s (the sanitizer build, QEMU
+     *  waiting for a CPU); a board that is gone is reported sooner by the
+     *  bridge itself (25 requests in a row without any answer). */
+    int reply_max_resends = 40;
     double plan_timeout_s = 300.0;      ///< planner answer to an obstacle revision
     double plan_nudge_s = 0.1;          ///< while waiting for it, the last sensor_t is repeated this often
     double heartbeat_wait_s = 2.0;      ///< wall time of planner silence after which the gate is dropped
