@@ -8,8 +8,11 @@
  * (docs/runs.md, "Lockstep protocol"):
  *  - start-up: tick 0 is re-sent every startup_resend_s until the firmware
  *    answers, at most startup_max_sends times;
- *  - lost reply: sensor T is re-sent after reply_timeout_s, at most
- *    reply_max_resends times, then the run fails naming tick T;
+ *  - lost reply: sensor T is re-sent every reply_timeout_s, at most
+ *    reply_max_resends times, then the run fails naming tick T.  The
+ *    whole wait (10 s) is generous against a slow host's scheduling: a late
+ *    reply only costs re-sends (the firmware answers a repeat from its
+ *    cache), and only a reply that never comes fails the run;
  *  - plan handshake: after tick 0, and after every obstacle event it
  *    publishes, the plant waits for the planner's plan_reply_t for that
  *    obstacle revision (sent only once the firmware acknowledged the plan), so
@@ -19,9 +22,17 @@
  *  - heartbeat gate: before every tick T that is a multiple of K =
  *    heartbeat_period_ticks, the plant waits until it has seen a planner
  *    heartbeat stamped with a sim time >= (T - K) ticks, so the firmware's
- *    sim-time heartbeat timeout can only fire when the planner is really gone
- *    (after heartbeat_wait_s of wall time the gate is dropped for the rest of
- *    the run and the firmware's own timeout takes over).
+ *    sim-time heartbeat timeout can only fire when the planner is really gone.
+ *    The planner heartbeats on the statuses it sees, and while the plant
+ *    waits no new status is made: so the plant repeats its last sensor_t
+ *    every plan_nudge_s (the firmware answers from its cache), and a planner
+ *    that lost every status of the window (a socket overflowing on a loaded
+ *    machine) gets one and answers.  The gate waits as long as the planner
+ *    is heard (any authentic reply, its 100 ms repeats included): it is
+ *    dropped only when the planner has said nothing for heartbeat_wait_s of
+ *    wall time (a dead planner) or sent no heartbeat recent enough for
+ *    heartbeat_wait_max_s; the firmware's own timeout then decides, and the
+ *    gate comes back as soon as the planner is heard again.
  * Authentication (docs/security.md): every sensor_t and obstacles_t it
  * sends is signed with the run key; an actuator_t, status_t, plan_t or
  * plan_reply_t without a right tag and a newer sequence number is refused and counted
@@ -67,10 +78,15 @@ struct PlantNodeOptions {
     double startup_resend_s = 0.05;
     int startup_max_sends = 200;        ///< tick 0 sent at most this often (10 s)
     double reply_timeout_s = 0.25;
-    int reply_max_resends = 4;          ///< then the run fails (1.25 s without an answer)
+    /** Then the run fails: 10 s without an answer.  A PIL reply on the
+     *  loaded 2-core machine took up to 2.8 s (the sanitizer build, QEMU
+     *  waiting for a CPU); a board that is gone is reported sooner by the
+     *  bridge itself (25 requests in a row without any answer). */
+    int reply_max_resends = 40;
     double plan_timeout_s = 300.0;      ///< planner answer to an obstacle revision
     double plan_nudge_s = 0.1;          ///< while waiting for it, the last sensor_t is repeated this often
-    double heartbeat_wait_s = 2.0;      ///< wall time the gate waits for the planner
+    double heartbeat_wait_s = 2.0;      ///< wall time of planner silence after which the gate is dropped
+    double heartbeat_wait_max_s = 30.0; ///< wall time one gate waits for a planner that talks but never heartbeats
     double fault_hold_s = 2.5;          ///< sim time recorded in FAULT mode before the run ends
     double settle_s = 0.0;              ///< sim time recorded after the goal is held
     RunKey key{};                       ///< the run key (docs/security.md)
@@ -108,6 +124,7 @@ private:
     void finish(const std::string& status, const std::string& error);
     void on_reply(Transport& t, const uint8_t* data, size_t size);
     void free_run_tick(Transport& t);
+    void gate_deadline(Transport& t);    // nudge the planner, or drop the gate
     void take_plan_reply(Transport& t, const armsil::plan_reply_t& r);
     bool goal_held(const armsil::status_t& st) const;
     bool answers_tick(int64_t tick) const;  // a message stamped @p tick answers the sensor_t sent
@@ -146,7 +163,10 @@ private:
     int32_t revision_ = 0;               // latest revision published (obstacle change or new goal)
     int32_t current_plan_id_ = 0;        // plan the firmware should be running
     int64_t latest_heartbeat_utime_ = -1;
-    bool gate_enabled_ = true;
+    bool gate_configured_ = true;        // lockstep with K > 0
+    bool gate_enabled_ = true;           // configured, and not dropped for a silent planner
+    double planner_heard_at_ = -1e300;   // Transport::now() of the newest authentic, valid reply
+    double gate_started_ = 0.0;          // Transport::now() when the present gate wait began
     size_t next_event_ = 0;
     ObstacleSet planner_view_;
     int64_t fault_since_ = -1;
