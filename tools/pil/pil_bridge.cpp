@@ -149,7 +149,7 @@ void PilBridge::publish_status(const pil_status_t& s) {
     ARMFW_STATUS_COPY_FIELDS(ARMFW_STATUS_MSG_FIELDS);
     const int n = armsil_status_t_encode(enc_.data(), 0, static_cast<int>(enc_.size()), &m);
     if (n > 0) {
-        sil::sign_message(key_, enc_.data(), static_cast<size_t>(n), ++status_seq_);
+        key_.sign(enc_.data(), static_cast<size_t>(n), ++status_seq_);
         publish_(LCM_WIRE_CH_STATUS, enc_.data(), static_cast<size_t>(n));
         ++counters_.published;
     }
@@ -164,7 +164,7 @@ void PilBridge::publish_actuator(const pil_actuator_t& a) {
     m.mode = a.mode;
     const int n = armsil_actuator_t_encode(enc_.data(), 0, static_cast<int>(enc_.size()), &m);
     if (n > 0) {
-        sil::sign_message(key_, enc_.data(), static_cast<size_t>(n), ++actuator_seq_);
+        key_.sign(enc_.data(), static_cast<size_t>(n), ++actuator_seq_);
         publish_(LCM_WIRE_CH_ACTUATOR, enc_.data(), static_cast<size_t>(n));
         ++counters_.published;
     }

@@ -57,7 +57,7 @@ RunKey read_key_file(const std::string& path);
  */
 void write_new_key_file(const std::string& path);
 
-/** Write seq and the tag into the tail of an encoded message (size >= MSG_AUTH_TAIL_BYTES). */
+/** Write seq and the tag into the tail of an encoded message (@throws std::invalid_argument if size < MSG_AUTH_TAIL_BYTES). */
 void sign_message(const RunKey& key, uint8_t* msg, size_t size, int64_t seq);
 
 /** True if the tag at the end of the message is right under `key` (false if too short). */

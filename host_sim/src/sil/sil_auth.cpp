@@ -110,19 +110,14 @@ void write_seq(uint8_t* msg, size_t size, int64_t seq) {
 }
 }  // namespace
 
+// The one-shot forms make the keyed state and use it once: one tag
+// computation (MacKey's) for every caller.
 void sign_message(const RunKey& key, uint8_t* msg, size_t size, int64_t seq) {
-    if (size < MSG_AUTH_TAIL_BYTES) throw std::invalid_argument("sign_message: message too short");
-    need_sodium();
-    write_seq(msg, size, seq);
-    crypto_auth_hmacsha256(msg + size - MSG_AUTH_MAC_BYTES, msg, size - MSG_AUTH_MAC_BYTES,
-                           key.data());
+    MacKey(key).sign(msg, size, seq);
 }
 
 bool message_tag_ok(const RunKey& key, const uint8_t* msg, size_t size) {
-    if (msg == nullptr || size < MSG_AUTH_TAIL_BYTES) return false;
-    need_sodium();
-    return crypto_auth_hmacsha256_verify(msg + size - MSG_AUTH_MAC_BYTES, msg,
-                                         size - MSG_AUTH_MAC_BYTES, key.data()) == 0;
+    return MacKey(key).tag_ok(msg, size);
 }
 
 MacKey::MacKey(const RunKey& key) {
@@ -133,7 +128,9 @@ MacKey::MacKey(const RunKey& key) {
 MacKey::~MacKey() { sodium_memzero(&keyed_, sizeof keyed_); }
 
 void MacKey::sign(uint8_t* msg, size_t size, int64_t seq) const {
-    if (size < MSG_AUTH_TAIL_BYTES) throw std::invalid_argument("MacKey::sign: message too short");
+    if (size < MSG_AUTH_TAIL_BYTES) throw std::invalid_argument("cannot sign a message of " + std::to_string(size) +
+                                    " bytes: shorter than its authentication tail (" +
+                                    std::to_string(MSG_AUTH_TAIL_BYTES) + ")");
     write_seq(msg, size, seq);
     crypto_auth_hmacsha256_state st = keyed_;
     crypto_auth_hmacsha256_update(&st, msg, size - MSG_AUTH_MAC_BYTES);

@@ -187,7 +187,7 @@ private:
     uint8_t st_seq_ = 0;
     pil_status_t st_prev_{}, st_prev2_{};
     std::vector<uint8_t> tx_, enc_;
-    sil::RunKey key_;
+    sil::MacKey key_;  // the run key, made ready once: it signs and checks every tick
     sil::ChannelGuard sensor_guard_, plan_guard_, reply_guard_;
     int64_t actuator_seq_ = 0, status_seq_ = 0;  // last numbers signed on ARM_ACTUATOR, ARM_STATUS
     bool authentic(sil::ChannelGuard& g, const uint8_t* data, size_t size);
